@@ -17,7 +17,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # small dense matrices: thre
 
 import numpy as np  # noqa: E402
 
-from sim import CaseError, load_case, simulate  # noqa: E402
+from sim import Case, CaseError, load_case, read_spec, simulate  # noqa: E402
 
 PROG = "dmas-verify"
 
@@ -141,7 +141,7 @@ def _cmd_claims(args: argparse.Namespace) -> int:
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-    from theorems import UnknownClaim, get_claim, run_claim
+    from theorems import UnknownClaim, check_case, get_claim, run_claim
 
     try:
         claims = [get_claim(i) for i in args.ids]
@@ -149,7 +149,15 @@ def _cmd_check(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     if args.examples < 0:
         raise UsageError(f"--examples: expected an integer >= 0; found {args.examples}")
-    verdicts = [run_claim(c, examples=args.examples, rng_seed=args.seed) for c in claims]
+    if args.case is not None:
+        if args.save:
+            raise UsageError("--save: stores what a search finds; it does not go with --case")
+        spec = read_spec(args.case)
+        Case.from_dict(spec)  # the one validator: a bad case file is an error, not a verdict
+        verdicts = [check_case(c, spec, args.case) for c in claims]
+    else:
+        verdicts = [run_claim(c, examples=args.examples, rng_seed=args.seed) for c in claims]
+    saved = _save_counterexamples(verdicts) if args.save else []
     if args.json:
         json.dump({"claims": [v.to_json() for v in verdicts]}, sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
@@ -157,7 +165,23 @@ def _cmd_check(args: argparse.Namespace) -> int:
         width = max(len(v.id) for v in verdicts)
         for v in verdicts:
             print(f"{v.id:<{width}}  {v.status.value:<12}  {v.cases:>5} cases  {v.summary}")
+        for path in saved:
+            print(f"saved to the corpus: {path}")
     return 0
+
+
+def _save_counterexamples(verdicts: list[Any]) -> list[Path]:
+    """Store every counterexample this run's search found (the corpus keeps one file per case)."""
+    from theorems import corpus
+
+    saved = []
+    for v in verdicts:
+        for found in v.evidence.get("counterexamples", []):
+            if found["source"].startswith("search") and found["case"] is not None:
+                path = corpus.save(v.id, found["case"], f"{v.id}: {found['kind']} ({found['source']})\n{found['summary']}")
+                if path is not None:
+                    saved.append(path)
+    return saved
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
@@ -198,6 +222,8 @@ def build_parser() -> argparse.ArgumentParser:
     chk.add_argument("ids", metavar="CLAIM_ID", nargs="+", help="claim ids (see `dmas-verify claims`)")
     chk.add_argument("--examples", type=int, default=100, help="hypothesis examples per claim (default 100)")
     chk.add_argument("--seed", type=int, default=0, help="seed of the search (default 0); same seed, same verdicts")
+    chk.add_argument("--case", metavar="FILE", help="decide the claims on this case (TOML or JSON): hypotheses, then the conclusion")
+    chk.add_argument("--save", action="store_true", help="add the counterexamples this search finds to the corpus (theorems/corpus/)")
     chk.add_argument("--json", action="store_true", help='print {"claims": [Verdict, ...]}')
     chk.set_defaults(run=_cmd_check)
     rep = sub.add_parser("report", help="decide every claim and write the paper's verification report")

@@ -24,7 +24,7 @@ from theorems import CATALOGUE_IDS, get_claim, run_claim
 from verify import Verdict
 
 from .figures import save_figure, trajectory_figure
-from .toml_writer import case_to_toml
+from sim.toml_writer import case_to_toml
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

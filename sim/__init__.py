@@ -5,12 +5,13 @@ mapping or a file (:func:`load_case`), run it with :func:`simulate`.
 """
 
 from .attack import Attack, Signal
-from .case import Case, Leader, RunSettings, augmented_graph, load_case
+from .case import Case, Leader, RunSettings, augmented_graph, load_case, parse_spec, read_spec
 from .design import Compensator, DareGain, Design, dare_gain, riccati_gain
 from .engine import Event, Trajectory, simulate
 from .errors import CaseError
 from .graph import SPARSE_THRESHOLD, Digraph
 from .model import NAMED_MODELS, AgentModel
+from .toml_writer import case_to_toml
 
 __all__ = [
     "AgentModel",
@@ -29,8 +30,11 @@ __all__ = [
     "Signal",
     "Trajectory",
     "augmented_graph",
+    "case_to_toml",
     "dare_gain",
     "riccati_gain",
     "load_case",
+    "parse_spec",
+    "read_spec",
     "simulate",
 ]

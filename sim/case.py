@@ -222,6 +222,45 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def parse_spec(text: str, source: str, fmt: str = "toml") -> dict[str, Any]:
+    """Parse case text (``fmt`` "toml" or "json") into a dict, decimals as :class:`decimal.Decimal`.
+
+    Raises
+    ------
+    CaseError
+        Naming ``source`` when the text is not valid TOML/JSON or not a table.
+    """
+    if fmt == "json":
+        try:
+            spec = json.loads(text, parse_float=Decimal, parse_constant=lambda s: math.nan)
+        except json.JSONDecodeError as exc:
+            raise CaseError(source, f"is not valid JSON: {exc}") from None
+    else:
+        try:
+            spec = tomllib.loads(text, parse_float=Decimal)
+        except tomllib.TOMLDecodeError as exc:
+            raise CaseError(source, f"is not valid TOML: {exc}") from None
+    if not isinstance(spec, dict):
+        raise CaseError(source, f"expected a table at the top level; found {type(spec).__name__}")
+    return spec
+
+
+def read_spec(path: str | Path) -> dict[str, Any]:
+    """Read a ``.toml`` or ``.json`` case file into a dict, every decimal exact (not validated).
+
+    Raises
+    ------
+    CaseError
+        If the file is missing or not valid TOML/JSON.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise CaseError(str(path), f"cannot be read ({exc.strerror or exc})") from None
+    return parse_spec(text, str(path), "json" if path.suffix.lower() == ".json" else "toml")
+
+
 def load_case(path: str | Path) -> Case:
     """Read and validate a case from a ``.toml`` or ``.json`` file.
 
@@ -230,19 +269,4 @@ def load_case(path: str | Path) -> Case:
     CaseError
         If the file is missing, not valid TOML/JSON, or any field is invalid.
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CaseError(str(path), f"cannot be read ({exc.strerror or exc})") from None
-    if path.suffix.lower() == ".json":
-        try:
-            spec = json.loads(text, parse_float=Decimal, parse_constant=lambda s: math.nan)
-        except json.JSONDecodeError as exc:
-            raise CaseError(str(path), f"is not valid JSON: {exc}") from None
-    else:
-        try:
-            spec = tomllib.loads(text, parse_float=Decimal)
-        except tomllib.TOMLDecodeError as exc:
-            raise CaseError(str(path), f"is not valid TOML: {exc}") from None
-    return Case.from_dict(spec)
+    return Case.from_dict(read_spec(path))

@@ -24,6 +24,7 @@ from .claim import Claim, Hypothesis, Instance, Outcome
 from .linear import agent_output, attack_response
 from .design_claims import PROTOCOL
 from .paper import FIVE_AGENT_EXAMPLE
+from .predicates import COMPROMISED_NAME, every_listed_agent_compromised, s_nonzero
 
 
 def _case(spec: dict[str, Any]) -> Case:
@@ -40,32 +41,18 @@ def _imp(spec: dict[str, Any]) -> bool:
     return classify_signal(case.attacks[0].signal, case.model.A, case.model.A_exact).kind == "imp"
 
 
-def _s_nonzero(spec: dict[str, Any]) -> bool:
-    """``S(k) = sum_j p_1j f_j(k) != 0`` (eq. 20c) with ``f`` the overall injection (eq. 10).
-
-    For an actuator attack ``f_a = u^a`` on the attacked agents, so ``S != 0`` iff one of
-    them is a root (Lemma 1). For a sensor attack ``f = -c (Lhat kron K) x^a`` and
-    ``r^T Lhat = 0``, so ``S = 0`` always, also on a root: the paper's "S(k) != 0, i.e., if
-    attack is on a root node" joins two conditions that differ for sensor attacks. The
-    formula is the reading taken; the other is reported in the claim's method.
-    """
-    case = _case(spec)
-    atk = case.attacks[0]
-    r = case.graph.left_null_vector
-    return atk.channel == "actuator" and bool(any(r[a] > 0 for a in atk.agents))
-
-
-def _nonzero(spec: dict[str, Any]) -> bool:
-    s = _case(spec).attacks[0].signal
-    return s.amplitude != 0 and (s.kind != "imp" or bool(np.any(s.f0 != 0)))
-
-
 def _behaviours(case: Case, from_rest: bool) -> list[str]:
     return [attack_response(case, agent_output(case, i), from_rest).behaviour for i in range(case.graph.n)]
 
 
 IMP_BASED = Hypothesis("IMP-based attack (Def. 3, exact)", _imp)
-SINGLE_ATTACK = Hypothesis("one [[attack]] table, nonzero", lambda s: len(s.get("attack", [])) == 1 and _nonzero(s))
+SINGLE_ATTACK = Hypothesis("one [[attack]] table (one signal, one channel, one or several agents)",
+                           lambda s: len(s.get("attack", [])) == 1)
+COMPROMISED = Hypothesis(COMPROMISED_NAME, every_listed_agent_compromised)
+#: S(k) != 0 read by eq. (20c) with f of eq. (14): a sensor attack has S(k) = 0 (r^T Lhat = 0),
+#: also on a root, so the paper's "S(k) != 0, i.e., if attack is on a root node" joins two
+#: conditions that differ for sensor attacks; the formula is the reading taken.
+S_NONZERO = Hypothesis("S(k) != 0 (eq. 20c, exact)", s_nonzero)
 MARGINAL = Hypothesis("A marginally stable: every eigenvalue on the unit circle (Sec. III-B)", _marginal)
 
 
@@ -124,9 +111,7 @@ THEOREM_31 = Claim(
     id="theorem-3.1",
     where="Theorem 3, part 1 (eqs. 20-20c, Im_14)",
     statement="An IMP-based attack destabilizes the complete network, if S(k) != 0, i.e., if attack is on a root node",
-    hypotheses=(SINGLE_ATTACK, MARGINAL, PROTOCOL,
-                IMP_BASED,
-                Hypothesis("S(k) != 0 (eq. 20c)", _s_nonzero)),
+    hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, S_NONZERO),
     check=check_theorem31,
     paper_instances=lambda: [
         Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),
@@ -175,8 +160,8 @@ THEOREM_32 = Claim(
     where="Theorem 3, part 2 (eqs. Im_15)",
     statement="Any non-IMP based attack or IMP-based attack with S(k) = 0 deviates agents from the desired consensus "
               "behavior but does not cause instability, if agents are reachable from the compromised one",
-    hypotheses=(SINGLE_ATTACK, MARGINAL, PROTOCOL,
-                Hypothesis("non-IMP attack, or IMP with S(k) = 0 (eq. 20c)", lambda s: not (_imp(s) and _s_nonzero(s)))),
+    hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL,
+                Hypothesis("non-IMP attack, or IMP with S(k) = 0 (eq. 20c)", lambda s: not (_imp(s) and s_nonzero(s)))),
     check=check_theorem32,
     paper_instances=lambda: [
         Instance("paper: oscillators, u_3^a = sin(k) on agent 3 (non-root)", _oscillator_case(3, SIN_K)),

@@ -1,9 +1,13 @@
-"""Campaigns: the paper's instances, symbolic families, then a hypothesis search.
+"""Campaigns: the paper's instances, the corpus, symbolic families, then a hypothesis search.
 
-The search draws instances from the claim's strategy, skips those that break a
+Known counterexamples (the committed corpus, :mod:`theorems.corpus`) are decided before
+any search, so no budget or seed loses one. The search draws instances from the claim's strategy, skips those that break a
 hypothesis (they never count against the conclusion), pushes toward violation with
 ``hypothesis.target(-margin)``, and on a counterexample lets hypothesis shrink it to a
-minimal one, which the check re-verifies before it is reported. The claim's status
+minimal one, which the check re-verifies on its printed form (:func:`confirm`) before it
+is reported. Each way a conclusion can fail (the claim's ``failure_kinds``) raises its
+own exception, so hypothesis shrinks each kind apart and never trades an unbounded
+counterexample for a merely bounded one; the strongest kind is reported first. The claim's status
 follows DESIGN.md: any verified counterexample refutes; otherwise ``holds`` (never
 ``proved``: "no counterexample found" is not a proof), ``vacuous`` when no instance
 satisfied the hypotheses, or ``inconclusive``. A claim about a single instance of the
@@ -13,14 +17,17 @@ paper (no strategy, one instance) takes that instance's status, ``proved`` inclu
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 from hypothesis import HealthCheck, Phase, given, seed, settings, target
 
 from verify import Status, Verdict, combine_statuses
 
+from . import corpus
 from .claim import Claim, Outcome
+from .corpus import CORPUS_DIR, canonical
 
 
 class _Counterexample(Exception):
@@ -30,22 +37,71 @@ class _Counterexample(Exception):
         self.outcome = outcome
 
 
+_KIND_ERRORS: dict[str, type[_Counterexample]] = {}
+
+
+def _kind_error(kind: str) -> type[_Counterexample]:
+    """One exception class per failure kind: hypothesis shrinks each kind apart."""
+    if kind not in _KIND_ERRORS:
+        _KIND_ERRORS[kind] = type(f"Counterexample_{kind.replace('-', '_')}", (_Counterexample,), {})
+    return _KIND_ERRORS[kind]
+
+
+def _raised(exc: BaseException) -> list[_Counterexample]:
+    if isinstance(exc, _Counterexample):
+        return [exc]
+    if isinstance(exc, BaseExceptionGroup):
+        return [c for e in exc.exceptions for c in _raised(e)]
+    return []
+
+
+def confirm(claim: Claim, outcome: Outcome) -> Outcome:
+    """Re-check a refutation on the case as it is printed (decimals as written).
+
+    The printed case must satisfy every hypothesis and refute the conclusion again;
+    otherwise the refutation is ``inconclusive`` and says why. Refutations decided over
+    symbolic families (no case) are returned as they are.
+    """
+    if outcome.status is not Status.REFUTED or outcome.case is None or claim.check is None:
+        return outcome
+    printed = canonical(outcome.case)
+    data = claim.instance(printed)
+    failed = claim.failed_hypotheses(data)
+    if failed:
+        return Outcome(Status.INCONCLUSIVE, f"a counterexample breaks the hypothesis '{failed[0]}' on its printed values",
+                       0.0, {"first_found": outcome.summary}, printed, "hypotheses")
+    again = claim.check(data)
+    if again.status is not Status.REFUTED:
+        return Outcome(Status.INCONCLUSIVE, f"a counterexample did not re-verify on its printed values: {again.summary}",
+                       0.0, {"first_found": outcome.summary, "recheck": again.evidence}, printed, again.decided_by)
+    return replace(again, case=printed)
+
+
+@dataclass(frozen=True)
+class Found:
+    """A confirmed counterexample and where it came from (``paper: ...``, ``corpus: ...``, ``search``)."""
+
+    source: str
+    outcome: Outcome
+
+
 @dataclass(frozen=True)
 class SearchReport:
-    """What the hypothesis search did."""
+    """What the hypothesis search did: counterexamples, one per failure kind, strongest first."""
 
     tried: int
     vacuous: int
     outcomes: tuple[Outcome, ...]
-    counterexample: Outcome | None
+    counterexamples: tuple[Outcome, ...]
 
 
 def search(claim: Claim, examples: int, rng_seed: int) -> SearchReport:
     """Run the hypothesis search of a claim (see the module docstring)."""
-    if claim.strategy is None or examples <= 0:
-        return SearchReport(0, 0, (), None)
+    if claim.strategy is None or claim.check is None or examples <= 0:
+        return SearchReport(0, 0, (), ())
     tried = vacuous = 0
     kept: dict[Status, Outcome] = {}
+    check = claim.check
 
     @settings(
         max_examples=examples,
@@ -55,6 +111,7 @@ def search(claim: Claim, examples: int, rng_seed: int) -> SearchReport:
         phases=(Phase.generate, Phase.target, Phase.shrink),
         suppress_health_check=list(HealthCheck),
         print_blob=False,
+        report_multiple_bugs=True,
     )
     @seed(rng_seed)
     @given(claim.strategy())
@@ -64,60 +121,105 @@ def search(claim: Claim, examples: int, rng_seed: int) -> SearchReport:
         if claim.failed_hypotheses(data):
             vacuous += 1
             return
-        outcome = claim.check(data)
+        outcome = check(data)
         target(-float(outcome.margin), label="closeness to violation")
         kept.setdefault(outcome.status, outcome)
         if outcome.status is Status.REFUTED:
-            raise _Counterexample(data, outcome)
+            raise _kind_error(outcome.kind)(data, outcome)
 
+    found: list[_Counterexample] = []
     try:
         run()
-    except _Counterexample as found:
-        recheck = claim.check(found.data)  # the minimal example, decided again
-        if recheck.status is Status.REFUTED:
-            return SearchReport(tried, vacuous, tuple(kept.values()), recheck)
-        kept[Status.INCONCLUSIVE] = Outcome(
-            Status.INCONCLUSIVE, f"a shrunk counterexample did not re-verify: {recheck.summary}"
-        )
-    return SearchReport(tried, vacuous, tuple(kept.values()), None)
+    except BaseException as exc:  # a counterexample, or a group of them (one per kind)
+        found = _raised(exc)
+        if not found:
+            raise
+    confirmed = []
+    for c in found:
+        outcome = confirm(claim, c.outcome)
+        if outcome.status is Status.REFUTED:
+            confirmed.append(outcome)
+        else:
+            kept[Status.INCONCLUSIVE] = outcome
+    confirmed.sort(key=lambda o: claim.kind_rank(o.kind))
+    return SearchReport(tried, vacuous, tuple(kept.values()), tuple(confirmed))
 
 
-def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0) -> Verdict:
-    """Decide a claim: paper instances, symbolic families, search; one Verdict.
+def _decide(claim: Claim, data: Any) -> Outcome:
+    """Hypotheses first; the conclusion on an instance that meets them (refutations confirmed)."""
+    failed = claim.failed_hypotheses(data)
+    if failed:
+        anyway = claim.check(data) if claim.check is not None else None
+        return Outcome(Status.VACUOUS, f"hypotheses fail: {', '.join(failed)}",
+                       evidence={"conclusion_without_the_hypotheses": None if anyway is None else
+                                 {"status": anyway.status.value, "summary": anyway.summary}},
+                       decided_by="hypotheses")
+    assert claim.check is not None
+    return confirm(claim, claim.check(data))
+
+
+def check_case(claim: Claim, case: dict[str, Any], source: str) -> Verdict:
+    """Decide a claim on one case (``dmas-verify check ID --case FILE``).
+
+    Every hypothesis is evaluated in order (a later one is not evaluated once one
+    fails), then the conclusion; a refutation is confirmed on the printed case.
+    """
+    start = time.perf_counter()
+    if claim.check is None:
+        return Verdict(Status.INCONCLUSIVE, claim.id, "claim",
+                       f"{claim.id} is decided over whole symbolic families, not on one case: run it without --case.",
+                       {"case_file": source, "method": claim.method}, cases=0)
+    data = claim.instance(case)
+    table = []
+    failed = None
+    for h in claim.hypotheses:
+        if failed is not None:
+            table.append({"hypothesis": h.name, "holds": None, "why": "not evaluated: an earlier hypothesis fails"})
+            continue
+        holds = bool(h.holds(data))
+        table.append({"hypothesis": h.name, "holds": holds})
+        if not holds:
+            failed = h.name
+    outcome = _decide(claim, data)
+    if failed is not None:
+        summary = f"The hypothesis '{failed}' fails on this case: the claim says nothing here."
+    else:
+        summary = outcome.summary
+    evidence = {"case_file": source, "hypotheses": table, "decided_by": outcome.decided_by, "kind": outcome.kind
+                if outcome.status is Status.REFUTED else None, "conclusion": outcome.evidence, "method": claim.method,
+                "seconds": round(time.perf_counter() - start, 3)}
+    return Verdict(outcome.status, claim.id, "claim", summary, evidence, cases=1,
+                   counterexample=outcome.case if outcome.status is Status.REFUTED else None)
+
+
+def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, corpus_root: Path = CORPUS_DIR) -> Verdict:
+    """Decide a claim: paper instances, the corpus, symbolic families, search; one Verdict.
 
     Parameters
     ----------
     claim : Claim
     examples : int
-        Hypothesis examples for the search.
+        Hypothesis examples for the search (0: paper instances, corpus and families only).
     rng_seed : int
         The search's seed: the same seed gives the same verdict.
+    corpus_root : pathlib.Path
+        The corpus folder (default the committed one).
     """
     start = time.perf_counter()
-    paper = []
-    for inst in claim.paper_instances():
-        failed = claim.failed_hypotheses(inst.data)
-        if failed:
-            # the paper's own instance says nothing for the claim, but what happens there is reported
-            anyway = claim.check(inst.data) if claim.check is not None else None
-            paper.append((inst.label, Outcome(
-                Status.VACUOUS, f"hypotheses fail: {', '.join(failed)}",
-                evidence={"conclusion_without_the_hypotheses": None if anyway is None else
-                          {"status": anyway.status.value, "summary": anyway.summary}},
-                decided_by="hypotheses")))
-        else:
-            paper.append((inst.label, claim.check(inst.data)))
-    families = list(claim.extra()) if claim.extra else []
+    paper = [(inst.label, _decide(claim, inst.data)) for inst in claim.paper_instances()]
+    stored = [(e.label, _decide(claim, claim.instance(e.case))) for e in corpus.entries(claim.id, corpus_root)]
+    families = [confirm(claim, o) for o in claim.extra()] if claim.extra else []
     found = search(claim, examples, rng_seed)
-    statuses = [o.status for _, o in paper] + [o.status for o in families]
-    statuses += [o.status for o in found.outcomes]
-    if found.counterexample is not None:
-        statuses.append(Status.REFUTED)
+    statuses = [o.status for _, o in paper + stored] + [o.status for o in families]
+    statuses += [o.status for o in found.outcomes] + [o.status for o in found.counterexamples]
     proved = sum(o.status is Status.PROVED for _, o in paper) + sum(o.status is Status.PROVED for o in families)
     # a claim about one instance of the paper (no search, no family) is decided on it alone
     status = combine_statuses(statuses, single_instance=claim.strategy is None and len(statuses) == 1)
-    counter = found.counterexample or next((o for _, o in paper if o.status is Status.REFUTED), None)
-    counter = counter or next((o for o in families if o.status is Status.REFUTED), None)
+    refuting = [Found(label, o) for label, o in paper + stored if o.status is Status.REFUTED]
+    refuting += [Found("symbolic family", o) for o in families if o.status is Status.REFUTED]
+    refuting += [Found(f"search (seed {rng_seed})", o) for o in found.counterexamples]
+    refuting.sort(key=lambda f: claim.kind_rank(f.outcome.kind))  # stable: paper, corpus, family, search
+    counter = refuting[0].outcome if refuting else None
     if claim.aggregate is not None and paper:
         summary = claim.aggregate([o for _, o in paper])
     elif status is Status.REFUTED and counter is not None:
@@ -125,22 +227,36 @@ def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0) -> Verdict:
     elif status is Status.PROVED:
         summary = next(o.summary for _, o in paper if o.status is Status.PROVED)
     elif status is Status.HOLDS:
-        summary = (f"No counterexample in {len(paper)} paper instances, {len(families)} families and "
-                   f"{found.tried - found.vacuous} searched cases ({proved} proved); not a proof over all instances.")
+        summary = (f"No counterexample in {len(paper)} paper instances, {len(stored)} corpus cases, {len(families)} "
+                   f"families and {found.tried - found.vacuous} searched cases ({proved} proved); not a proof over all "
+                   "instances.")
     elif status is Status.VACUOUS:
         summary = "The hypotheses held on no instance tried: the claim says nothing there."
     else:
-        summary = next((o.summary for _, o in paper if o.status is Status.INCONCLUSIVE), "Some cases were not decided.")
+        summary = next((o.summary for _, o in paper + stored if o.status is Status.INCONCLUSIVE),
+                       next((o.summary for o in found.outcomes if o.status is Status.INCONCLUSIVE),
+                            "Some cases were not decided."))
+    if claim.not_reached and status is not Status.REFUTED:
+        summary += f" Not reached by the search: {claim.not_reached}."
+
+    def _entry(label: str, o: Outcome) -> dict[str, Any]:
+        return {"instance": label, "status": o.status.value, "summary": o.summary, "decided_by": o.decided_by,
+                "evidence": o.evidence}
+
+    kinds: dict[str, int] = {}
+    for f in refuting:
+        kinds[f.outcome.kind] = kinds.get(f.outcome.kind, 0) + 1
     evidence = {
-        "paper_instances": [
-            {"instance": label, "status": o.status.value, "summary": o.summary, "decided_by": o.decided_by,
-             "evidence": o.evidence}
-            for label, o in paper
-        ],
+        "paper_instances": [_entry(label, o) for label, o in paper],
+        "corpus": [_entry(label, o) for label, o in stored],
         "families": [{"status": o.status.value, "summary": o.summary, "decided_by": o.decided_by, "evidence": o.evidence}
                      for o in families],
         "search": {"seed": rng_seed, "examples": examples, "tried": found.tried,
                    "hypotheses_failed": found.vacuous},
+        "counterexamples": [{"source": f.source, "kind": f.outcome.kind, "summary": f.outcome.summary,
+                             "decided_by": f.outcome.decided_by, "case": f.outcome.case} for f in refuting],
+        "failure_kinds_found": kinds,
+        "not_reached": claim.not_reached,
         "method": claim.method,
         "seconds": round(time.perf_counter() - start, 3),
     }
@@ -150,7 +266,7 @@ def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0) -> Verdict:
         kind="claim",
         summary=summary,
         evidence=evidence,
-        cases=len(paper) + len(families) + found.tried,
+        cases=len(paper) + len(stored) + len(families) + found.tried,
         counterexample=counter.case if counter is not None else None,
         tolerance={},
     )

@@ -47,6 +47,9 @@ class Outcome:
     decided_by : str
         ``"exact"``, ``"ball arithmetic"``, ``"linear structure"``, ``"simulation"``,
         ``"numeric"``... : which method decided.
+    kind : str
+        For a refutation, how the conclusion fails (one of the claim's
+        ``failure_kinds``; ``"refuted"`` when the claim names none). Shrinking keeps it.
     """
 
     status: Status
@@ -55,6 +58,7 @@ class Outcome:
     evidence: dict[str, Any] = field(default_factory=dict)
     case: dict[str, Any] | None = None
     decided_by: str = "numeric"
+    kind: str = "refuted"
 
 
 @dataclass(frozen=True)
@@ -93,6 +97,16 @@ class Claim:
     aggregate : callable or None
         ``(outcomes) -> str``: the claim's summary from all paper-instance outcomes, for
         claims checked over many choices (the default names the first counterexample).
+    from_case : callable or None
+        ``(case dict) -> data``: the instance the check takes, from a case in the schema
+        (``dmas-verify check ID --case FILE``, the corpus); None when the data is the
+        case dict itself.
+    failure_kinds : tuple of str
+        The ways the conclusion can fail, strongest first; each kind is shrunk apart and
+        reported, strongest first.
+    not_reached : str
+        The part of the class the paper states that the search cannot draw, said in the
+        evidence and the report (empty when the whole class is reached).
     """
 
     id: str
@@ -105,7 +119,26 @@ class Claim:
     method: str
     extra: Callable[[], Sequence[Outcome]] | None = None
     aggregate: Callable[[Sequence[Outcome]], str] | None = None
+    from_case: Callable[[dict[str, Any]], Any] | None = None
+    failure_kinds: tuple[str, ...] = ("refuted",)
+    not_reached: str = ""
 
     def failed_hypotheses(self, data: Any) -> list[str]:
-        """Names of the hypotheses ``data`` does not satisfy."""
-        return [h.name for h in self.hypotheses if not h.holds(data)]
+        """The first hypothesis ``data`` does not satisfy, as a one-element list (empty if all hold).
+
+        Hypotheses are evaluated in order and later ones are not evaluated once one
+        fails: a later hypothesis may presuppose an earlier one (an attack table to
+        read, a spanning tree).
+        """
+        for h in self.hypotheses:
+            if not h.holds(data):
+                return [h.name]
+        return []
+
+    def instance(self, case: dict[str, Any]) -> Any:
+        """The data :attr:`check` takes, built from a case dict."""
+        return case if self.from_case is None else self.from_case(case)
+
+    def kind_rank(self, kind: str) -> int:
+        """Position of a failure kind in :attr:`failure_kinds` (unknown kinds last)."""
+        return self.failure_kinds.index(kind) if kind in self.failure_kinds else len(self.failure_kinds)

@@ -17,7 +17,8 @@ from verify.spectrum import exact_rows
 from . import strategies
 from .claim import Claim, Hypothesis, Instance, Outcome
 from . import symbolic
-from .graph_claims import SPANNING_TREE, exact_left_null_vector, graph_case, symbolic_outcome
+from .graph_claims import SPANNING_TREE, graph_case, symbolic_outcome
+from .predicates import exact_left_null_vector, graph_of
 from .paper import FIVE_AGENT_EXAMPLE, paper_graphs
 
 
@@ -189,6 +190,7 @@ STEP_Q2_POSITIVE = Claim(
     check=check_q2,
     paper_instances=lambda: [Instance(label, g) for label, g in paper_graphs()],
     strategy=lambda: strategies.digraphs(min_agents=2, max_agents=10),
+    from_case=graph_of,
     method="Exact row sums of Lhat: Lhat 1 = 0 makes every c R2 Lhat singular; symbolically over every 2- and "
            "3-node digraph, and for the pinned (leader-follower) reading.",
     extra=lambda: [symbolic_outcome(symbolic.step_q2_positive_check())],

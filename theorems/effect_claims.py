@@ -26,10 +26,12 @@ from .attack_claims import (
     PROTOCOL,
     ROTATION,
     SINGLE_ATTACK,
+    COMPROMISED,
+    S_NONZERO,
     _example_1_case,
     _oscillator_case,
-    _s_nonzero,
 )
+from .predicates import s_nonzero
 from .claim import Claim, Hypothesis, Instance, Outcome
 from .design_claims import THEOREM_1, _designs, _paper_designs, check_theorem1
 from .linear import agent_output, attack_response, edge_differences, error_outputs, select_rows
@@ -117,7 +119,7 @@ def _attacked(draw: st.DrawFn, kinds: tuple[str, ...] = ("const", "sin", "imp", 
 THEOREM_22 = Claim(
     id="theorem-2.2", where="Theorem 2, part 2 (eqs. 13-19)",
     statement="The intact agent deviates from the desired consensus value if it is reachable from a compromised agent",
-    hypotheses=(SINGLE_ATTACK, PROTOCOL),
+    hypotheses=(SINGLE_ATTACK, COMPROMISED, PROTOCOL),
     check=check_theorem22,
     paper_instances=lambda: [Instance("paper: oscillators, u_3^a = sin(k) on agent 3", _oscillator_case(3, {"signal": "sin"})),
                              Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1))],
@@ -155,7 +157,7 @@ THEOREM_4 = Claim(
     id="theorem-4", where="Theorem 4 (eqs. si_1-c14)",
     statement="single integrator dynamics under a constant attack signal f(k): the local neighborhood tracking error "
               "for intact agents is zero while agents do not reach the desired consensus",
-    hypotheses=(SINGLE_ATTACK,
+    hypotheses=(SINGLE_ATTACK, COMPROMISED,
                 Hypothesis("single integrators, u = -Lhat x + f (c K = 1)", lambda s: s["agents"] == {"model": "single-integrator"}),
                 Hypothesis("constant attack", lambda s: s["attack"][0]["signal"] == "const")),
     check=check_theorem4,
@@ -182,7 +184,7 @@ COROLLARY_1 = Claim(
     id="corollary-1", where="Corollary 1 (eq. hin)",
     statement="Let the attacker design its attack signal using the internal model principle approach described in "
               "Theorem 3. Then, it bypasses the H-infinity control protocol",
-    hypotheses=(SINGLE_ATTACK, MARGINAL, PROTOCOL, IMP_BASED),
+    hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED),
     check=check_corollary1,
     paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),
                              Instance("oscillators, IMP rotation attack on agent 2", _oscillator_case(2, ROTATION)),
@@ -226,8 +228,8 @@ def check_corollary23(spec: dict[str, Any]) -> Outcome:
                     {"eps_all": eps_b, "edge_differences": gamma_b, "states": states}, spec)
 
 
-_NON_ROOT = Hypothesis("on a non-root node (S(k) = 0)", lambda s: not _s_nonzero(s))
-_ROOT = Hypothesis("on a root node (S(k) != 0)", _s_nonzero)
+_NON_ROOT = Hypothesis("on a non-root node (S(k) = 0, exact)", lambda s: not s_nonzero(s))
+_ROOT = S_NONZERO
 
 COROLLARY_21 = Claim(
     id="corollary-2.1", where="Corollary 2, part 1",
@@ -240,7 +242,7 @@ COROLLARY_22 = Claim(
     id="corollary-2.2", where="Corollary 2, part 2",
     statement="If the attacker designs an IMP-based attack on the non-root node, then eps_i(k) for i in N_int "
               "converges to zero, but Gamma(k) does not converge to zero",
-    hypotheses=(SINGLE_ATTACK, MARGINAL, PROTOCOL, IMP_BASED, _NON_ROOT), check=check_corollary22,
+    hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, _NON_ROOT), check=check_corollary22,
     paper_instances=lambda: [Instance("Example 1 graph, u_ac = 1 on agent 3", _example_1_case(3)),
                              Instance("oscillators, IMP rotation attack on agent 3", _oscillator_case(3, ROTATION))],
     strategy=lambda: _attacked(kinds=("imp", "const"), targets="non-root"),
@@ -250,7 +252,7 @@ COROLLARY_23 = Claim(
     id="corollary-2.3", where="Corollary 2, part 3",
     statement="If the attacker designs an IMP-based attack on the root node, then eps_i(k) and Gamma(k) for all i go "
               "to zero, despite agents do not achieve the desired consensus and the entire system get destabilized",
-    hypotheses=(SINGLE_ATTACK, MARGINAL, PROTOCOL, IMP_BASED, _ROOT), check=check_corollary23,
+    hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, _ROOT), check=check_corollary23,
     paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),
                              Instance("oscillators, IMP rotation attack on agent 2", _oscillator_case(2, ROTATION))],
     strategy=lambda: _attacked(kinds=("imp", "const"), targets="root", channels=("actuator",)),

@@ -12,6 +12,7 @@ from verify import Status, is_positive_semidefinite_exact
 from verify.spectrum import exact_normalized_laplacian, laplacian_modes
 
 from . import strategies, symbolic
+from .predicates import exact_left_null_vector, graph_of
 from .claim import Claim, Hypothesis, Instance, Outcome
 from .paper import paper_graphs
 
@@ -74,6 +75,7 @@ LAPLACIAN_SPECTRUM = Claim(
     check=check_spectrum,
     paper_instances=lambda: [Instance(label, g) for label, g in paper_graphs()],
     strategy=lambda: strategies.digraphs(min_agents=2, max_agents=12),
+    from_case=graph_of,
     method="Rigorous enclosures of the spectrum of Lhat (exact block decomposition, flint balls), "
            "compared exactly with the disk |lambda - 1| < 1; symbolically over every 2- and 3-node digraph.",
     extra=lambda: [symbolic_outcome(symbolic.laplacian_spectrum_small())],
@@ -81,20 +83,6 @@ LAPLACIAN_SPECTRUM = Claim(
 
 
 # --- lemma-1 ------------------------------------------------------------------------------
-
-
-def exact_left_null_vector(g: Digraph) -> list[fmpq]:
-    """``r`` with ``r^T Lhat = 0`` and ``r^T 1 = 1``, exactly (weights as their floats' values).
-
-    Under Assumption 1 the zero eigenvalue is simple, so dropping one of the dependent
-    equations of ``Lhat^T r = 0`` for the normalization leaves a nonsingular system.
-    """
-    L = exact_normalized_laplacian(g)
-    n = g.n
-    system = fmpq_mat([[L[j, i] for j in range(n)] for i in range(n - 1)] + [[fmpq(1)] * n])
-    rhs = fmpq_mat([[0]] * (n - 1) + [[1]])
-    solution = system.solve(rhs)
-    return [solution[i, 0] for i in range(n)]
 
 
 def check_lemma1(g: Digraph) -> Outcome:
@@ -118,6 +106,7 @@ LEMMA_1 = Claim(
     check=check_lemma1,
     paper_instances=lambda: [Instance(label, g) for label, g in paper_graphs()],
     strategy=lambda: strategies.digraphs(min_agents=2, max_agents=12),
+    from_case=graph_of,
     method="The left null vector solved exactly over the rationals and its signs compared with the root set; "
            "symbolically over every 2- and 3-node digraph.",
     extra=lambda: [symbolic_outcome(symbolic.lemma1_small())],
@@ -159,6 +148,7 @@ LEMMA_2 = Claim(
     check=check_lemma2,
     paper_instances=lambda: [Instance(label, g) for label, g in paper_graphs()],
     strategy=lambda: strategies.digraphs(min_agents=2, max_agents=8),
+    from_case=graph_of,
     method="Exact positive semidefiniteness of -(M + M^T)/2 over the rationals (M is not symmetric, so a "
            "semidefinite quadratic form is a statement about its symmetric part); symbolically over every 2- and "
            "3-node digraph, with the proof's eigenvalue step checked too.",

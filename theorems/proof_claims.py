@@ -4,65 +4,116 @@ from __future__ import annotations
 
 from typing import Any
 
+from fractions import Fraction
+
 import numpy as np
+from flint import fmpq, fmpq_mat
 from hypothesis import strategies as st
 
 from sim import Case
 from verify import Status
-from verify.longrun import UNBOUNDED, UNDECIDED
+from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED, response
+from verify.kernel import eigenvalue_enclosures
 from verify.theorem5 import lyapunov_d16
 
-from .attack_claims import PROTOCOL, SINGLE_ATTACK, _example_1_case, _oscillator_case
+from .attack_claims import COMPROMISED, PROTOCOL, SINGLE_ATTACK, _example_1_case, _oscillator_case
 from .claim import Claim, Hypothesis, Instance, Outcome
 from .effect_claims import _attacked
 from .linear import _eye, attack_response, closed_loop
 from .resilient_claims import _in_range_designs, _paper, _ranges_hold
 
 
+def _bounded_attack(spec: dict[str, Any]) -> bool:
+    s = Case.from_dict(spec).attacks[0].signal
+    if s.kind in ("const", "sin"):
+        return True
+    if s.kind == "random":
+        return True  # uniform in [-amplitude, amplitude]
+    C = s.C if s.C is not None else np.eye(s.W.shape[0])
+    return response(s.W, None, None, [], C, s.f0).behaviour in (CONVERGES, BOUNDED)
+
+
+def _nonsingular(spec: dict[str, Any]) -> bool:
+    return closed_loop(Case.from_dict(spec)).det() != 0
+
+
 # --- step-sum-bound ------------------------------------------------------------------------
 
 
+def _injections(case: Case, k: int) -> list[fmpq_mat]:
+    """``(I kron B) f(p)`` for ``p = 0..k``, exactly from the attack's values (floats as their values)."""
+    atk = case.attacks[0]
+    N, n = case.graph.n, case.model.n
+    B = case.model.B_exact if case.model.B_exact is not None else case.model.B.tolist()
+    Bq = fmpq_mat([[fmpq(Fraction(v).numerator, Fraction(v).denominator) for v in row] for row in B])
+    values = atk.signal.values(k, rows=len(atk.agents))
+    out = []
+    for p in range(k + 1):
+        col = fmpq_mat(N * n, 1)
+        for r, a in enumerate(atk.agents):
+            u = values[p][r] if values[p].ndim == 2 else values[p]
+            Bu = Bq * fmpq_mat([[fmpq(Fraction(float(x)).numerator, Fraction(float(x)).denominator)] for x in u])
+            for i in range(n):
+                col[a * n + i, 0] += Bu[i, 0]
+        out.append(col)
+    return out
+
+
 def check_sum_bound(spec: dict[str, Any]) -> Outcome:
-    """``||sum_p A_c^(k-p-1) f(p)|| <= ||f(k)|| / |lambda_min(A_c)|`` for the given f and k.
+    """``||sum_p A_c^(k-p-1) (I kron B) f(p)|| <= ||(I kron B) f(k)|| / |lambda_min(A_c)|`` at ``k = run.steps``.
 
-    The instance gives ``k`` and the sequence ``f(0), ..., f(k)``; both sides are
-    evaluated, the left in exact rationals (floats as their values) and the right with
-    ``|lambda_min|`` as the smallest eigenvalue modulus (``A_c`` is not symmetric).
+    ``f`` is the case's actuator attack; the left side is exact (rationals), the right
+    side uses a rigorous lower bound on the smallest eigenvalue modulus (``A_c`` is not
+    symmetric), so a refutation compares exact squares with that bound.
     """
-    case = Case.from_dict(spec["case"])
+    case = Case.from_dict(spec)
     M = closed_loop(case)
-    n = M.nrows()
-    f = [np.asarray(v, dtype=float) for v in spec["f"]]
-    k = len(f) - 1
-    Mf = np.array([[float(M[i, j]) for j in range(n)] for i in range(n)])
-    B = np.kron(np.eye(case.graph.n), case.model.B)
-    total = sum((np.linalg.matrix_power(Mf, k - p - 1) @ B @ f[p] for p in range(k)), np.zeros(n))
-    lam = float(np.min(np.abs(np.linalg.eigvals(Mf))))
-    rhs = float(np.linalg.norm(B @ f[k])) / lam if lam > 0 else float("inf")
-    lhs = float(np.linalg.norm(total))
-    evidence = {"lhs": lhs, "rhs": rhs, "lambda_min_modulus": lam, "k": k}
-    if lhs > rhs * (1 + 1e-9) + 1e-12:
-        return Outcome(Status.REFUTED, f"at k = {k} the sum has norm {lhs:.4g} but the bound gives {rhs:.4g}",
-                       rhs - lhs, evidence, spec, "numeric (both sides evaluated; the gap is far above rounding)")
-    return Outcome(Status.HOLDS, "the inequality holds for this sequence", rhs - lhs, evidence, spec, "numeric")
+    k = case.run.steps
+    f = _injections(case, k)
+    total = fmpq_mat(M.nrows(), 1)
+    for p in range(k):
+        total = M * total + f[p]  # Horner: sum_p M^(k-p-1) f(p)
+    lhs2 = sum((total[i, 0] ** 2 for i in range(total.nrows())), fmpq(0))
+    rhs_num2 = sum((f[k][i, 0] ** 2 for i in range(f[k].nrows())), fmpq(0))
+    enc = eigenvalue_enclosures(M)
+    lam_lo = min(float(abs(z).lower()) for z in enc.eigenvalues)
+    lam_hi = min(float(abs(z).upper()) for z in enc.eigenvalues)
+    evidence = {"k": k, "lhs": float(lhs2) ** 0.5, "norm_f_k": float(rhs_num2) ** 0.5,
+                "lambda_min_modulus": [lam_lo, lam_hi]}
+    if lam_lo > 0:
+        lam = Fraction(lam_lo)
+        refuted = Fraction(int(lhs2.p), int(lhs2.q)) * lam * lam > Fraction(int(rhs_num2.p), int(rhs_num2.q))
+        if refuted:
+            return Outcome(Status.REFUTED, f"at k = {k} the sum has norm {float(lhs2) ** 0.5:.4g} but the bound gives "
+                           f"{float(rhs_num2) ** 0.5 / lam_lo:.4g} or less", -1.0, evidence, spec,
+                           "exact sum, rigorous eigenvalue enclosure")
+    return Outcome(Status.HOLDS, "the inequality holds at this k", 1.0, evidence, spec, "exact sum, eigenvalue enclosure")
 
 
-_EX1 = _example_1_case(1)
+def _sum_bound_case(k: int, amplitude: float, agent: int = 1, c: float = 0.5) -> dict[str, Any]:
+    """Example 1's graph and integrators, ``u = c eps``: with ``c = 1`` one eigenvalue of A_c is exactly 0."""
+    return {**_example_1_case(agent), "gain": {"K": [[1.0]], "c": c},
+            "attack": [{"agent": agent, "signal": "const", "amplitude": amplitude}], "run": {"steps": k}}
+
+
 STEP_SUM_BOUND = Claim(
     id="step-sum-bound", where="proof of Theorem 2, between eqs. (15a) and (15b)",
     statement="|| sum_{p=0}^{k-1} (A_c)^(k-p-1) f(p) || <= || f(k) || / | lambda_min(A_c) |",
-    hypotheses=(Hypothesis("A_c as in (5), f any attack sequence", lambda s: True),),
+    hypotheses=(SINGLE_ATTACK, COMPROMISED,
+                Hypothesis("an actuator attack", lambda s: s["attack"][0].get("channel", "actuator") == "actuator"),
+                Hypothesis("A_c nonsingular, exactly (the bound divides by |lambda_min(A_c)|)", _nonsingular)),
     check=check_sum_bound,
     paper_instances=lambda: [
-        Instance("Example 1, u_ac = 1 for k < 5, then 0 (the bound uses f(k) only)",
-                 {"case": _EX1, "f": [[1, 0, 0, 0]] * 5 + [[0, 0, 0, 0]]}),
-        Instance("Example 1, constant u_ac = 1 up to k = 20", {"case": _EX1, "f": [[1, 0, 0, 0]] * 21}),
+        Instance("Example 1, c = 0.5, constant u_ac = 1 on agent 1, k = 20", _sum_bound_case(20, 1.0)),
+        Instance("Example 1, c = 0.5, constant u_ac = 1 on agent 3 (non-root), k = 20", _sum_bound_case(20, 1.0, 3)),
+        Instance("Example 1 as printed (c = 1): A_c is singular, (15b) undefined", _sum_bound_case(20, 1.0, 1, 1.0)),
     ],
-    strategy=lambda: st.builds(
-        lambda k, a, b: {"case": _EX1, "f": [[a, 0, 0, 0]] * k + [[b, 0, 0, 0]]},
-        st.integers(1, 30), st.sampled_from([0.5, 1.0, 2.0]), st.sampled_from([0.0, 0.5, 1.0, 2.0])),
-    method="Both sides evaluated on explicit attack sequences; the right side depends on f(k) alone, so any "
-           "sequence that ends at 0 breaks it.",
+    strategy=lambda: st.builds(_sum_bound_case, st.integers(1, 30), st.sampled_from([0.5, 1.0, 2.0]),
+                               st.sampled_from([1, 2, 3, 4]), st.sampled_from([0.5, 0.25, 1.5, 1.0])),
+    method="Both sides at k = run.steps for the case's attack: the sum exactly (rationals), |lambda_min(A_c)| "
+           "(smallest eigenvalue modulus; A_c is not symmetric) by a rigorous enclosure.",
+    not_reached="attack sequences other than the schema's signals on Example 1's agents (the search draws constant "
+                "attacks on Example 1's graph; the paper instances and the corpus carry the rest)",
 )
 
 
@@ -95,13 +146,14 @@ THEOREM_23 = Claim(
     statement="The deviation of the network from the desired behavior depends on the number of compromised agents, "
               "their attack signal magnitude and the number of agents reachable from them: ||x(k)|| <= "
               "||(r^T kron A^k) x(0)|| + N_f ||B|| b_f / |lambda_min(A_c)|",
-    hypotheses=(SINGLE_ATTACK, PROTOCOL,
-                Hypothesis("a bounded attack (const, sin or imp with |W| <= 1)",
-                           lambda s: s["attack"][0]["signal"] != "random")),
+    hypotheses=(SINGLE_ATTACK, COMPROMISED, PROTOCOL,
+                Hypothesis("a bounded attack: b_f finite (const, sin, or imp whose C W^k f0 is bounded, exact)",
+                           _bounded_attack),
+                Hypothesis("A_c nonsingular, exactly: (15b) divides by |lambda_min(A_c)|", _nonsingular)),
     check=check_theorem23,
     paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),
                              Instance("Example 1 graph, u_ac = 1 on agent 3", _example_1_case(3))],
-    strategy=lambda: _attacked(kinds=("const", "sin", "imp")),
+    strategy=_attacked,
     method="From rest (x(0) = 0, so the first term is 0): if x(k) grows without bound (exact), the finite bound "
            "(15b) fails. lambda_min(A_c) is read as the smallest eigenvalue modulus.",
 )
@@ -183,7 +235,7 @@ REMARK_3 = Claim(
     id="remark-3", where="Remark 3 (eq. 2q)",
     statement="the closer the agent is to the source of the attack, the more its value will be deviated from the "
               "desired consensus",
-    hypotheses=(SINGLE_ATTACK, PROTOCOL,
+    hypotheses=(SINGLE_ATTACK, COMPROMISED, PROTOCOL,
                 Hypothesis("one attacked agent, actuator, const or sin", lambda s: s["attack"][0]["signal"] in ("const", "sin")
                            and s["attack"][0].get("channel", "actuator") == "actuator"
                            and not isinstance(s["attack"][0]["agent"], list)),

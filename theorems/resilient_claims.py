@@ -28,6 +28,7 @@ from . import strategies
 from .claim import Claim, Hypothesis, Instance, Outcome
 from .linear import _eye, _kron, loop_laplacian
 from .design_claims import PROTOCOL
+from .attack_claims import COMPROMISED, SINGLE_ATTACK
 from .paper import FIVE_AGENT_EXAMPLE
 
 THETA_GRID = (0.9, 0.5, 0.3, 0.1, 0.03, 0.01, 0.001)
@@ -198,7 +199,8 @@ THEOREM_5 = Claim(
     statement="Let the control protocol be developed as (d9)-(d10). Then, the agent's consensus errors defined in "
               "(d12) are bounded, and the bound can be made arbitrarily small, despite the attack",
     hypotheses=(
-        Hypothesis("one nonzero [[attack]] table", lambda s: len(s.get("attack", [])) == 1),
+        SINGLE_ATTACK,
+        COMPROMISED,
         Hypothesis("K from (d7)-(d8) and a compensator", lambda s: "Q" in s["gain"] and "compensator" in s),
         PROTOCOL,
         Hypothesis("c and theta in Theorem 5's ranges (some reading)", _ranges_hold),

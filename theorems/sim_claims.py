@@ -19,6 +19,7 @@ from verify import Status
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED
 from verify.region import admissible_c
 
+from .predicates import graph_of
 from .claim import Claim, Hypothesis, Instance, Outcome
 from .effect_claims import _behaviour, _eps_rows
 from .linear import agent_output, error_outputs, select_rows
@@ -109,6 +110,7 @@ SIM_LEADERLESS = Claim(
     paper_instances=lambda: [Instance(f"5-agent graph {g.edges()}", g) for g in five_agent_graphs()],
     strategy=None,
     aggregate=tally,
+    from_case=graph_of,
     method="Every unit-weight 5-agent digraph with at most 5 edges consistent with the text; c the midpoint of the "
            "admissible interval containing 1, theta = 0.3; attack u^a = sin(k) from k = 0; each figure's statement "
            "decided from the exact linear structure (with the compensator: x - xhat -> 0).",
@@ -205,6 +207,7 @@ SIM_LEADER_FOLLOWER = Claim(
     paper_instances=lambda: [Instance(f"follower graph {g.edges()}", g) for g in five_agent_graphs(max_edges=4)],
     strategy=None,
     aggregate=tally,
+    from_case=graph_of,
     method="Every follower tree consistent with the text (unit weights, 4 edges: the exact AUV loops are costly, so "
            "the sparsest choices), the leader sending to the "
            "followers' root set, its input relayed to every follower, u0 = -K0 x0 + r (the printed sign makes the "

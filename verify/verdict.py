@@ -14,6 +14,7 @@ import math
 import numbers
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from decimal import Decimal
 from fractions import Fraction
 from typing import Any
 
@@ -125,6 +126,8 @@ def to_jsonable(value: Any, where: str = "value") -> Any:
         return int(value)
     if isinstance(value, (Fraction, fmpq)):
         return str(value)
+    if isinstance(value, Decimal):  # a value as the user wrote it: a number when a float carries it exactly
+        return float(value) if value.is_finite() and Decimal(repr(float(value))) == value else str(value)
     if isinstance(value, numbers.Real):
         return _json_float(float(value))
     if isinstance(value, numbers.Complex):

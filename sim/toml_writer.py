@@ -1,17 +1,33 @@
-"""A small TOML writer for cases (the schema's tables, arrays of tables and inline values)."""
+"""A small TOML writer for cases (the schema's tables, arrays of tables and inline values).
+
+Numbers are written so that reading the text back gives the same values: a float as
+its shortest round-trip decimal (``repr``), a :class:`decimal.Decimal` as its exact
+digits. A case read from a file with :func:`sim.read_spec` and written again keeps
+every value as the user wrote it.
+"""
 
 from __future__ import annotations
 
 import json
 import math
+from decimal import Decimal
 from typing import Any
+
+import numpy as np
 
 
 def _value(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, Decimal):
+        if not v.is_finite():
+            raise ValueError(f"cannot write the non-finite number {v} as a case value")
+        text = format(v, "f")  # the exact decimal, without an exponent TOML would misread
+        return text if "." in text else text + ".0"
+    if isinstance(v, np.floating):
+        v = float(v)
     if isinstance(v, float):
         if math.isnan(v) or math.isinf(v):
             return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")

@@ -1,0 +1,77 @@
+"""The committed corpus of minimal counterexamples, replayed before every search.
+
+One folder per claim id under ``theorems/corpus/``, one case file (TOML, the case
+schema) per counterexample, named by a hash of its text. Every run decides the corpus
+entries of a claim before its search, so a refutation once found is never lost to a
+smaller budget or another seed; ``dmas-verify check --save`` adds the minimal
+counterexamples a search finds.
+
+A counterexample is kept as the text the suite prints: :func:`canonical` writes a case
+dict as TOML and reads it back with every decimal exact, and a counterexample is only
+reported after it is re-checked on that form, so the printed case refutes again.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sim import case_to_toml, parse_spec, read_spec
+
+#: Where the corpus lives (inside the package, shipped with it).
+CORPUS_DIR = Path(__file__).parent / "corpus"
+
+
+@dataclass(frozen=True)
+class CorpusEntry:
+    """One stored counterexample: its file and its case dict (decimals exact)."""
+
+    path: Path
+    case: dict[str, Any]
+
+    @property
+    def label(self) -> str:
+        """``corpus: theorem-5/0123abcd.toml``."""
+        return f"corpus: {self.path.parent.name}/{self.path.name}"
+
+
+def canonical(case: dict[str, Any]) -> dict[str, Any]:
+    """The case as printed and read back: TOML text, then every decimal as written."""
+    return parse_spec(case_to_toml(case), "counterexample")
+
+
+def _digest(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:12]
+
+
+def entries(claim_id: str, root: Path = CORPUS_DIR) -> list[CorpusEntry]:
+    """The stored counterexamples of a claim, in file-name order."""
+    folder = root / claim_id
+    if not folder.is_dir():
+        return []
+    return [CorpusEntry(p, read_spec(p)) for p in sorted(folder.glob("*.toml"))]
+
+
+def save(claim_id: str, case: dict[str, Any], comment: str, root: Path = CORPUS_DIR) -> Path | None:
+    """Store a counterexample unless the same case text is stored already.
+
+    Returns
+    -------
+    pathlib.Path or None
+        The new file, or None when it was there already.
+    """
+    text = case_to_toml(case)
+    folder = root / claim_id
+    known = {_digest(case_to_toml(e.case)) for e in entries(claim_id, root)}
+    digest = _digest(text)
+    if digest in known:
+        return None
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{digest}.toml"
+    header = "".join(f"# {line}\n" for line in comment.splitlines())
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(header + text, encoding="utf-8")
+    tmp.replace(path)
+    return path

@@ -1,0 +1,274 @@
+"""Exact predicates on attacked instances, in one place for every claim and strategy.
+
+Definition 2 calls an agent *compromised* when the attacker affects it directly. An
+``[[attack]]`` table that injects nothing (an actuator attack with ``B u^a`` identically
+zero, such as ``B = [1, 1]`` and ``vector = [1, -1]``; a zero amplitude; two tables that
+cancel) leaves its agent intact, so such an instance is never a counterexample to a
+claim about compromised agents. "Identically zero" is decided exactly, on the values as
+written (decimals as the rationals they spell, floats as their binary values):
+
+* ``const`` and ``imp`` tables are exponential polynomials with algebraic ratios (the
+  eigenvalues of ``W``); their sum is joined into one exact exosystem and vanishes from
+  step ``s`` on iff the output map kills its Krylov space.
+* ``sin`` tables ``a sin(w k + phi) v`` with rational ``w, phi``: ``exp(i w)`` is
+  transcendental, so these never cancel against the exosystem part, and by
+  Lindemann-Weierstrass the factors ``exp(i phi)`` of distinct rational phases are
+  linearly independent over the algebraic numbers: a sum of sines vanishes iff the
+  coefficients of each (frequency, phase) group cancel. At one step the same argument
+  applies to the values ``sin(theta)`` of distinct rational arguments.
+* ``random`` tables draw independent uniform values: not identically zero unless the
+  amplitude or the output map is zero.
+
+Before the latest ``start`` the active tables change; each step there is checked on its
+own, exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+from flint import fmpq, fmpq_mat
+
+from sim import Case, Digraph
+from sim.values import exact_scalar
+from verify.spectrum import exact_normalized_laplacian
+
+
+
+def _q(x: Fraction) -> fmpq:
+    return fmpq(x.numerator, x.denominator)
+
+
+def _mat(rows: list[list[Fraction]]) -> fmpq_mat:
+    return fmpq_mat([[_q(v) for v in row] for row in rows])
+
+
+def _exact_rows(value: Any, field: str) -> list[list[Fraction]]:
+    return [[exact_scalar(v, f"{field}[{i + 1}][{j + 1}]") for j, v in enumerate(row)] for i, row in enumerate(value)]
+
+
+def _exact_list(value: Any, field: str) -> list[Fraction]:
+    return [exact_scalar(v, f"{field}[{i + 1}]") for i, v in enumerate(value)]
+
+
+@dataclass(frozen=True)
+class Term:
+    """One table's contribution ``G (a * signal(k))`` to a channel, from step ``start``.
+
+    ``kind`` is ``"exo"`` (``H W^(k - start) w0``, const and imp), ``"sin"``
+    (``sin(w k + phi) h``) or ``"random"`` (nonzero unless ``h`` is).
+    """
+
+    kind: str
+    start: int
+    H: fmpq_mat | None = None
+    W: fmpq_mat | None = None
+    w0: fmpq_mat | None = None
+    frequency: Fraction = Fraction(0)
+    phase: Fraction = Fraction(0)
+    h: fmpq_mat | None = None
+
+
+def table_term(table: dict[str, Any], G: fmpq_mat, weight: Fraction = Fraction(1), field: str = "attack") -> Term:
+    """The exact contribution of one attack table through the output map ``G`` (d x dim).
+
+    ``weight`` scales it (the entry ``p_1j`` of Lemma 1's ``r`` for ``S(k)``).
+    """
+    dim = G.ncols()
+    get = table.get
+    amp = exact_scalar(get("amplitude", 1), f"{field}.amplitude") * weight
+    start = int(get("start", 0))
+    kind = get("signal")
+    vec = _exact_list(get("vector"), f"{field}.vector") if "vector" in table else [Fraction(1)] * dim
+    if kind == "random":
+        return Term("random", start, h=G * _q(amp))
+    if kind == "sin":
+        v = G * _mat([[x] for x in vec]) * _q(amp)
+        return Term("sin", start, frequency=exact_scalar(get("frequency", 1), f"{field}.frequency"),
+                    phase=exact_scalar(get("phase", 0), f"{field}.phase"), h=v)
+    if kind == "const":
+        return Term("exo", start, H=G * _mat([[x] for x in vec]) * _q(amp), W=_mat([[Fraction(1)]]),
+                    w0=_mat([[Fraction(1)]]))
+    W = _mat(_exact_rows(table["W"], f"{field}.W"))
+    C = _mat(_exact_rows(table["C"], f"{field}.C")) if "C" in table else fmpq_mat(
+        [[1 if i == j else 0 for j in range(W.nrows())] for i in range(W.nrows())])
+    f0 = _mat([[x] for x in _exact_list(table["f0"], f"{field}.f0")])
+    return Term("exo", start, H=G * C * _q(amp), W=W, w0=f0)
+
+
+def _is_zero(M: fmpq_mat) -> bool:
+    return all(M[i, j] == 0 for i in range(M.nrows()) for j in range(M.ncols()))
+
+
+def _sin_groups_vanish(items: list[tuple[Fraction, fmpq_mat]]) -> bool:
+    """``sum_j sin(theta_j) h_j = 0`` for rational ``theta_j`` (Lindemann-Weierstrass)."""
+    groups: dict[Fraction, fmpq_mat] = {}
+    for theta, h in items:
+        if theta == 0:
+            continue
+        key, sign = (theta, 1) if theta > 0 else (-theta, -1)
+        groups[key] = groups[key] + h * sign if key in groups else h * sign
+    return all(_is_zero(h) for h in groups.values())
+
+
+def _exo_value(term: Term, k: int) -> fmpq_mat:
+    w = term.w0
+    for _ in range(k - term.start):
+        w = term.W * w
+    return term.H * w
+
+
+def _vanishes_at(terms: list[Term], k: int) -> bool:
+    active = [t for t in terms if t.start <= k]
+    if any(t.kind == "random" and not _is_zero(t.h) for t in active):
+        return False
+    exo = [_exo_value(t, k) for t in active if t.kind == "exo"]
+    if exo and not _is_zero(sum(exo[1:], exo[0])):
+        return False
+    return _sin_groups_vanish([(t.frequency * k + t.phase, t.h) for t in active if t.kind == "sin"])
+
+
+def _tail_vanishes(terms: list[Term], s: int) -> bool:
+    """Every term active (``k >= s``): identically zero from ``s`` on."""
+    if any(t.kind == "random" and not _is_zero(t.h) for t in terms):
+        return False
+    exo = [t for t in terms if t.kind == "exo"]
+    if exo:
+        states = []
+        for t in exo:
+            w = t.w0
+            for _ in range(s - t.start):
+                w = t.W * w
+            states.append(w)
+        q = sum(t.W.nrows() for t in exo)
+        Wb, w, H = fmpq_mat(q, q), fmpq_mat(q, 1), fmpq_mat(exo[0].H.nrows(), q)
+        at = 0
+        for t, st in zip(exo, states):
+            d = t.W.nrows()
+            for i in range(d):
+                w[at + i, 0] = st[i, 0]
+                for j in range(d):
+                    Wb[at + i, at + j] = t.W[i, j]
+                for r in range(H.nrows()):
+                    H[r, at + i] = t.H[r, i]
+            at += d
+        for _ in range(q):
+            if not _is_zero(H * w):
+                return False
+            w = Wb * w
+    sines: dict[tuple[Fraction, Fraction], fmpq_mat] = {}
+    for t in terms:
+        if t.kind != "sin":
+            continue
+        w_, phi, h = t.frequency, t.phase, t.h
+        if w_ < 0:  # sin(-w k + phi) = -sin(w k - phi)
+            w_, phi, h = -w_, -phi, h * -1
+        if w_ == 0:  # a constant sin(phi) h: transcendental unless phi = 0
+            if phi == 0:
+                continue
+            phi, h = (phi, h) if phi > 0 else (-phi, h * -1)
+        key = (w_, phi)
+        sines[key] = sines[key] + h if key in sines else h
+    return all(_is_zero(h) for h in sines.values())
+
+
+def identically_zero(terms: list[Term]) -> bool:
+    """Whether ``sum_t 1[k >= start_t] term_t(k)`` is zero for every step ``k >= 0``, exactly."""
+    if not terms:
+        return True
+    last = max(t.start for t in terms)
+    first = min(t.start for t in terms)
+    return all(_vanishes_at(terms, k) for k in range(first, last)) and _tail_vanishes(terms, last)
+
+
+def _exact_B(case: Case) -> fmpq_mat:
+    model = case.model
+    return fmpq_mat([[_q(exact_scalar(v, "agents.B")) for v in row]
+                     for row in (model.B_exact if model.B_exact is not None else model.B.tolist())])
+
+
+def _tables(spec: dict[str, Any]) -> list[dict[str, Any]]:
+    raw = spec.get("attack", [])
+    return [raw] if isinstance(raw, dict) else list(raw)
+
+
+def table_agents(table: dict[str, Any]) -> tuple[int, ...]:
+    """0-based agents of one ``[[attack]]`` table."""
+    raw = table["agent"] if isinstance(table["agent"], list) else [table["agent"]]
+    return tuple(int(a) - 1 for a in raw)
+
+
+def listed_agents(spec: dict[str, Any]) -> tuple[int, ...]:
+    """0-based agents named in any ``[[attack]]`` table, sorted."""
+    return tuple(sorted({a for t in _tables(spec) for a in table_agents(t)}))
+
+
+def agent_terms(spec: dict[str, Any], agent: int, channel: str, case: Case | None = None) -> list[Term]:
+    """The exact terms of every table on one agent's channel (actuator through ``B``)."""
+    case = case or Case.from_dict(spec)
+    G = _exact_B(case) if channel == "actuator" else fmpq_mat(
+        [[1 if i == j else 0 for j in range(case.model.n)] for i in range(case.model.n)])
+    return [table_term(t, G, field=f"attack[{i + 1}]") for i, t in enumerate(_tables(spec))
+            if t.get("channel", "actuator") == channel and agent in table_agents(t)]
+
+
+def compromised_agents(spec: dict[str, Any]) -> tuple[int, ...]:
+    """0-based agents the attack affects directly (Def. 2), decided exactly.
+
+    Actuator: ``B u_i^a`` not identically zero; sensor: ``x_i^a`` not identically zero.
+    """
+    case = Case.from_dict(spec)
+    return tuple(a for a in listed_agents(spec)
+                 if any(not identically_zero(agent_terms(spec, a, ch, case)) for ch in ("actuator", "sensor")))
+
+
+def every_listed_agent_compromised(spec: dict[str, Any]) -> bool:
+    """At least one table, and every agent a table names has a nonzero injection (Def. 2)."""
+    listed = listed_agents(spec)
+    return bool(listed) and compromised_agents(spec) == listed
+
+
+def graph_of(spec: dict[str, Any]) -> Digraph:
+    """The digraph of a case: the instance of the claims about graphs alone."""
+    return Case.from_dict(spec).graph
+
+
+def s_identically_zero(spec: dict[str, Any], r: list[Fraction]) -> bool:
+    """``S(k) = sum_j p_1j f_j(k)`` (eq. 20c) identically zero, with ``f`` of eq. (14).
+
+    Sensor attacks enter ``f`` as ``-c (Lhat kron K) x^a`` and ``r^T Lhat = 0``, so only
+    actuator tables contribute: ``S(k) = sum_j r_j u_j^a(k)``.
+    """
+    case = Case.from_dict(spec)
+    I = fmpq_mat([[1 if i == j else 0 for j in range(case.model.m)] for i in range(case.model.m)])
+    terms = [table_term(t, I, weight=r[a], field=f"attack[{i + 1}]")
+             for i, t in enumerate(_tables(spec)) if t.get("channel", "actuator") == "actuator"
+             for a in table_agents(t) if r[a] != 0]
+    return identically_zero(terms)
+
+
+def exact_left_null_vector(g: Digraph) -> list[fmpq]:
+    """``r`` with ``r^T Lhat = 0`` and ``r^T 1 = 1``, exactly (Lemma 1; needs a spanning tree).
+
+    Under Assumption 1 the zero eigenvalue is simple, so dropping one of the dependent
+    equations of ``Lhat^T r = 0`` for the normalization leaves a nonsingular system.
+    """
+    L = exact_normalized_laplacian(g)
+    n = g.n
+    system = fmpq_mat([[L[j, i] for j in range(n)] for i in range(n - 1)] + [[fmpq(1)] * n])
+    rhs = fmpq_mat([[0]] * (n - 1) + [[1]])
+    solution = system.solve(rhs)
+    return [solution[i, 0] for i in range(n)]
+
+
+def s_nonzero(spec: dict[str, Any]) -> bool:
+    """``S(k) != 0`` (eq. 20c): not identically zero, exactly (see :func:`s_identically_zero`)."""
+    r = exact_left_null_vector(graph_of(spec))
+    return not s_identically_zero(spec, [Fraction(int(x.p), int(x.q)) for x in r])
+
+
+#: Def. 2 for every table: an instance whose tables name an agent they do not affect is
+#: the same instance without that agent, which the search draws too, so nothing is lost.
+COMPROMISED_NAME = "every agent an [[attack]] table names is compromised: its injection is not identically zero (Def. 2, exact)"
