@@ -11,12 +11,13 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
 
 from .errors import CaseError
-from .values import choice, integer, matrix, real_scalar, table, vector
+from .values import ExactMatrix, choice, exact_scalar, exact_vector, integer, matrix, real_scalar, table
 
 SIGNALS = ("const", "sin", "imp", "random")
 CHANNELS = ("actuator", "sensor")
@@ -39,6 +40,11 @@ class Signal:
         Dimension of the values (m for an actuator, n for a sensor).
     start : int
         The signal is zero for ``k < start``.
+    amplitude_exact, vector_exact, W_exact, f0_exact, C_exact : optional
+        The exact rationals the user wrote for ``amplitude``, ``vector``, ``W``, ``f0``
+        and ``C`` (decimals as decimals), beside the floats the simulator uses; None
+        when not given in a case table (a float from the Python API counts as its
+        binary value; the default vector is all ones exactly).
     """
 
     kind: str
@@ -52,25 +58,31 @@ class Signal:
     f0: np.ndarray | None = None
     C: np.ndarray | None = None
     seed: int = 0
+    amplitude_exact: Fraction | None = None
+    vector_exact: tuple[Fraction, ...] | None = None
+    W_exact: ExactMatrix | None = None
+    f0_exact: tuple[Fraction, ...] | None = None
+    C_exact: ExactMatrix | None = None
 
     @classmethod
     def from_table(cls, spec: dict[str, Any], dim: int, field: str, default_seed: int = 0) -> Signal:
         """Validate a signal table (the keys of an ``[[attack]]`` or ``reference``)."""
         kind = choice(spec.get("signal"), f"{field}.signal", SIGNALS)
         get = spec.get
-        vec = vector(get("vector"), f"{field}.vector", dim) if "vector" in spec else np.ones(dim)
-        W = f0 = C = None
+        vec_exact = exact_vector(get("vector"), f"{field}.vector", dim) if "vector" in spec else (Fraction(1),) * dim
+        W = f0 = C = W_exact = f0_exact = C_exact = None
         if kind == "imp":
             for key in ("W", "f0"):
                 if key not in spec:
                     raise CaseError(f"{field}.{key}", "missing; an imp signal needs W and f0 (f(start) = C f0, f(k+1) = W f(k))")
-            W, _ = matrix(spec["W"], f"{field}.W")
+            W, W_exact = matrix(spec["W"], f"{field}.W", exact=True)
             q = W.shape[0]
             if W.shape[1] != q:
                 raise CaseError(f"{field}.W", f"has shape {W.shape[0]} x {W.shape[1]}; expected a square matrix")
-            f0 = vector(spec["f0"], f"{field}.f0", q)
+            f0_exact = exact_vector(spec["f0"], f"{field}.f0", q)
+            f0 = np.array([float(v) for v in f0_exact])
             if "C" in spec:
-                C, _ = matrix(spec["C"], f"{field}.C")
+                C, C_exact = matrix(spec["C"], f"{field}.C", exact=True)
                 if C.shape != (dim, q):
                     raise CaseError(f"{field}.C", f"has shape {C.shape[0]} x {C.shape[1]}; expected {dim} x {q}")
             elif q != dim:
@@ -78,18 +90,24 @@ class Signal:
         for unused in ("W", "f0", "C"):
             if kind != "imp" and unused in spec:
                 raise CaseError(f"{field}.{unused}", f"is only used by signal = \"imp\"; found signal = {kind!r}")
+        amplitude = exact_scalar(get("amplitude", 1), f"{field}.amplitude")
         return cls(
             kind,
             dim,
-            amplitude=real_scalar(get("amplitude", 1.0), f"{field}.amplitude"),
+            amplitude=float(amplitude),
             frequency=real_scalar(get("frequency", 1.0), f"{field}.frequency"),
             phase=real_scalar(get("phase", 0.0), f"{field}.phase"),
-            vector=vec,
+            vector=np.array([float(v) for v in vec_exact]),
             start=integer(get("start", 0), f"{field}.start", minimum=0),
             W=W,
             f0=f0,
             C=C,
             seed=integer(get("seed", default_seed), f"{field}.seed", minimum=0),
+            amplitude_exact=amplitude,
+            vector_exact=vec_exact,
+            W_exact=W_exact,
+            f0_exact=f0_exact,
+            C_exact=C_exact,
         )
 
     def stream(self, rows: int = 1) -> Iterator[np.ndarray]:

@@ -95,16 +95,27 @@ def matrix(value: Any, field: str, *, exact: bool = False) -> tuple[np.ndarray, 
     return array, (tuple(rows) if exact else None)
 
 
-def vector(value: Any, field: str, length: int | None = None) -> np.ndarray:
-    """Parse a 1-D real vector, optionally of a required ``length``."""
+def exact_vector(value: Any, field: str, length: int | None = None) -> tuple[Fraction, ...]:
+    """Parse a 1-D real vector as exact rationals, optionally of a required ``length``.
+
+    Raises
+    ------
+    CaseError
+        If ``value`` is not a non-empty list of finite real numbers of ``length`` entries.
+    """
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if not isinstance(value, (list, tuple)) or not value:
         raise CaseError(field, f"expected a non-empty list of numbers; found {_describe(value)}")
-    out = np.array([real_scalar(v, f"{field}[{i + 1}]") for i, v in enumerate(value)], dtype=float)
-    if length is not None and out.size != length:
-        raise CaseError(field, f"has {out.size} entries; expected {length}")
+    out = tuple(exact_scalar(v, f"{field}[{i + 1}]") for i, v in enumerate(value))
+    if length is not None and len(out) != length:
+        raise CaseError(field, f"has {len(out)} entries; expected {length}")
     return out
+
+
+def vector(value: Any, field: str, length: int | None = None) -> np.ndarray:
+    """Parse a 1-D real vector, optionally of a required ``length`` (see :func:`exact_vector`)."""
+    return np.array([float(v) for v in exact_vector(value, field, length)], dtype=float)
 
 
 def integer(value: Any, field: str, *, minimum: int | None = None) -> int:

@@ -9,16 +9,25 @@ eigenvalues are those of the followers' pinned Laplacian.
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
 from sim import Case, augmented_graph
 
 from .consensus import check_modes, consensus_verdict_from
-from .dare import dare_verdict, solve_riccati
+from .dare import dare_verdict, design_riccati
 from .hinf import hinf_verdict
-from .kernel import SCHUR_MARGIN
-from .loop import attack_columns, loop_gains, loop_laplacian, resilient_loop
+from .kernel import SCHUR_MARGIN, schur_certificate, to_fmpq_mat
+from .loop import (
+    MAX_EXACT_LOOP_STATES,
+    attack_columns,
+    dc_gain,
+    exact_loop_laplacian,
+    exact_resilient_loop,
+    loop_laplacian,
+    loop_states,
+)
 from .region import admissible_c, sync_region_verdict
 from .spectrum import laplacian_modes
 from .theorem5 import theorem5_verdict
@@ -30,24 +39,40 @@ CHECK_IDS = ("dare", "consensus", "sync-region", "compensator", "theorem-5-condi
 def compensator_verdict(case: Case) -> Verdict:
     """The ``compensator`` check: the resilient loop on ``(x - xhat, d)`` is Schur.
 
+    The loop matrix is built exactly from ``A``, ``B``, ``K``, ``c``, ``theta`` as the
+    user wrote them and the exact ``Lhat`` (:func:`verify.loop.exact_resilient_loop`),
+    and the kernel decides on it; the DC gains in the evidence are float estimates.
+
     ``proved``: certified Schur, so ``x - xhat -> 0`` without attack and stays bounded
     under every bounded attack; ``refuted``: some eigenvalue rigorously outside the unit
     circle; ``inconclusive``: a radius within the margin of 1 (for a marginally stable A
     without a leader, A's eigenvalues are eigenvalues of the loop, on the consensus
-    direction the compensator cannot see).
+    direction the compensator cannot see), or a loop of more than
+    :data:`verify.loop.MAX_EXACT_LOOP_STATES` states, too large for the exact check.
     """
     design = case.design
-    loop = resilient_loop(design, loop_laplacian(case))
-    attacks = [(a.channel, a.agents) for a in case.attacks] or [("actuator", tuple(range(loop.lhat.shape[0])))]
+    if design.compensator is None:
+        raise ValueError("case.design has no [compensator]; expected one for the compensator check")
+    states = loop_states(design, case.graph.n)
+    evidence: dict[str, Any] = {"theta": design.compensator.theta, "states": states,
+                                "exactness": "A, B, K, c, theta as written (a DARE gain K as its floats' "
+                                             "binary values); Lhat exact from the edge weights"}
+    tolerance = {"schur_margin": SCHUR_MARGIN, "max_exact_states": MAX_EXACT_LOOP_STATES}
+    if states > MAX_EXACT_LOOP_STATES:
+        return Verdict(Status.INCONCLUSIVE, "compensator", "check",
+                       f"The resilient loop has {states} states, too large for the exact check "
+                       f"(at most {MAX_EXACT_LOOP_STATES}): its stability is not decided.",
+                       evidence, cases=0, tolerance=tolerance)
+    loop = exact_resilient_loop(design, exact_loop_laplacian(case))
+    schur = schur_certificate(to_fmpq_mat(loop.M, "M"), name="M")
+    attacks = [(a.channel, a.agents) for a in case.attacks] or [("actuator", tuple(range(case.graph.n)))]
     gains = []
-    schur = None
     for channel, agents in attacks:
         dim = design.model.m if channel == "actuator" else design.model.n
-        g = loop_gains(loop, attack_columns(loop, channel, agents, dim))
-        schur = g.schur
+        E = attack_columns(loop, channel, agents, dim)
         gains.append({"attack": f"{channel} on {', '.join(str(a + 1) for a in agents)}",
-                      "dc_gain_to_x_minus_xhat": g.dc_error, "dc_gain_to_eps": g.dc_eps})
-    assert schur is not None
+                      "dc_gain_to_x_minus_xhat": dc_gain(loop.M, E, loop.C_error),
+                      "dc_gain_to_eps": dc_gain(loop.M, E, loop.C_eps)})
     if schur.certified:
         status = Status.PROVED
         summary = (f"The resilient loop (x - xhat, d) is Schur (spectral radius <= {schur.radius_upper:.6g}): "
@@ -59,9 +84,8 @@ def compensator_verdict(case: Case) -> Verdict:
         status = Status.INCONCLUSIVE
         summary = (f"The resilient loop has spectral radius in [{schur.radius_lower:.6g}, {schur.radius_upper:.6g}], "
                    "on the unit circle within the margin: boundedness under attack is not certified.")
-    return Verdict(status, "compensator", "check", summary,
-                   {"theta": design.compensator.theta, "loop": schur.to_dict(), "states": loop.M.shape[0], "gains": gains},
-                   cases=1, tolerance={"schur_margin": SCHUR_MARGIN})
+    evidence.update(loop=schur.to_dict(), gains=gains)
+    return Verdict(status, "compensator", "check", summary, evidence, cases=1, tolerance=tolerance)
 
 
 def certify(case: Case) -> list[Verdict]:
@@ -72,7 +96,7 @@ def certify(case: Case) -> list[Verdict]:
     verdicts = []
     sol = None
     if design.dare is not None:
-        sol = solve_riccati(design.model.A, design.model.B, design.dare.Q, design.dare.R)
+        sol = design_riccati(design)
         verdicts.append(dare_verdict(sol))
     spectrum, checks = check_modes(design, laplacian_modes(graph))
     verdicts.append(consensus_verdict_from(design, spectrum, checks, leader=case.leader is not None))

@@ -16,14 +16,21 @@ from .verdict import Status, Verdict
 def exact_design_matrices(design: Design) -> tuple[Any, Any, Fraction]:
     """The exact ``A``, ``B K`` and ``c`` of a design.
 
-    ``A`` and ``B`` are the exact values the user wrote (decimals as decimals); ``K``
-    and ``c`` are the binary values of their floats (a DARE gain is a float result).
+    ``A``, ``B``, ``K`` and ``c`` are the exact values the user wrote (decimals as
+    decimals: ``"0.65"`` is 13/20), kept by :class:`sim.AgentModel` and
+    :class:`sim.Design`. A DARE gain ``K`` is a floating-point result, so its binary
+    value is taken, and so is any value given as a float through the Python API.
+
+    Returns
+    -------
+    (fmpq_mat, fmpq_mat, Fraction)
+        ``A`` (n x n), the product ``B K`` (n x n, exact) and ``c``.
     """
     model = design.model
     A = to_fmpq_mat(model.A_exact if model.A_exact is not None else model.A, "A")
     B = to_fmpq_mat(model.B_exact if model.B_exact is not None else model.B, "B")
-    K = to_fmpq_mat(design.K, "K")
-    return A, B * K, Fraction(design.c)
+    K = to_fmpq_mat(design.K_exact if design.K_exact is not None else design.K, "K")
+    return A, B * K, design.c_exact if design.c_exact is not None else Fraction(design.c)
 
 
 def agent_labels(agents: tuple[int, ...], leader: bool) -> list[int]:
@@ -120,7 +127,7 @@ def consensus_verdict_from(
             "zero_simple": spectrum.zero_simple,
             "spectrum_method": spectrum.method,
             "modes": [mode_evidence(ch, design.c, leader) for ch in checks],
-            "exactness": "A, B as written; K and c as the binary values of their floats",
+            "exactness": "A, B, K and c as written (a DARE gain K as the binary values of its floats)",
         },
         cases=len(checks),
         counterexample=None,

@@ -4,17 +4,24 @@ scipy's ``solve_discrete_are`` proposes ``P1``; the kernel certifies that ``P1 >
 and that ``A - B K`` is Schur. A zero residual alone proves nothing: for ``Q = 0`` scipy
 returns ``P = 0`` with zero residual and a closed loop of spectral radius exactly 1 (for
 a marginally stable ``A``), which is detected here and never certified.
+
+``A``, ``B``, ``Q1``, ``R1`` enter every check exactly as given (a design's values as
+the user wrote them, see :func:`design_riccati`); scipy sees their rounded floats, and
+the proposed ``P1`` and ``K`` are checked as the binary values of their floats.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
 
 import numpy as np
+from flint import fmpq_mat
 
-from sim import DareGain, riccati_gain
+from sim import DareGain, Design, riccati_gain
 
-from .kernel import SCHUR_MARGIN, SchurCertificate, is_positive_definite_exact, schur_certificate
+from .kernel import SCHUR_MARGIN, SchurCertificate, is_positive_definite_exact, schur_certificate, to_fmpq_mat
 from .verdict import Status, Tolerance, Verdict
 
 #: Residual tolerance of the DARE, relative to the size of its terms.
@@ -30,18 +37,21 @@ class RiccatiSolution:
     P, K : numpy.ndarray
         ``P1`` and ``K = (R1 + B^T P1 B)^-1 B^T P1 A``.
     residual : float
-        1-norm of ``A^T P A - P - A^T P B Rbar^-1 B^T P A + Q`` (the standard DARE).
+        1-norm of ``A^T P A - P - A^T P B Rbar^-1 B^T P A + Q`` (the standard DARE),
+        computed exactly (``P`` as its binary floats, ``A``, ``B``, ``Q``, ``R`` as given)
+        and rounded; ``inf`` if ``Rbar`` is singular.
     residual_as_printed : float
         1-norm of ``A^T P A - P - A^T P B Rbar^-1 B^T P A - Q``: (d8) as the paper prints
-        it, with ``= Q1`` on the right.
+        it, with ``= Q1`` on the right (computed the same way).
     scale : float
         1-norm of the terms, the scale of the tolerance.
     closed_loop : SchurCertificate
-        The kernel's decision on ``A - B K``.
+        The kernel's decision on ``A - B K`` (exact ``A``, ``B``; ``K`` as its floats).
     p_positive_definite : bool
         ``P1 > 0`` decided exactly (on the binary values of its entries).
     weights_positive_definite : bool
-        ``Q1 > 0`` and ``R1 > 0`` decided exactly: (d7)-(d8) assume both.
+        ``Q1`` and ``R1`` exactly symmetric and positive definite, as given: (d7)-(d8)
+        assume both.
     """
 
     P: np.ndarray
@@ -59,32 +69,79 @@ class RiccatiSolution:
         return self.residual <= DARE_TOLERANCE.bound(self.scale)
 
 
-def solve_riccati(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray) -> RiccatiSolution:
+def _fraction(x: Any) -> Fraction:
+    return Fraction(int(x.p), int(x.q))
+
+
+def _floats(X: fmpq_mat) -> np.ndarray:
+    """The entries rounded to the nearest floats."""
+    return np.array([[float(_fraction(X[i, j])) for j in range(X.ncols())] for i in range(X.nrows())], dtype=float)
+
+
+def _norm1(X: fmpq_mat) -> float:
+    """The 1-norm (largest column sum of moduli), exactly and then rounded."""
+    return float(max(sum(abs(_fraction(X[i, j])) for i in range(X.nrows())) for j in range(X.ncols())))
+
+
+def _symmetric_pd(X: fmpq_mat, name: str) -> bool:
+    return X.nrows() == X.ncols() and X.transpose() == X and is_positive_definite_exact(X, name)
+
+
+def solve_riccati(A: Any, B: Any, Q: Any, R: Any) -> RiccatiSolution:
     """Solve (d8) with scipy and check the answer rigorously.
+
+    Parameters
+    ----------
+    A, B, Q, R : array_like
+        ``n x n``, ``n x m``, ``n x n``, ``m x m``, in any form
+        :func:`verify.kernel.to_fmpq_mat` reads: the checks use these exact values
+        (floats as their binary values, ``Fraction`` entries as written), scipy their
+        rounded floats.
 
     Raises
     ------
     numpy.linalg.LinAlgError, ValueError
         When scipy finds no stabilizing solution.
+    verify.kernel.KernelError
+        When a matrix is not a finite real matrix.
     """
-    gain: DareGain = riccati_gain(A, B, Q, R)
+    Ax, Bx, Qx, Rx = (to_fmpq_mat(X, name) for X, name in ((A, "A"), (B, "B"), (Q, "Q"), (R, "R")))
+    gain: DareGain = riccati_gain(_floats(Ax), _floats(Bx), _floats(Qx), _floats(Rx))
     P, K = gain.P, gain.K
-    rbar = R + B.T @ P @ B
-    core = A.T @ P @ A - P - A.T @ P @ B @ np.linalg.solve(rbar, B.T @ P @ A)
-    scale = float(np.linalg.norm(A.T @ P @ A, 1) + np.linalg.norm(P, 1) + np.linalg.norm(Q, 1))
+    Pq, Kq = to_fmpq_mat(P, "P1"), to_fmpq_mat(K, "K")
+    AtPA = Ax.transpose() * Pq * Ax
+    BtPA = Bx.transpose() * Pq * Ax
+    try:
+        core = AtPA - Pq - BtPA.transpose() * (Rx + Bx.transpose() * Pq * Bx).solve(BtPA)
+        residual, residual_printed = _norm1(core + Qx), _norm1(core - Qx)
+    except ZeroDivisionError:  # Rbar singular
+        residual = residual_printed = float("inf")
     return RiccatiSolution(
         P=P,
         K=K,
-        residual=float(np.linalg.norm(core + Q, 1)),
-        residual_as_printed=float(np.linalg.norm(core - Q, 1)),
-        scale=scale,
-        closed_loop=schur_certificate(A - B @ K),
+        residual=residual,
+        residual_as_printed=residual_printed,
+        scale=_norm1(AtPA) + _norm1(Pq) + _norm1(Qx),
+        closed_loop=schur_certificate(Ax - Bx * Kq, name="A - BK"),
         p_positive_definite=is_positive_definite_exact(P, "P1"),
-        weights_positive_definite=is_positive_definite_exact((Q + Q.T) / 2, "Q1")
-        and is_positive_definite_exact((R + R.T) / 2, "R1")
-        and np.array_equal(Q, Q.T)
-        and np.array_equal(R, R.T),
+        weights_positive_definite=_symmetric_pd(Qx, "Q1") and _symmetric_pd(Rx, "R1"),
     )
+
+
+def design_riccati(design: Design) -> RiccatiSolution:
+    """:func:`solve_riccati` on a DARE design's ``A``, ``B``, ``Q1``, ``R1`` as written.
+
+    Raises
+    ------
+    ValueError
+        If the design's gain is not from (d7)-(d8).
+    """
+    if design.dare is None:
+        raise ValueError("design.dare is None; expected a DARE design (Q, R given)")
+    model, dare = design.model, design.dare
+    pick = [(exact if exact is not None else value) for exact, value in (
+        (model.A_exact, model.A), (model.B_exact, model.B), (dare.Q_exact, dare.Q), (dare.R_exact, dare.R))]
+    return solve_riccati(*pick)
 
 
 def dare_verdict(sol: RiccatiSolution) -> Verdict:

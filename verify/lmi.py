@@ -23,6 +23,7 @@ from typing import Any
 
 import cvxpy as cp
 import numpy as np
+from flint import fmpq_mat
 
 from verify.kernel import (
     SCHUR_MARGIN,
@@ -426,8 +427,9 @@ def is_brl_certificate(A: Any, B: Any, C: Any, D: Any, P: Any, gamma: float) -> 
     Parameters
     ----------
     A, B, C, D : array_like
-        Real matrices of shapes (n, n), (n, m), (p, n), (p, m), taken as exact binary
-        floats.
+        Real matrices of shapes (n, n), (n, m), (p, n), (p, m), in any form
+        :func:`verify.kernel.to_fmpq_mat` reads: floats are taken as their exact binary
+        values, ``Fraction``, ``fmpq_mat`` and decimal strings exactly.
     P : array_like
         An exactly symmetric (n, n) matrix (see :func:`rationalize_symmetric`).
     gamma : float
@@ -443,15 +445,15 @@ def is_brl_certificate(A: Any, B: Any, C: Any, D: Any, P: Any, gamma: float) -> 
     ValueError
         On mismatched shapes, non-finite entries or a P that is not exactly symmetric.
     """
-    A, B, C, D = _system(A, B, C, D)
+    A, B, C, D = _exact_system(A, B, C, D)
     Pf = _real_matrix(P, "P")
-    n, m = B.shape
+    n, m = B.nrows(), B.ncols()
     if Pf.shape != (n, n):
         raise ValueError(f"P has shape {Pf.shape}; expected ({n}, {n}) like A")
     if not math.isfinite(gamma):
         raise ValueError(f"gamma is {gamma!r}; expected a finite number")
-    E = to_fmpq_mat(np.hstack([A, B]), "[A B]")
-    F = to_fmpq_mat(np.hstack([C, D]), "[C D]")
+    E = _hstack_exact(A, B)
+    F = _hstack_exact(C, D)
     Pq = to_fmpq_mat(Pf, "P")
     S = to_fmpq_mat(np.pad(Pf, ((0, m), (0, m))), "diag(P, 0)")
     G = to_fmpq_mat(np.diag([0.0] * n + [float(gamma)] * m), "diag(0, gamma I)")
@@ -468,11 +470,14 @@ def hinf_norm_brl(
     inflation: float = 1e-6,
     points: int = 2000,
     solver_settings: Mapping[str, Any] | None = None,
+    exact: tuple[Any, Any, Any, Any] | None = None,
 ) -> HinfResult:
     """Certify an upper bound on the l2 gain by the bounded real lemma; sweep a lower bound.
 
     1. :func:`hinf_norm_sweep` gives the lower bound; the kernel's
        ``schur_certificate(A)`` must certify A Schur, else the LMI is not run.
+       With `exact`, the kernel's checks (this one and step 3) are made on the exact
+       system, the floats only feed the sweep and the solver.
     2. With input and output scaled by powers of two ``beta ~ ||B||`` and
        ``kappa ~ ||[C, D/beta]||`` (exact, and it keeps the data of order 1), Clarabel
        solves ``minimize g`` subject to ``L(P, g) <= -margin diag(P, g I)`` and
@@ -503,6 +508,11 @@ def hinf_norm_brl(
         Grid size of the sweep.
     solver_settings : mapping, optional
         Clarabel settings, e.g. ``{"max_iter": 50}``.
+    exact : tuple of four array_like, optional
+        The system the certificate is about, ``(A, B, C, D)`` in any form
+        :func:`verify.kernel.to_fmpq_mat` reads (e.g. ``fmpq_mat`` of a design's values
+        as written), of the same shapes as the floats; by default the binary values of
+        the floats ``A, B, C, D``.
 
     Returns
     -------
@@ -519,8 +529,13 @@ def hinf_norm_brl(
         raise ValueError(f"margin is {margin!r}; expected a number in (0, 1)")
     if not (math.isfinite(inflation) and inflation >= 0):
         raise ValueError(f"inflation is {inflation!r}; expected a finite number >= 0")
+    checked = (A, B, C, D) if exact is None else _exact_system(*exact)
+    if exact is not None:
+        for name, X, Y in zip("ABCD", (A, B, C, D), checked):
+            if (Y.nrows(), Y.ncols()) != X.shape:
+                raise ValueError(f"exact {name} has shape ({Y.nrows()}, {Y.ncols()}); expected {X.shape} like {name}")
     sweep = hinf_norm_sweep(A, B, C, D, points)
-    schur = schur_certificate(A, name="A")
+    schur = schur_certificate(checked[0], name="A")
     method = "bounded real lemma (cvxpy + Clarabel), exact rational re-check; frequency sweep lower bound"
 
     def result(status: Status, solver_status: str, detail: str, gamma: float | None = None,
@@ -555,7 +570,7 @@ def hinf_norm_brl(
         if gamma is None:
             tried.append(f"{coordinates}: solver status {outcome.solver_status} is not OPTIMAL")
         elif not (math.isfinite(gamma) and np.all(np.isfinite(P_cert))
-                  and is_brl_certificate(A, B, C, D, P_cert, gamma)):
+                  and is_brl_certificate(*checked, P_cert, gamma)):
             tried.append(f"{coordinates}: the {_RATIONAL_BITS}-bit rational P with gamma = {gamma!r} "
                          "failed the exact BRL check")
         elif gamma < sweep.gamma_lower:
@@ -597,6 +612,28 @@ def _system(A: Any, B: Any, C: Any, D: Any) -> tuple[np.ndarray, np.ndarray, np.
     if D.shape != (C.shape[0], B.shape[1]):
         raise ValueError(f"D has shape {D.shape}; expected {(C.shape[0], B.shape[1])} (rows of C, columns of B)")
     return A, B, C, D
+
+
+def _exact_system(A: Any, B: Any, C: Any, D: Any) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat, fmpq_mat]:
+    """The system as exact rational matrices, with the shape checks of :func:`_system`."""
+    A, B, C, D = (to_fmpq_mat(X, name) for X, name in ((A, "A"), (B, "B"), (C, "C"), (D, "D")))
+    n = A.nrows()
+    if A.ncols() != n:
+        raise ValueError(f"A has shape ({n}, {A.ncols()}); expected a square matrix")
+    if B.nrows() != n:
+        raise ValueError(f"B has {B.nrows()} rows; expected {n} (rows of A)")
+    if C.ncols() != n:
+        raise ValueError(f"C has {C.ncols()} columns; expected {n} (columns of A)")
+    if (D.nrows(), D.ncols()) != (C.nrows(), B.ncols()):
+        raise ValueError(f"D has shape ({D.nrows()}, {D.ncols()}); expected ({C.nrows()}, {B.ncols()}) "
+                         "(rows of C, columns of B)")
+    return A, B, C, D
+
+
+def _hstack_exact(X: fmpq_mat, Y: fmpq_mat) -> fmpq_mat:
+    """``[X Y]`` exactly (equal numbers of rows)."""
+    return fmpq_mat([[X[i, j] for j in range(X.ncols())] + [Y[i, j] for j in range(Y.ncols())]
+                     for i in range(X.nrows())])
 
 
 def _brl_proposal(

@@ -69,3 +69,22 @@ def test_every_proved_mode_agrees_with_50_digits(n: int, seed: int, c: float, mo
         assert numeric < 1
     if v.status is Status.REFUTED:
         assert numeric > 1
+
+
+def test_exact_design_matrices_are_the_decimals_as_written(tmp_path) -> None:
+    from fractions import Fraction
+
+    from flint import fmpq, fmpq_mat
+
+    from sim import load_case
+    from verify.consensus import exact_design_matrices
+
+    path = tmp_path / "design.toml"
+    path.write_text('[agents]\nA = [[0.65, 0.54], [0.21, 1.48]]\nB = [[0.08], [0.13]]\n[graph]\nedges = [[1, 2]]\n'
+                    "[gain]\nK = [[0.65, -1.1]]\nc = 0.3\n", encoding="utf-8")
+    A, BK, c = exact_design_matrices(load_case(path).design)
+    assert c == Fraction(3, 10) and c != Fraction(0.3)
+    assert A[0, 0] == fmpq(13, 20)
+    B, K = fmpq_mat([[fmpq(2, 25)], [fmpq(13, 100)]]), fmpq_mat([[fmpq(13, 20), fmpq(-11, 10)]])
+    assert BK == B * K
+    assert BK[0, 0] == fmpq(13, 250)  # 0.08 * 0.65 exactly, not the product of two binary floats

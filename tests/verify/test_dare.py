@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -84,3 +86,39 @@ def test_proved_designs_re_verify(n: int, m: int, seed: int) -> None:
         assert schur_certificate(A - B @ sol.K).certified
         assert np.min(np.linalg.eigvalsh(sol.P)) > 0
         assert np.max(np.abs(np.linalg.eigvals(A - B @ sol.K))) < 1
+
+
+def test_design_riccati_checks_the_weights_and_system_as_written(tmp_path) -> None:
+    from fractions import Fraction
+
+    import sympy as sp
+
+    from sim import load_case
+    from verify.dare import design_riccati
+    from verify.kernel import to_fmpq_mat
+
+    path = tmp_path / "design.toml"
+    path.write_text('[agents]\nA = [[0.65, 0.54], [0.21, 1.48]]\nB = [[0.08], [0.13]]\n[graph]\nedges = [[1, 2]]\n'
+                    '[gain]\nQ = [[1.5, 0.1], [0.1, 2.0]]\nR = [[0.7]]\nc = 1\n', encoding="utf-8")
+    d = load_case(path).design
+    sol = design_riccati(d)
+    assert dare_verdict(sol).status is Status.PROVED and sol.weights_positive_definite
+    A = sp.Matrix([[sp.Rational(13, 20), sp.Rational(27, 50)], [sp.Rational(21, 100), sp.Rational(37, 25)]])
+    B = sp.Matrix([[sp.Rational(2, 25)], [sp.Rational(13, 100)]])
+    Q, R = sp.Matrix([[sp.Rational(3, 2), sp.Rational(1, 10)], [sp.Rational(1, 10), 2]]), sp.Matrix([[sp.Rational(7, 10)]])
+    P = sp.Matrix(2, 2, lambda i, j: sp.Rational(Fraction(float(sol.P[i, j]))))
+    K = sp.Matrix(1, 2, lambda i, j: sp.Rational(Fraction(float(sol.K[i, j]))))
+    res = A.T * P * A - P - A.T * P * B * (R + B.T * P * B).inv() * B.T * P * A + Q
+    exact_norm = max(sum(abs(res[i, j]) for i in range(2)) for j in range(2))
+    assert sol.residual == float(exact_norm)
+    assert sol.closed_loop == schur_certificate(to_fmpq_mat([[Fraction(str(x)) for x in row] for row in (A - B * K).tolist()]),
+                                                name="A - BK")
+    assert np.array_equal(sol.K, d.K)  # the design's gain is the one checked
+
+
+def test_a_weight_that_is_not_exactly_symmetric_is_not_certified() -> None:
+    m = AgentModel.named("oscillator")
+    Q = [[Fraction(1), Fraction(1, 10)], [Fraction(1, 10) + Fraction(1, 10**20), Fraction(1)]]
+    sol = solve_riccati(m.A_exact, m.B_exact, Q, [[Fraction(1)]])
+    assert not sol.weights_positive_definite
+    assert dare_verdict(sol).status is Status.INCONCLUSIVE

@@ -370,3 +370,17 @@ def test_results_are_json_evidence() -> None:
     for r in (lyapunov_lmi([[0.5]]), hinf_norm_brl([[0.5]], [[1.0]], [[1.0]], [[0.0]])):
         d = json.loads(json.dumps(to_jsonable(r.to_dict()), allow_nan=False))
         assert d["status"] == "proved" and d["solver_status"] == "optimal"
+
+
+def test_brl_decides_on_the_exact_system_not_the_floats() -> None:
+    floats = ([[0.5]], [[1.0]], [[1.0]], [[0.0]])
+    r = hinf_norm_brl(*floats, exact=([[Fraction(1)]], [[1]], [[1]], [[0]]))  # exact A = 1: not Schur
+    assert (r.status, r.solver_status, r.gamma_upper) == (Status.INCONCLUSIVE, NOT_RUN, None)
+    assert not r.schur.certified
+    exact = ([["0.5000000001"]], [[1]], [[1]], [[0]])  # gain 1 / (1 - a), just above 2
+    r = hinf_norm_brl(*floats, exact=exact)
+    assert r.status is Status.PROVED  # the solver's inflated bound for a = 0.5 also covers the exact system
+    assert is_brl_certificate(*exact, r.P, r.gamma_upper)
+    assert Fraction(r.gamma_upper) > 1 / (1 - Fraction("0.5000000001"))
+    with pytest.raises(ValueError, match=r"exact A has shape \(2, 2\); expected \(1, 1\) like A"):
+        hinf_norm_brl(*floats, exact=(np.eye(2) / 2, [[1], [1]], [[1, 1]], [[0]]))

@@ -41,3 +41,21 @@ def test_dc_gain_predicts_the_steady_error() -> None:
     steady = np.linalg.solve(np.eye(loop.M.shape[0]) - loop.M, E @ (5.0 * np.ones(2)))[:20]
     assert np.allclose(steady, (traj.x[-1] - traj.xhat[-1]).ravel(), atol=1e-8)
     assert np.linalg.norm(steady) <= gains.dc_error * np.linalg.norm(5.0 * np.ones(2)) + 1e-9
+
+
+def test_exact_loop_holds_the_values_as_written() -> None:
+    from decimal import Decimal
+    from fractions import Fraction
+
+    from verify.loop import exact_loop_laplacian, exact_resilient_loop
+
+    spec = {**SPEC, "compensator": {"theta": Decimal("0.3")}}  # as read from TOML
+    case = Case.from_dict(spec)
+    exact = exact_resilient_loop(case.design, exact_loop_laplacian(case))
+    floats = resilient_loop(case.design, loop_laplacian(case))
+    assert exact.exact and not floats.exact
+    N, n = 5, 4
+    assert exact.M[N * n, N * n] == Fraction(3, 10) != Fraction(0.3)  # theta as written
+    assert Case.from_dict(SPEC).design.compensator.theta_exact == Fraction(0.3)  # a Python float: its binary value
+    assert np.allclose(exact.M.astype(float), floats.M, rtol=0, atol=1e-12 * np.abs(floats.M).max())
+    assert np.array_equal(exact.lhat.astype(float), floats.lhat)

@@ -1,0 +1,155 @@
+"""``certify``'s compensator check decides on the exact loop of the design as written.
+
+The designs are the issue's family: ``A = [[a, 1], [b, d]]`` with eigenvalues ``1 + delta``
+and ``mu`` (``d = 1 + delta + mu - a``, ``b = a d - (1 + delta) mu``), ``B = I``,
+``K = A - s I`` on the graph ``path:2``. Without a leader A's eigenvalues are eigenvalues
+of the loop, so ``delta = 0`` gives spectral radius exactly 1, which no float loop can
+carry (the entries are of size 1e6). Each design is written as TOML and read with
+:func:`sim.load_case`, so its decimals flow as written; the expected status comes from
+an independent exact computation (sympy: the loop from the decimals, its characteristic
+polynomial factored over the rationals, each factor's roots to 40 digits).
+"""
+
+from __future__ import annotations
+
+import tempfile
+import tomllib
+from decimal import Decimal, localcontext
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sim import Case, load_case
+from verify import Status
+from verify.certify import certify, compensator_verdict
+from verify.loop import MAX_EXACT_LOOP_STATES
+
+REPRO = """[agents]
+A = [[1000.9, 1.0], [-1000599.93, -999.7]]
+B = [[1, 0], [0, 1]]
+[graph]
+name = "path:2"
+[gain]
+K = [[1000.4, 1.0], [-1000599.93, -1000.2]]
+c = 2
+[compensator]
+theta = 0.3
+"""
+
+
+def _design_toml(a: str, mu: str, delta: str, s: str = "0.5", c: str = "2", theta: str = "0.3") -> str:
+    with localcontext() as ctx:
+        ctx.prec = 200
+        A, M, lam, S = Decimal(a), Decimal(mu), 1 + Decimal(delta), Decimal(s)
+        d = lam + M - A
+        b = A * d - lam * M
+        f = lambda x: format(x, "f")  # noqa: E731  plain digits, exact
+        return (f"[agents]\nA = [[{f(A)}, 1.0], [{f(b)}, {f(d)}]]\nB = [[1, 0], [0, 1]]\n"
+                f"[graph]\nname = \"path:2\"\n[gain]\nK = [[{f(A - S)}, 1.0], [{f(b)}, {f(d - S)}]]\nc = {c}\n"
+                f"[compensator]\ntheta = {theta}\n")
+
+
+def _load(tmp_path: Path, text: str, name: str = "design.toml") -> Case:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return load_case(path)
+
+
+def _exact_radius_status(text: str, case: Case) -> Status:
+    """The status the compensator check must give, from sympy on the decimals as written
+    (the graph's weights from ``case``)."""
+    spec = tomllib.loads(text, parse_float=lambda x: sp.Rational(x))
+    A = sp.Matrix(spec["agents"]["A"])
+    B = sp.Matrix(spec["agents"]["B"])
+    K = sp.Matrix(spec["gain"]["K"])
+    c = sp.Rational(spec["gain"]["c"])
+    theta = sp.Rational(spec["compensator"]["theta"])
+    adj = sp.Matrix([[sp.Rational(Fraction(float(x))) for x in row] for row in case.graph.adjacency.toarray()])
+    N = adj.shape[0]
+    D = sp.diag(*[sum(adj.row(i)) for i in range(N)])
+    lhat = (sp.eye(N) + D).inv() * (D - adj)
+    n, m = A.shape[0], B.shape[1]
+    kron = sp.kronecker_product
+    M = sp.Matrix(sp.BlockMatrix([
+        [kron(sp.eye(N), A) - c * kron(lhat, B * K), -kron(sp.eye(N), B)],
+        [theta * c * kron(lhat, K), theta * sp.eye(N * m)],
+    ]))
+    assert M.shape == (N * (n + m), N * (n + m))
+    lam = sp.Symbol("lam")
+    factors = sp.factor_list(M.charpoly(lam).as_expr(), lam)[1]
+    radius = max(abs(r) for f, _ in factors for r in sp.Poly(f, lam).nroots(n=40, maxsteps=500))
+    if abs(radius - 1) < sp.Float("1e-30", 40):
+        return Status.INCONCLUSIVE  # exactly on the unit circle: the kernel never decides
+    assert abs(radius - 1) > sp.Float("1e-11", 40), "keep the designs out of the kernel's margin band"
+    return Status.REFUTED if radius > 1 else Status.PROVED
+
+
+def test_reproduction_is_inconclusive_not_proved(tmp_path: Path) -> None:
+    case = _load(tmp_path, REPRO)
+    assert _exact_radius_status(REPRO, case) is Status.INCONCLUSIVE  # the exact loop has radius exactly 1
+    v = compensator_verdict(case)
+    assert v.status is Status.INCONCLUSIVE
+    assert v.evidence["loop"]["radius_lower"] <= 1 <= v.evidence["loop"]["radius_upper"]
+    checks = {w.id: w for w in certify(case)}
+    assert checks["compensator"].status is Status.INCONCLUSIVE
+    assert checks["consensus"].status is Status.PROVED  # A - c (1/2) BK = I/2 exactly
+    assert checks["hinf"].status is Status.INCONCLUSIVE  # the loop to x - xhat has an eigenvalue 1
+
+
+VARIANTS = [
+    (a, mu, delta)
+    for a in ("1000.9", "2000.37", "1234.567", "3000.01", "999.99")
+    for mu, delta in (("0.2", "0"), ("0.35", "0"), ("0.2", "1e-9"), ("0.35", "-1e-9"), ("0.2", "-1e-7"))
+]
+
+
+@pytest.mark.parametrize(("a", "mu", "delta"), VARIANTS)
+def test_perturbed_digits_are_decided_as_the_exact_loop(tmp_path: Path, a: str, mu: str, delta: str) -> None:
+    text = _design_toml(a, mu, delta)
+    case = _load(tmp_path, text)
+    expected = _exact_radius_status(text, case)
+    assert expected is {"0": Status.INCONCLUSIVE, "1e-9": Status.REFUTED}.get(delta, Status.PROVED)
+    assert compensator_verdict(case).status is expected
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.integers(500_00, 9_000_00).map(lambda k: str(Decimal(k) / 100)),
+    st.sampled_from(["0.2", "0.35", "-0.3", "0.05"]),
+    st.sampled_from(["0", "0", "1e-9", "-1e-9", "3e-8", "-2e-6"]),
+    st.sampled_from(["0.5", "0.25"]),
+    st.sampled_from(["1", "2", "0.7"]),
+    st.sampled_from(["0.3", "0.15", "0.65"]),
+)
+def test_random_designs_of_the_family_agree_with_sympy(a: str, mu: str, delta: str, s: str, c: str, theta: str) -> None:
+    text = _design_toml(a, mu, delta, s, c, theta)
+    with tempfile.TemporaryDirectory() as tmp:
+        case = _load(Path(tmp), text)
+    assert compensator_verdict(case).status is _exact_radius_status(text, case)
+
+
+def test_a_loop_too_large_for_the_exact_check_is_inconclusive(tmp_path: Path) -> None:
+    agents = MAX_EXACT_LOOP_STATES // 6 + 1  # n + m = 6 for the AUV model
+    edges = ", ".join(f"[{i}, {i + 1}]" for i in range(1, agents))
+    text = (f"[agents]\nmodel = \"auv-diving\"\n[graph]\nedges = [{edges}]\n"
+            "[gain]\nQ = \"identity\"\nR = \"identity\"\nc = 2.0\n[compensator]\ntheta = 0.3\n"
+            "[leader]\nsign = -1\nlisteners = [1]\n")
+    v = compensator_verdict(_load(tmp_path, text))
+    assert v.status is Status.INCONCLUSIVE
+    assert v.evidence["states"] == agents * 6 > MAX_EXACT_LOOP_STATES
+    assert "too large for the exact check" in v.summary
+
+
+def test_a_stable_leader_design_is_proved_on_its_exact_loop(tmp_path: Path) -> None:
+    text = ("[agents]\nmodel = \"auv-diving\"\n[graph]\nedges = [[2, 1], [2, 3], [3, 4], [4, 5]]\n"
+            "[gain]\nQ = \"identity\"\nR = \"identity\"\nc = 2.0\n[compensator]\ntheta = 0.3\n"
+            "[leader]\nsign = -1\nlisteners = [2]\n")
+    v = compensator_verdict(_load(tmp_path, text))
+    assert v.status is Status.PROVED
+    assert v.evidence["loop"]["radius_upper"] < 1
+    assert all(np.isfinite(g["dc_gain_to_x_minus_xhat"]) for g in v.evidence["gains"])
