@@ -159,12 +159,28 @@ def _claim_section(v: Verdict, figures: Path) -> list[str]:
         lines.append("")
     for fam in v.evidence.get("families", []):
         lines += [f"**Symbolic family ({fam['decided_by']}):** {fam['status']}: {_cell(fam['summary'])}", ""]
+    stored = v.evidence.get("corpus", [])
+    if stored:
+        refuting = sum(c["status"] == "refuted" for c in stored)
+        lines += [f"**Corpus:** {len(stored)} stored counterexample(s) replayed before the search, {refuting} "
+                  "refuting again.", ""]
     search = v.evidence.get("search", {})
     if search.get("examples"):
         lines += [f"**Search:** {search['tried']} cases tried (seed {search['seed']}), "
                   f"{search['hypotheses_failed']} of them outside the hypotheses.", ""]
+    if v.evidence.get("not_reached"):
+        lines += [f"**Not reached by the search:** {v.evidence['not_reached']}.", ""]
+    found = v.evidence.get("counterexamples", [])
+    if len(found) > 1:
+        lines += ["| counterexample from | failure kind | summary |", "|---|---|---|"]
+        lines += [f"| {_cell(c['source'])} | {c['kind']} | {_cell(c['summary'])} |" for c in found[:12]]
+        if len(found) > 12:
+            lines.append(f"| ... {len(found) - 12} more (see `verdicts.json`) | | |")
+        lines.append("")
     if v.counterexample:
-        lines += ["**Counterexample** (paste into `dmas-verify simulate` or `certify`):", "", "```toml",
+        head = f" ({found[0]['kind']}, from {found[0]['source']})" if found else ""
+        lines += [f"**Counterexample**{head}: `dmas-verify check {v.id} --case FILE` on this case refutes the claim "
+                  "again; it also pastes into `dmas-verify simulate` or `certify`:", "", "```toml",
                   case_to_toml(v.counterexample).rstrip(), "```", ""]
         name = _counterexample_figure(v, figures)
         if name:

@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from hypothesis import assume
 from hypothesis import strategies as st
 
 from sim import Case
@@ -93,7 +94,7 @@ SIN_K = {"signal": "sin", "amplitude": 1.0, "frequency": 1.0}
 
 @st.composite
 def attacked_designs(draw: st.DrawFn, targets: str = "any", kinds: tuple[str, ...] = SIGNALS,
-                     channels: tuple[str, ...] = CHANNELS) -> dict[str, Any]:
+                     channels: tuple[str, ...] = CHANNELS, spectra: tuple[str, ...] = strategies.SPECTRA) -> dict[str, Any]:
     """A marginally stable design with a certified protocol and one attack table."""
     # sizes keep the exact Krylov computations (rationals of 53-bit floats) fast
     graph = draw(strategies.digraphs(min_agents=2, max_agents=5))
@@ -101,10 +102,12 @@ def attacked_designs(draw: st.DrawFn, targets: str = "any", kinds: tuple[str, ..
     gain = draw(strategies.dare_gains(model))
     c = draw(strategies.coupling_gains(model, gain.K, graph, inside=True))
     tables = draw(strategies.attacks(graph.n, model.n, model.m, graph=graph, A=model.A, max_attacked=2, max_tables=1,
-                                     targets=targets, kinds=kinds, channels=channels))
-    return {"agents": {"A": model.A.tolist(), "B": model.B.tolist()},
+                                     targets=targets, kinds=kinds, channels=channels, spectra=spectra))
+    spec = {"agents": {"A": model.A.tolist(), "B": model.B.tolist()},
             "graph": {"edges": graph.edges(), "agents": graph.n},
             "gain": {"K": gain.K.tolist(), "c": c}, "attack": tables}
+    assume(every_listed_agent_compromised(spec))  # Def. 2: draw attacks that inject something
+    return spec
 
 
 THEOREM_31 = Claim(
@@ -118,7 +121,7 @@ THEOREM_31 = Claim(
         Instance("paper: oscillators, u_2^a = sin(k) on agent 2 (called IMP-based in Sec. V-B)", _oscillator_case(2, SIN_K)),
         Instance("oscillators, the IMP attack w(k+1) = A w(k) on agent 2", _oscillator_case(2, ROTATION)),
     ],
-    strategy=lambda: attacked_designs(targets="root", kinds=("imp", "const"), channels=("actuator",)),
+    strategy=lambda: attacked_designs(targets="root", kinds=("imp", "const"), channels=("actuator",), spectra=("inside",)),
     method="Exact: the attack generator joins the state; the minimal part each agent's state sees decides growth. "
            "Reading: S(k) != 0 by eq. (20c); a sensor attack on a root has S(k) = 0 (r^T Lhat = 0), so under the "
            "other reading ('attack on a root node') sensor attacks on roots would count, and they leave the network "

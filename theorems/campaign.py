@@ -27,6 +27,8 @@ from verify import Status, Verdict, combine_statuses
 
 from . import corpus
 from .claim import Claim, Outcome
+from sim import case_to_toml
+
 from .corpus import CORPUS_DIR, canonical
 
 
@@ -192,6 +194,10 @@ def check_case(claim: Claim, case: dict[str, Any], source: str) -> Verdict:
                    counterexample=outcome.case if outcome.status is Status.REFUTED else None)
 
 
+def _size(case: dict[str, Any] | None) -> int:
+    return 0 if case is None else len(case_to_toml(case))
+
+
 def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, corpus_root: Path = CORPUS_DIR) -> Verdict:
     """Decide a claim: paper instances, the corpus, symbolic families, search; one Verdict.
 
@@ -218,7 +224,8 @@ def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, corpus_root:
     refuting = [Found(label, o) for label, o in paper + stored if o.status is Status.REFUTED]
     refuting += [Found("symbolic family", o) for o in families if o.status is Status.REFUTED]
     refuting += [Found(f"search (seed {rng_seed})", o) for o in found.counterexamples]
-    refuting.sort(key=lambda f: claim.kind_rank(f.outcome.kind))  # stable: paper, corpus, family, search
+    # strongest kind first, then the smallest printed case (a paper instance before others of its size)
+    refuting.sort(key=lambda f: (claim.kind_rank(f.outcome.kind), _size(f.outcome.case)))
     counter = refuting[0].outcome if refuting else None
     if claim.aggregate is not None and paper:
         summary = claim.aggregate([o for _, o in paper])

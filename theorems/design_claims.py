@@ -12,7 +12,7 @@ from sim import Case, Digraph, simulate
 from verify import Status, schur_certificate
 from verify.consensus import consensus_verdict, exact_design_matrices
 from verify.dare import solve_riccati
-from verify.spectrum import exact_rows
+from verify.spectrum import exact_normalized_laplacian, exact_rows
 
 from . import strategies
 from .claim import Claim, Hypothesis, Instance, Outcome
@@ -196,16 +196,63 @@ STEP_Q2_POSITIVE = Claim(
     extra=lambda: [symbolic_outcome(symbolic.step_q2_positive_check())],
 )
 
+def _kron_q(X: fmpq_mat, Y: fmpq_mat) -> fmpq_mat:
+    out = fmpq_mat(X.nrows() * Y.nrows(), X.ncols() * Y.ncols())
+    for i in range(X.nrows()):
+        for j in range(X.ncols()):
+            for a in range(Y.nrows()):
+                for b in range(Y.ncols()):
+                    out[i * Y.nrows() + a, j * Y.ncols() + b] = X[i, j] * Y[a, b]
+    return out
+
+
+def _a_invertible(spec: dict[str, Any]) -> bool:
+    A, _, _ = exact_design_matrices(Case.from_dict(spec).design)
+    return A.det() != 0
+
+
+def check_binomial(spec: dict[str, Any]) -> Outcome:
+    """Eq. (16) on one design, exactly: ``A_c^p = (I kron A)^p (I - c Lhat kron A^-1 BK)^p``?
+
+    The factors ``X = I kron A`` and ``Y = I - c Lhat kron A^-1 BK`` give ``X Y = A_c``; the
+    factorization of the power, and with it the binomial expansion (18), needs them to
+    commute. Decided in exact rationals on the design's values (a DARE gain as its float).
+    """
+    case = Case.from_dict(spec)
+    A, BK, c = exact_design_matrices(case.design)
+    L = exact_normalized_laplacian(case.graph)
+    N, n = case.graph.n, A.nrows()
+    eye = fmpq_mat([[1 if i == j else 0 for j in range(N * n)] for i in range(N * n)])
+    X = _kron_q(fmpq_mat([[1 if i == j else 0 for j in range(N)] for i in range(N)]), A)
+    Y = eye - fmpq(c.numerator, c.denominator) * _kron_q(L, A.inv() * BK)
+    Ac = X * Y
+    commute = X * Y == Y * X
+    agree = [Ac**p == X**p * Y**p for p in range(1, 4)]
+    evidence = {"factors_commute": commute, "A_c^p == X^p Y^p for p = 1, 2, 3": agree,
+                "A BK == BK A": A * BK == BK * A}
+    if all(agree):
+        return Outcome(Status.PROVED if commute else Status.HOLDS,
+                       "the factorization of eq. (16) holds here" + (" (the factors commute, so for every power)"
+                                                                     if commute else " for p <= 3"),
+                       1.0, evidence, spec, "exact")
+    p = 1 + agree.index(False)
+    return Outcome(Status.REFUTED, f"A_c^{p} != (I kron A)^{p} (I - c Lhat kron A^-1 BK)^{p} exactly: the factors of eq. (16) "
+                   "do not commute (A BK != BK A), so the expansion (18) gives a wrong x(k)", -1.0, evidence, spec, "exact")
+
+
 STEP_BINOMIAL = Claim(
     id="step-binomial",
     where="proof of Theorem 2, eqs. (16)-(18)",
     statement="(I_N kron A - c Lhat kron BK)^(k-p-1) = (I_N kron A)^(k-p-1) (I_N kron I_n - c Lhat kron A^-1 BK)^(k-p-1), "
               "expanded by the binomial theorem for matrices (x + y)^n = sum C(n, k) x^(n-k) y^k if x and y commute",
-    hypotheses=(),
-    check=None,
-    paper_instances=lambda: [],
-    strategy=None,
-    method="Symbolic (sympy): the commutator [I kron A, Lhat kron A^-1 BK] and the expansion against the true power.",
+    hypotheses=(Hypothesis("A invertible (eq. 16 uses A^-1), exactly", _a_invertible),),
+    check=check_binomial,
+    paper_instances=lambda: [Instance("paper: oscillators (d1), Q1 = R1 = I, path 1 -> 2, c = 1", {
+        "agents": {"model": "oscillator"}, "graph": {"name": "path:2"}, "gain": {"Q": "identity", "R": "identity", "c": 1.0}})],
+    strategy=_designs,
+    method="Exact, per design: do X = I kron A and Y = I - c Lhat kron A^-1 BK commute, and is A_c^p = X^p Y^p for "
+           "p <= 3? Symbolic (sympy): the commutator [I kron A, Lhat kron A^-1 BK] and the expansion against the true "
+           "power, exactly in Q(sqrt(3)) for the oscillator's exact DARE gain.",
     extra=lambda: [symbolic_outcome(symbolic.step_binomial_check())],
 )
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from hypothesis import assume
 from hypothesis import strategies as st
 
 from sim import Case
@@ -31,7 +32,7 @@ from .attack_claims import (
     _example_1_case,
     _oscillator_case,
 )
-from .predicates import s_nonzero
+from .predicates import every_listed_agent_compromised, s_nonzero
 from .claim import Claim, Hypothesis, Instance, Outcome
 from .design_claims import THEOREM_1, _designs, _paper_designs, check_theorem1
 from .linear import agent_output, attack_response, edge_differences, error_outputs, select_rows
@@ -97,7 +98,8 @@ def check_theorem22(spec: dict[str, Any]) -> Outcome:
 
 @st.composite
 def _attacked(draw: st.DrawFn, kinds: tuple[str, ...] = ("const", "sin", "imp", "random"), targets: str = "any",
-              channels: tuple[str, ...] = CHANNELS, marginal: bool = True, integrators: bool = False) -> dict[str, Any]:
+              channels: tuple[str, ...] = CHANNELS, marginal: bool = True, integrators: bool = False,
+              spectra: tuple[str, ...] = strategies.SPECTRA) -> dict[str, Any]:
     graph = draw(strategies.digraphs(min_agents=2, max_agents=5))
     if integrators:
         model_spec = {"model": "single-integrator"}
@@ -112,8 +114,10 @@ def _attacked(draw: st.DrawFn, kinds: tuple[str, ...] = ("const", "sin", "imp", 
         model_spec = {"A": model.A.tolist(), "B": model.B.tolist()}
         gain = {"K": dare.K.tolist(), "c": c}
     tables = draw(strategies.attacks(graph.n, model.n, model.m, graph=graph, A=model.A, max_attacked=2, max_tables=1,
-                                     kinds=kinds, targets=targets, channels=channels))
-    return {"agents": model_spec, "graph": {"edges": graph.edges(), "agents": graph.n}, "gain": gain, "attack": tables}
+                                     kinds=kinds, targets=targets, channels=channels, spectra=spectra))
+    spec = {"agents": model_spec, "graph": {"edges": graph.edges(), "agents": graph.n}, "gain": gain, "attack": tables}
+    assume(every_listed_agent_compromised(spec))  # Def. 2: draw attacks that inject something
+    return spec
 
 
 THEOREM_22 = Claim(
@@ -189,7 +193,7 @@ COROLLARY_1 = Claim(
     paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),
                              Instance("oscillators, IMP rotation attack on agent 2", _oscillator_case(2, ROTATION)),
                              Instance("oscillators, IMP rotation attack on agent 3", _oscillator_case(3, ROTATION))],
-    strategy=lambda: _attacked(kinds=("imp", "const")),
+    strategy=lambda: _attacked(kinds=("imp", "const"), spectra=("inside",)),
     method="Read as its proof argues (via Theorem 4): the intact agents' eps -> 0 while consensus is lost "
            "(Gamma does not tend to 0, or the states grow). Exact long-run decisions.",
 )
@@ -245,7 +249,7 @@ COROLLARY_22 = Claim(
     hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, _NON_ROOT), check=check_corollary22,
     paper_instances=lambda: [Instance("Example 1 graph, u_ac = 1 on agent 3", _example_1_case(3)),
                              Instance("oscillators, IMP rotation attack on agent 3", _oscillator_case(3, ROTATION))],
-    strategy=lambda: _attacked(kinds=("imp", "const"), targets="non-root"),
+    strategy=lambda: _attacked(kinds=("imp", "const"), targets="non-root", spectra=("inside",)),
     method="Exact long-run behaviour of the intact agents' eps and of the edge differences.",
 )
 COROLLARY_23 = Claim(
@@ -255,7 +259,7 @@ COROLLARY_23 = Claim(
     hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, _ROOT), check=check_corollary23,
     paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),
                              Instance("oscillators, IMP rotation attack on agent 2", _oscillator_case(2, ROTATION))],
-    strategy=lambda: _attacked(kinds=("imp", "const"), targets="root", channels=("actuator",)),
+    strategy=lambda: _attacked(kinds=("imp", "const"), targets="root", channels=("actuator",), spectra=("inside",)),
     method="Exact long-run behaviour of every agent's eps, of the edge differences and of every state.",
 )
 

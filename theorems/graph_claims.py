@@ -29,9 +29,13 @@ def symbolic_outcome(result: symbolic.SymbolicResult) -> Outcome:
     """A family decided by sympy as an Outcome: True proved, False refuted, None inconclusive."""
     status = {True: Status.PROVED, False: Status.REFUTED}.get(result.holds, Status.INCONCLUSIVE)
     case = None
-    if result.counterexample is not None and "graph" in result.counterexample:
-        graph = _plain(result.counterexample["graph"])
+    ce = result.counterexample
+    if ce is not None and "graph" in ce:
+        graph = _plain(ce["graph"])
         case = graph_case({k: v for k, v in graph.items() if k in ("edges", "agents")}) if "leader" not in graph else {"graph": graph}
+        if "agents" in ce and "gain" in ce:  # a whole design: keep its model and gain (schema keys only)
+            case = {**case, "agents": _plain(ce["agents"]),
+                    "gain": {k: v for k, v in _plain(ce["gain"]).items() if k in ("K", "Q", "R", "c")}}
     summary = f"{result.statement}: {'proved' if result.holds else 'refuted' if result.holds is False else 'undecided'} over {result.family}. {result.detail}"
     return Outcome(status, summary, 0.0, result.to_dict(), case, "symbolic (sympy, exact)")
 

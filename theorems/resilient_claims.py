@@ -30,6 +30,7 @@ from .linear import _eye, _kron, loop_laplacian
 from .design_claims import PROTOCOL
 from .attack_claims import COMPROMISED, SINGLE_ATTACK
 from .paper import FIVE_AGENT_EXAMPLE
+from .predicates import every_listed_agent_compromised
 
 THETA_GRID = (0.9, 0.5, 0.3, 0.1, 0.03, 0.01, 0.001)
 
@@ -127,8 +128,22 @@ def _steady_size(case: Case, theta: float) -> float:
     return max(sizes_found)
 
 
+def _theta_bound(case: Case) -> float:
+    """The largest theta bound over the readings whose c range holds (0 when none does)."""
+    lhat = case.graph.normalized_laplacian(sparse=False)
+    eig = np.linalg.eigvals(lhat)
+    eig = eig[np.abs(eig) > 1e-12]
+    adm = admissible_c(case.model.A, case.design.BK, list(eig))
+    return max((r.theta_bound for r in theorem5_readings(case.design, eig, adm) if r.c_ok), default=0.0)
+
+
 def check_theorem5(spec: dict[str, Any]) -> Outcome:
-    """x - xhat bounded (exact), and its steady size going to 0 over the allowed theta (numeric)."""
+    """x - xhat bounded (exact), and its steady size going to 0 over the allowed theta (numeric).
+
+    Failure kinds, strongest first: ``unbounded`` (x - xhat grows without bound at the
+    case's theta, exact) and ``not-small`` (bounded, but its steady size does not shrink
+    over the allowed thetas at which the loop keeps it bounded).
+    """
     case = Case.from_dict(spec)
     theta = case.design.compensator.theta
     bounded = _behaviour(case, theta)
@@ -139,20 +154,26 @@ def check_theorem5(spec: dict[str, Any]) -> Outcome:
         atk = case.attacks[0]
         return Outcome(Status.REFUTED,
                        f"with the compensator (theta = {theta:g}), a {atk.signal.kind} {atk.channel} attack on agent(s) "
-                       f"{[a + 1 for a in atk.agents]} drives x - xhat without bound", -1.0, evidence, spec,
-                       "exact linear structure")
-    limit = float(spec.get("compensator", {}).get("theta_max", 1.0))
-    scan = {t: _steady_size(case, t) for t in THETA_GRID if t < limit}
+                       f"{[a + 1 for a in atk.agents]} drives x - xhat without bound", -2.0, evidence, spec,
+                       "exact linear structure", kind="unbounded")
+    limit = _theta_bound(case)
+    grid = [t for t in THETA_GRID if t < limit] or [theta]
+    stable = [t for t in grid if t == theta or _behaviour(case, t) not in (UNBOUNDED, UNDECIDED)]
+    scan = {t: _steady_size(case, t) for t in stable}
     evidence["steady_size_by_theta"] = {str(t): v for t, v in scan.items()}
+    evidence["theta_scan"] = (f"theta in {grid} below the readings' bound {limit:.4g}; only thetas where x - xhat "
+                              "is bounded (exact) enter the scan")
     sizes = list(scan.values())
     small = min(sizes) <= 1e-3 * max(max(sizes), 1e-300) or max(sizes) < 1e-12
     if small:
         return Outcome(Status.HOLDS, "x - xhat stays bounded (exact) and its steady size shrinks with theta (numeric).",
                        1.0, evidence, spec, "exact linear structure + numeric theta scan")
+    best = min(scan, key=lambda t: scan[t])
     return Outcome(Status.REFUTED,
-                   f"x - xhat stays bounded, but its steady size cannot be made small through theta: it is "
-                   f"{min(sizes):.3g} at best over theta in {list(scan)} (numeric gain of the exact loop)",
-                   -min(sizes), evidence, spec, "exact boundedness + numeric theta scan")
+                   f"x - xhat stays bounded here (theta = {theta:g}), but its steady size cannot be made small through "
+                   f"theta: it is {scan[best]:.3g} at best (theta = {best:g}), over the allowed thetas {list(scan)} at "
+                   "which the loop keeps it bounded (numeric gain of the exact loop)",
+                   -min(sizes), evidence, spec, "exact boundedness + numeric theta scan", kind="not-small")
 
 
 def _ranges_hold(spec: dict[str, Any]) -> bool:
@@ -185,7 +206,9 @@ def _in_range_designs(draw: st.DrawFn) -> dict[str, Any]:
     c = round(low + (high - low) * draw(st.sampled_from([0.25, 0.5, 0.75])), 6)
     theta = draw(st.sampled_from([0.05, 0.2, 0.4, 0.6]))
     tables = draw(strategies.attacks(graph.n, model.n, model.m, graph=graph, A=model.A, max_attacked=2, max_tables=1))
-    return {**spec, "gain": {**spec["gain"], "c": c}, "compensator": {"theta": theta}, "attack": tables}
+    out = {**spec, "gain": {**spec["gain"], "c": c}, "compensator": {"theta": theta}, "attack": tables}
+    assume(every_listed_agent_compromised(out))  # Def. 2: draw attacks that inject something
+    return out
 
 
 def _paper(agent: int, signal: dict[str, Any]) -> dict[str, Any]:
@@ -212,6 +235,8 @@ THEOREM_5 = Claim(
         Instance("oscillators, constant actuator attack on agent 2 (root)", _paper(2, {"signal": "const"})),
     ],
     strategy=_in_range_designs,
+    failure_kinds=("unbounded", "not-small"),
+    not_reached="several [[attack]] tables at once (one table, on one or several agents, is searched)",
     method="Exact boundedness of x - xhat on the resilient loop with the attack generator in the state; the "
            "'arbitrarily small' part numerically: the loop's gain at the attack's frequencies over theta in "
            f"{list(THETA_GRID)}. The paper's own instances meet the ranges under no reading (c = 1 < 2 / lambda_m), "

@@ -546,6 +546,40 @@ def imp_generators(A: Any) -> list[list[list[float]]]:
     return out + ([whole] if whole not in out else [])
 
 
+#: Which part of A's spectrum an attack generator's eigenvalues cover (Def. 3).
+SPECTRA = ("inside", "disjoint", "partial")
+
+#: Float-exact generators with every eigenvalue in the closed unit disk (bounded attacks):
+#: the rational eigenvalues 1, -1, 1/2, 0 and the rotations of det 1 with trace 0, +-1, +-1/2
+#: (quarter, sixth and third turns, and cos(theta) = 1/4, not a root of unity).
+_BOUNDED_GENERATORS = tuple([[v]] for v in (1.0, -1.0, 0.5)) + tuple(
+    [[0.0, -1.0], [1.0, t]] for t in (0.0, 1.0, -1.0, 0.5, -0.5))
+
+
+def generators_by_spectrum(A: Any) -> dict[str, list[list[list[float]]]]:
+    """Attack generators ``W`` sorted by how their spectrum meets A's (Def. 3), decided exactly.
+
+    ``inside``: :func:`imp_generators` (every eigenvalue of W is one of A's: IMP-based);
+    ``disjoint``: bounded generators sharing no eigenvalue with A; ``partial``: a block of
+    each, so W has some of A's eigenvalues and some not (non-IMP-based; empty when no
+    eigenvalue of A in the closed unit disk has a float-exact block). Generators with
+    an eigenvalue outside the unit disk (a growing attack, which grows the states
+    trivially) are not drawn.
+    """
+    Ax = to_fmpq_mat(A, "A")
+    pa = Ax.charpoly()
+    inside = imp_generators(A)
+    disjoint = [W for W in _BOUNDED_GENERATORS if to_fmpq_mat(W, "W").charpoly().gcd(pa).degree() == 0]
+
+    def block(X: list[list[float]], Y: list[list[float]]) -> list[list[float]]:
+        p, q = len(X), len(Y)
+        return [row + [0.0] * q for row in X] + [[0.0] * p + row for row in Y]
+
+    small = [W for W in inside if len(W) <= 2 and np.max(np.abs(np.linalg.eigvals(np.array(W)))) <= 1 + 1e-12]
+    partial = [block(X, Y) for X in small[:2] for Y in disjoint[:2]]
+    return {"inside": inside, "disjoint": disjoint, "partial": partial}
+
+
 def attacks(
     n_agents: int,
     n: int,
@@ -558,6 +592,7 @@ def attacks(
     A: Any = None,
     min_tables: int = 1,
     max_tables: int = 2,
+    spectra: Sequence[str] = SPECTRA,
 ) -> st.SearchStrategy[list[dict[str, Any]]]:
     """Lists of ``[[attack]]`` tables in the case schema (1-based agent numbers).
 
@@ -589,6 +624,10 @@ def attacks(
         The agents' system matrix, for IMP generators and resonant frequencies.
     min_tables, max_tables : int
         Bounds on the number of tables.
+    spectra : sequence of {"inside", "disjoint", "partial"}
+        With ``A``, which ``imp`` generators are drawn (:func:`generators_by_spectrum`):
+        eigenvalues among A's (IMP-based), none of A's, or some of each (non-IMP-based,
+        overlapping A's spectrum as the proof of Theorem 3 discusses).
 
     Returns
     -------
@@ -617,7 +656,13 @@ def attacks(
     eligible = [a for a in range(n_agents) if targets == "any" or (a in roots) == (targets == "root")]
     if not eligible:
         return st.nothing()
-    generators = imp_generators(A) if A is not None else [list(W) for W in _DEFAULT_IMP]
+    if not spectra or any(v not in SPECTRA for v in spectra):
+        raise InvalidArgument(f"Cannot have spectra={spectra!r}; expected a non-empty subset of {SPECTRA}")
+    if A is None:
+        generators = [list(W) for W in _DEFAULT_IMP]
+    else:
+        pools = generators_by_spectrum(A)
+        generators = [W for kind in spectra for W in pools[kind]] or imp_generators(A)
     frequencies = list(_FREQUENCIES)
     if A is not None:
         eig = np.linalg.eigvals(np.array(A, dtype=float))

@@ -71,3 +71,26 @@ def test_an_interrupted_run_leaves_the_old_report_whole(report: Path, monkeypatc
     after = {p.relative_to(report): p.read_bytes() for p in report.rglob("*") if p.is_file()}
     assert after == before
     assert not [p for p in report.parent.iterdir() if p.name.startswith(".")]  # no staging folder left
+
+
+COMMITTED = Path(__file__).resolve().parents[2] / "reports" / "paper" / "verdicts.json"
+
+
+def _committed_counterexamples() -> list[tuple[str, dict]]:
+    doc = json.loads(COMMITTED.read_text())
+    return [(v["claim"], v["counterexample"]) for v in doc["claims"] if v["counterexample"] is not None]
+
+
+@pytest.mark.parametrize(("claim_id", "case"), _committed_counterexamples(), ids=lambda x: x if isinstance(x, str) else "")
+def test_every_published_counterexample_refutes_again_through_check_case(
+    claim_id: str, case: dict, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from reports.cli import main
+    from sim import case_to_toml
+
+    path = tmp_path / f"{claim_id}.toml"
+    path.write_text(case_to_toml(case))  # printed as the report prints it
+    assert main(["check", claim_id, "--case", str(path), "--json"]) == 0
+    verdict = json.loads(capsys.readouterr().out)["claims"][0]
+    assert all(h["holds"] for h in verdict["evidence"]["hypotheses"])  # inside every hypothesis, decided exactly
+    assert verdict["status"] == "refuted", verdict["summary"]

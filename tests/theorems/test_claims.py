@@ -157,8 +157,13 @@ def test_proof_steps() -> None:
     from theorems.proof_claims import check_d16, check_sum_bound
     from theorems.attack_claims import _example_1_case
 
-    out = check_sum_bound({"case": _example_1_case(1), "f": [[1, 0, 0, 0]] * 3 + [[0, 0, 0, 0]]})
-    assert out.status is Status.REFUTED and out.evidence["rhs"] == 0.0 and out.evidence["lhs"] > 0.5
+    from theorems.proof_claims import STEP_SUM_BOUND, _sum_bound_case
+
+    out = check_sum_bound(_sum_bound_case(20, 1.0))  # c = 0.5: A_c nonsingular, the sum grows past the bound
+    assert out.status is Status.REFUTED and out.evidence["lhs"] > out.evidence["norm_f_k"] / out.evidence["lambda_min_modulus"][0]
+    assert check_sum_bound(_sum_bound_case(1, 1.0)).status is Status.HOLDS  # k = 1: the sum is f(0), within the bound
+    # Example 1 as printed (c = 1): an eigenvalue of A_c is exactly 0, the bound is undefined, not violated
+    assert STEP_SUM_BOUND.failed_hypotheses(_sum_bound_case(20, 1.0, 1, 1.0)) == [STEP_SUM_BOUND.hypotheses[3].name]
     spec = {"agents": {"model": "oscillator"}, "graph": {"edges": [[1, 2]]},
             "gain": {"Q": "identity", "R": "identity", "c": 4.5}, "compensator": {"theta": 0.2}}
     d16 = check_d16(spec)

@@ -147,13 +147,32 @@ def test_attacks_hit_the_requested_targets_and_load(data: st.DataObject) -> None
 @given(st.data())
 def test_imp_attacks_have_eigenvalues_of_A(data: st.DataObject) -> None:
     model = data.draw(agent_models(kind="any"), label="model")
-    tables = data.draw(attacks(3, model.n, model.m, kinds=("imp",), A=model.A), label="attacks")
+    tables = data.draw(attacks(3, model.n, model.m, kinds=("imp",), A=model.A, spectra=("inside",)), label="attacks")
     eig_a = np.linalg.eigvals(model.A)
     for table in tables:
         signal = Attack.from_table(table, 3, model.n, model.m, "attack").signal
         assert classify_signal(signal, model.A, model.A_exact).kind == "imp"
         for z in np.linalg.eigvals(signal.W):
             assert np.min(np.abs(eig_a - z)) < 1e-6
+
+
+@given(st.data())
+def test_generators_by_spectrum_cover_disjoint_and_partly_overlapping_spectra(data: st.DataObject) -> None:
+    from theorems.strategies import generators_by_spectrum
+
+    model = data.draw(agent_models(kind="any"), label="model")
+    pools = generators_by_spectrum(model.A)
+    assert pools["disjoint"]
+    bounded_a = np.max(np.abs(np.linalg.eigvals(model.A))) <= 1 + 1e-9
+    assert bool(pools["partial"]) or not bounded_a  # A's own blocks are bounded generators then
+    for kind in ("disjoint", "partial"):
+        for W in pools[kind]:
+            signal = Attack.from_table({"agent": 1, "signal": "imp", "W": W, "f0": [1.0] * len(W),
+                                        "C": [[1.0] * len(W)] * model.m}, 3, model.n, model.m, "attack").signal
+            assert classify_signal(signal, model.A, model.A_exact).kind == "non-imp"  # Def. 3, exact
+            assert np.max(np.abs(np.linalg.eigvals(np.array(W)))) <= 1.0 + 1e-12  # a bounded attack
+            shared = [z for z in np.linalg.eigvals(np.array(W)) if np.min(np.abs(np.linalg.eigvals(model.A) - z)) < 1e-9]
+            assert (len(shared) > 0) == (kind == "partial")
 
 
 def test_imp_generators_of_a_decimal_model_are_exact() -> None:

@@ -1,0 +1,101 @@
+"""Exact predicates on attacked instances: Def. 2's compromised agents and S(k) of eq. (20c)."""
+
+from __future__ import annotations
+
+from decimal import Decimal
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from sim import Case
+from theorems.predicates import compromised_agents, every_listed_agent_compromised, s_nonzero
+
+TWO_INPUTS = {"agents": {"A": [[1.0]], "B": [[1.0, 1.0]]}, "graph": {"edges": [[1, 2], [2, 3]], "agents": 3},
+              "gain": {"K": [[0.3], [0.3]], "c": 1.0}}
+EXAMPLE_1 = {"agents": {"model": "single-integrator"}, "graph": {"name": "example-1"}, "gain": {"K": [[1.0]], "c": 1.0}}
+
+
+def _with(base: dict, *tables: dict) -> dict:
+    return {**base, "attack": list(tables)}
+
+
+def test_an_actuator_attack_that_B_annihilates_compromises_nobody() -> None:
+    spec = _with(TWO_INPUTS, {"agent": 1, "signal": "const", "vector": [1.0, -1.0]})
+    assert compromised_agents(spec) == ()
+    assert not every_listed_agent_compromised(spec)
+    assert compromised_agents(_with(TWO_INPUTS, {"agent": 1, "signal": "const", "vector": [1.0, 0.0]})) == (0,)
+
+
+def test_decimals_are_decided_as_written_not_as_floats() -> None:
+    # 0.1 + 0.2 - 0.3 is 0 exactly as decimals, 5.6e-17 as binary floats
+    spec = _with(TWO_INPUTS, {"agent": 2, "signal": "const", "vector": [Decimal("0.1"), Decimal("0.2")]},
+                 {"agent": 2, "signal": "const", "vector": [Decimal("-0.3"), Decimal("0")]})
+    assert compromised_agents(spec) == ()
+    floats = _with(TWO_INPUTS, {"agent": 2, "signal": "const", "vector": [0.1, 0.2]},
+                   {"agent": 2, "signal": "const", "vector": [-0.3, 0.0]})
+    assert compromised_agents(floats) == (1,)  # the binary values do not cancel
+
+
+def test_cancellation_needs_the_same_start() -> None:
+    same = _with(EXAMPLE_1, {"agent": 3, "signal": "const"}, {"agent": 3, "signal": "const", "amplitude": -1.0})
+    assert compromised_agents(same) == ()
+    late = _with(EXAMPLE_1, {"agent": 3, "signal": "const"}, {"agent": 3, "signal": "const", "amplitude": -1.0, "start": 2})
+    assert compromised_agents(late) == (2,)
+
+
+def test_sines_cancel_only_at_equal_frequency_and_phase() -> None:
+    mirrored = _with(EXAMPLE_1, {"agent": 1, "signal": "sin", "frequency": 0.5},
+                     {"agent": 1, "signal": "sin", "frequency": -0.5})
+    assert compromised_agents(mirrored) == ()  # sin(-w k) = -sin(w k)
+    shifted = _with(EXAMPLE_1, {"agent": 1, "signal": "sin", "frequency": 0.5},
+                    {"agent": 1, "signal": "sin", "frequency": 0.5, "phase": 0.25, "amplitude": -1.0})
+    assert compromised_agents(shifted) == (0,)  # Lindemann-Weierstrass: distinct rational phases never cancel
+    assert compromised_agents(_with(EXAMPLE_1, {"agent": 1, "signal": "sin", "frequency": 0.0})) == ()  # sin(0) = 0
+
+
+def test_an_imp_signal_whose_output_map_kills_its_orbit_is_zero() -> None:
+    dead = _with(EXAMPLE_1, {"agent": 2, "signal": "imp", "W": [[0.0, 0.0], [0.0, 0.0]], "f0": [0.0, 1.0], "C": [[1.0, 0.0]]})
+    assert compromised_agents(dead) == ()
+    rotating = _with(EXAMPLE_1, {"agent": 2, "signal": "imp", "W": [[0.0, -1.0], [1.0, 0.0]], "f0": [0.0, 1.0], "C": [[1.0, 0.0]]})
+    assert compromised_agents(rotating) == (1,)  # zero at start, nonzero one step later
+
+
+def test_s_is_zero_off_the_roots_and_for_sensor_attacks_on_roots() -> None:
+    assert s_nonzero(_with(EXAMPLE_1, {"agent": 1, "signal": "const"}))
+    assert not s_nonzero(_with(EXAMPLE_1, {"agent": 3, "signal": "const"}))
+    assert not s_nonzero(_with(EXAMPLE_1, {"agent": 1, "channel": "sensor", "signal": "const"}))  # r^T Lhat = 0
+    # two roots (p_1 = p_2 = 1/2) with opposite constant attacks: S(k) = 0 exactly
+    assert not s_nonzero(_with(EXAMPLE_1, {"agent": 1, "signal": "const"}, {"agent": 2, "signal": "const", "amplitude": -1.0}))
+
+
+_ENTRY = st.sampled_from([0.0, 1.0, -1.0, 0.5])
+
+
+@st.composite
+def _tables(draw: st.DrawFn) -> list[dict]:
+    out = []
+    for _ in range(draw(st.integers(1, 3))):
+        kind = draw(st.sampled_from(["const", "imp", "sin"]))
+        t = {"agent": 1, "signal": kind, "amplitude": draw(st.sampled_from([1.0, -1.0, 0.0])), "start": draw(st.integers(0, 3))}
+        if kind == "imp":
+            t.update(W=draw(st.sampled_from([[[1.0]], [[-1.0]], [[0.0]], [[0.5]]])), f0=[draw(_ENTRY)], C=[[draw(_ENTRY)], [draw(_ENTRY)]])
+        else:
+            t["vector"] = [draw(_ENTRY), draw(_ENTRY)]
+        if kind == "sin":
+            t["frequency"] = draw(st.sampled_from([1.0, -1.0, 0.5]))
+        out.append(t)
+    return out
+
+
+@given(_tables())
+def test_the_exact_decision_agrees_with_the_signal_values(tables: list[dict]) -> None:
+    spec = _with(TWO_INPUTS, *tables)
+    case = Case.from_dict(spec)
+    B = case.model.B
+    total = sum(B @ a.signal.values(40).T for a in case.attacks)
+    zero_exact = compromised_agents(spec) == ()
+    if zero_exact:
+        assert np.max(np.abs(total)) < 1e-12
+    else:
+        assert np.max(np.abs(total)) > 1e-9  # a nonzero sum shows within a few steps of the last start
