@@ -18,6 +18,7 @@ from . import strategies
 from .claim import Claim, Hypothesis, Instance, Outcome
 from . import symbolic
 from .graph_claims import SPANNING_TREE, graph_case, symbolic_outcome
+from .linear import _kron
 from .predicates import exact_left_null_vector, graph_of
 from .paper import FIVE_AGENT_EXAMPLE, paper_graphs
 
@@ -196,16 +197,6 @@ STEP_Q2_POSITIVE = Claim(
     extra=lambda: [symbolic_outcome(symbolic.step_q2_positive_check())],
 )
 
-def _kron_q(X: fmpq_mat, Y: fmpq_mat) -> fmpq_mat:
-    out = fmpq_mat(X.nrows() * Y.nrows(), X.ncols() * Y.ncols())
-    for i in range(X.nrows()):
-        for j in range(X.ncols()):
-            for a in range(Y.nrows()):
-                for b in range(Y.ncols()):
-                    out[i * Y.nrows() + a, j * Y.ncols() + b] = X[i, j] * Y[a, b]
-    return out
-
-
 def _a_invertible(spec: dict[str, Any]) -> bool:
     A, _, _ = exact_design_matrices(Case.from_dict(spec).design)
     return A.det() != 0
@@ -223,8 +214,8 @@ def check_binomial(spec: dict[str, Any]) -> Outcome:
     L = exact_normalized_laplacian(case.graph)
     N, n = case.graph.n, A.nrows()
     eye = fmpq_mat([[1 if i == j else 0 for j in range(N * n)] for i in range(N * n)])
-    X = _kron_q(fmpq_mat([[1 if i == j else 0 for j in range(N)] for i in range(N)]), A)
-    Y = eye - fmpq(c.numerator, c.denominator) * _kron_q(L, A.inv() * BK)
+    X = _kron(fmpq_mat([[1 if i == j else 0 for j in range(N)] for i in range(N)]), A)
+    Y = eye - fmpq(c.numerator, c.denominator) * _kron(L, A.inv() * BK)
     Ac = X * Y
     commute = X * Y == Y * X
     agree = [Ac**p == X**p * Y**p for p in range(1, 4)]
