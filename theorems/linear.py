@@ -6,18 +6,25 @@ attack-free run, ``e = x - xhat`` (same initial state), obeys the same equation 
 ``e(0) = 0``. Everything is built in exact rational arithmetic from the design's exact
 values (``A`` and ``B`` as written, ``K`` and ``c`` as their floats' values, ``Lhat``
 from the weights), so structural eigenvalues (A's own, on the consensus direction) stay
-exact; :mod:`verify.longrun` then decides.
+exact; :mod:`verify.longrun` then decides, for any number of ``[[attack]]`` tables
+(:func:`attack_response`). :func:`simulated_behaviour` classifies the same output's trend
+in the reference simulator, and :func:`agrees` compares the two.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
 import numpy as np
 from flint import fmpq, fmpq_mat
 
-from sim import Attack, Case, augmented_graph
+from sim import Attack, Case, Signal, augmented_graph, simulate
 from verify import to_fmpq_mat
 from verify.consensus import exact_design_matrices
-from verify.longrun import LongRun, bibo_response, response, sinusoid_response
+from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED, LongRun, Sinusoid, superposed_response
 from verify.spectrum import exact_normalized_laplacian
 
 
@@ -100,28 +107,429 @@ def select_rows(C: fmpq_mat, rows: list[int]) -> fmpq_mat:
     return fmpq_mat([[C[r, j] for j in range(C.ncols())] for r in rows])
 
 
-def attack_response(case: Case, C: fmpq_mat, from_rest: bool) -> LongRun:
-    """Behaviour of ``y = C x`` under the case's attack table (or none).
+def _exact_column(v: Any, name: str) -> fmpq_mat:
+    return to_fmpq_mat(np.asarray(v, dtype=float).reshape(-1, 1), name)
 
-    ``from_rest``: the error to the attack-free run (``e(0) = 0``); otherwise every
-    initial state is allowed.
-    """
-    if len(case.attacks) > 1:
-        raise ValueError("attack_response handles at most one [[attack]] table (several agents allowed)")
-    M = closed_loop(case)
-    x0 = np.zeros(M.nrows()) if from_rest else None
-    if not case.attacks:
-        return response(M, None, None, [], C, x0)
-    atk = case.attacks[0]
+
+def _vstack(blocks: list[fmpq_mat]) -> fmpq_mat:
+    return fmpq_mat([[b[i, j] for j in range(b.ncols())] for b in blocks for i in range(b.nrows())])
+
+
+def _block_diagonal(blocks: list[fmpq_mat]) -> fmpq_mat:
+    size = sum(b.nrows() for b in blocks)
+    out = fmpq_mat(size, size)
+    at = 0
+    for b in blocks:
+        for i in range(b.nrows()):
+            for j in range(b.ncols()):
+                out[at + i, at + j] = b[i, j]
+        at += b.nrows()
+    return out
+
+
+@dataclass(frozen=True)
+class _Exosystem:
+    """One const or imp table: ``f(k) = E w(k)``, ``w(k+1) = W w(k)``, ``w(start) = w0``."""
+
+    E: fmpq_mat
+    W: fmpq_mat
+    w0: fmpq_mat
+    start: int
+
+
+def _exosystem(case: Case, atk: Attack) -> _Exosystem:
+    """A const (or frequency-0 sin, without its factor ``sin(phase)``) or imp table's exosystem."""
     s = atk.signal
-    vec = s.vector if s.vector is not None else np.ones(s.dim)
-    if s.kind == "const":
-        return response(M, injection(case, atk, s.amplitude * vec), np.eye(1), [1.0], C, x0)
     if s.kind == "imp":
         Cw = s.C if s.C is not None else np.eye(s.W.shape[0])
         E = _hstack([injection(case, atk, s.amplitude * Cw[:, j]) for j in range(Cw.shape[1])])
-        return response(M, E, s.W, s.f0, C, x0)
-    if s.kind == "sin":
-        return sinusoid_response(M, injection(case, atk, s.amplitude * vec), C, s.frequency, x0)
-    E = _hstack([injection(case, atk, np.eye(s.dim)[:, j]) for j in range(s.dim)])
-    return bibo_response(M, E, C, x0)  # random: an arbitrary bounded input
+        return _Exosystem(E, to_fmpq_mat(s.W, "W"), _exact_column(s.f0, "f0"), s.start)
+    vec = s.vector if s.vector is not None else np.ones(s.dim)
+    return _Exosystem(injection(case, atk, s.amplitude * vec), _eye(1), _eye(1), s.start)
+
+
+def _noise_columns(case: Case, tables: list[Attack]) -> fmpq_mat | None:
+    """Columns of the independent random sources: one per draw of each seed's stream.
+
+    ``Signal.stream`` draws ``rows x dim`` values per step from ``(seed, k)``, so tables
+    with the same seed share their first draws (the same numbers, in row-major order):
+    they are one source, and their columns add.
+    """
+    sources: dict[int, dict[int, fmpq_mat]] = {}
+    for atk in tables:
+        s = atk.signal
+        draws = sources.setdefault(s.seed, {})
+        for row, agent in enumerate(atk.agents):
+            one = replace(atk, agents=(agent,))
+            for j in range(s.dim):
+                col = injection(case, one, s.amplitude * np.eye(s.dim)[:, j])
+                p = row * s.dim + j
+                draws[p] = draws[p] + col if p in draws else col
+    columns = [col for draws in sources.values() for col in draws.values()]
+    return _hstack(columns) if columns else None
+
+
+def attack_response(case: Case, C: fmpq_mat, from_rest: bool) -> LongRun:
+    """Behaviour of ``y = C x`` under every ``[[attack]]`` table of the case (or none).
+
+    Each table keeps its own signal, channel, agents and start. ``const`` and ``imp``
+    tables form one block-diagonal exact exosystem (const: ``W = [1]``); from rest, the
+    exact rational state (loop and generators) is propagated to the latest of their
+    starts, and decided from there. ``sin`` tables are sinusoidal inputs and ``random``
+    tables arbitrary bounded inputs (one independent source per seed, see
+    :func:`_noise_columns`); :func:`verify.longrun.superposed_response` combines the
+    parts, and answers UNDECIDED where it cannot prove the combination (a shared root
+    whose coefficients might cancel, a steady state not proved nonzero, an undecided
+    modulus).
+
+    Parameters
+    ----------
+    case : Case
+        A standard-protocol case (the compensator, if any, is not modelled), with or
+        without a leader (then ``x`` is the followers' errors to the leader).
+    C : fmpq_mat
+        Output rows over the stacked state ``x`` (agent-major).
+    from_rest : bool
+        The error to the attack-free run (``e(0) = 0``); otherwise every initial state is
+        allowed, and the worst behaviour over them is returned.
+
+    Returns
+    -------
+    LongRun
+        ``sin`` tables with frequency 0 are the constants ``amplitude sin(phase) vector``,
+        transcendental unless zero: alone among the const and imp tables they are decided
+        (the behaviour does not depend on a nonzero scale), else UNDECIDED.
+    """
+    M = closed_loop(case)
+    n = M.nrows()
+    exos: list[_Exosystem] = []
+    sinusoids: list[Sinusoid] = []
+    constant_sines: list[Attack] = []
+    random: list[Attack] = []
+    for atk in case.attacks:
+        s = atk.signal
+        if s.kind in ("const", "imp"):
+            exos.append(_exosystem(case, atk))
+        elif s.kind == "random":
+            random.append(atk)
+        elif s.frequency != 0:
+            vec = s.vector if s.vector is not None else np.ones(s.dim)
+            sinusoids.append(Sinusoid(injection(case, atk, s.amplitude * vec), s.frequency, s.phase, s.start))
+        elif s.amplitude != 0 and s.phase != 0:
+            constant_sines.append(atk)
+    if constant_sines:
+        if exos or len(constant_sines) > 1:
+            return LongRun(UNDECIDED, (), 0, "constant sin tables (frequency 0) with transcendental values "
+                           "beside other constant or imp tables: a cancellation cannot be excluded exactly")
+        exos.append(_exosystem(case, constant_sines[0]))
+    noise = _noise_columns(case, random)
+    if not exos:
+        return superposed_response(M, C, fmpq_mat(n, 1) if from_rest else None, sinusoids=sinusoids, noise=noise)
+    latest = max(e.start for e in exos)
+    x = fmpq_mat(n, 1)
+    w: list[fmpq_mat | None] = [None] * len(exos)
+    for k in range(latest + 1):
+        w = [e.w0 if e.start == k else state for e, state in zip(exos, w)]
+        if k == latest:
+            break
+        if from_rest:
+            x = M * x
+            for e, state in zip(exos, w):
+                if state is not None:
+                    x += e.E * state
+        w = [e.W * state if state is not None else None for e, state in zip(exos, w)]
+    E = fmpq_mat([[e.E[i, j] for e in exos for j in range(e.E.ncols())] for i in range(n)])
+    return superposed_response(M, C, x if from_rest else None, E, _block_diagonal([e.W for e in exos]),
+                               _vstack(w), sinusoids, noise)
+
+
+# ----------------------------------------------------------------- simulator cross-check
+
+#: Shortest and longest horizon (steps after the latest start) of a cross-check run;
+#: a case needing more than :data:`SIM_MAX_STEPS` to tell is simulated as UNDECIDED.
+SIM_MIN_STEPS = 1024
+SIM_MAX_STEPS = 16384
+#: Every transient has decayed by :data:`SETTLE_FACTOR` when the first window opens
+#: (the slowest stable mode's ``rho^k``, times :data:`SETTLE_MARGIN` for polynomial factors).
+SETTLE_FACTOR = 1e-3
+SETTLE_MARGIN = 2.0
+#: Float eigenvalues with ``||lambda| - 1|`` below this are on the unit circle.
+MARGINAL_TOLERANCE = 1e-6
+#: Two unit-circle eigenvalues (of the loop or a generator) closer than this (radians) are one.
+SAME_ANGLE = 1e-9
+#: The first window spans at least this many radians of the slowest beat between two persistent
+#: frequencies (so a window's RMS is within about 10 % of the mean power); a sinusoid within
+#: float distance of a loop eigenvalue (a near-resonance) can never be told apart.
+BEAT_RADIANS = 20.0
+#: ``y`` is zero when its peak is below this, relative to the inputs and the output's size.
+ZERO_OUTPUT = 1e-10
+#: ``y`` converges when its peak over the last window is below this fraction of its peak.
+CONVERGED_RATIO = 1e-8
+#: ``y`` grows when its RMS over the last window is at least this multiple of the first's:
+#: about 16 for a linear (resonant) growth, 4 for a random walk, 1 for a bounded output.
+GROWTH_RATIO = 2.0
+#: Random attacks are simulated apart, this many times with independent seeds (the first the
+#: case's own), and the mean square over the runs is what grows or not.
+NOISE_REPLICAS = 8
+#: The window fractions of the horizon ``T``: first ``[T/32, T/16)``, last ``[T/2, T]``.
+_FIRST, _LAST = (32, 16), 2
+_SEED_STRIDE = 2**32
+
+
+@dataclass(frozen=True)
+class Trend:
+    """What one set of runs (the deterministic part, or the random part's replicas) showed.
+
+    Attributes
+    ----------
+    behaviour : str
+        CONVERGES, BOUNDED, UNBOUNDED (or UNDECIDED when the horizon cannot tell).
+    steps : int
+        Steps simulated (0 when not simulated).
+    start : int
+        The latest start of the run's attacks: the windows are counted from it.
+    early, late : float
+        RMS of ``|y(k)|`` (mean square over replicas) over the first and the last window.
+    late_peak, peak : float
+        Largest ``|y(k)|`` over the last window and over the whole run.
+    growth : float
+        ``late / early`` (``inf`` when ``early`` is 0 and ``late`` is not, 1 when both are).
+    """
+
+    behaviour: str
+    steps: int
+    start: int
+    early: float
+    late: float
+    late_peak: float
+    peak: float
+    growth: float
+
+
+@dataclass(frozen=True)
+class SimulatedBehaviour:
+    """The long-run behaviour of ``y = C x`` seen by the reference simulator.
+
+    Attributes
+    ----------
+    behaviour : str
+        The larger of the two parts' behaviours (the random part is independent of the
+        rest, so nothing cancels it), or UNDECIDED when a part is.
+    steps : int
+        Longest run simulated.
+    deterministic, noise : Trend or None
+        The run without the random tables (from ``x0``), and the random tables' replicas
+        (from rest); None when the part is absent (identically zero).
+    """
+
+    behaviour: str
+    steps: int
+    deterministic: Trend | None
+    noise: Trend | None
+
+
+def _float(C: Any) -> np.ndarray:
+    if isinstance(C, fmpq_mat):
+        return np.array([[float(C[i, j]) for j in range(C.ncols())] for i in range(C.nrows())])
+    return np.atleast_2d(np.asarray(C, dtype=float))
+
+
+def _circle_distance(a: float, b: float) -> float:
+    return abs(math.remainder(a - b, 2 * math.pi))
+
+
+def _horizon(loop: np.ndarray, attacks: Sequence[Attack]) -> int | None:
+    """Steps after the latest start to tell the trend (see the constants), or None beyond the cap."""
+    eig = list(np.linalg.eigvals(loop))
+    algebraic: list[float] = []
+    sines: list[float] = []
+    for atk in attacks:
+        s = atk.signal
+        if s.kind == "imp":
+            eig += list(np.linalg.eigvals(s.W))
+        elif s.kind == "const" or (s.kind == "sin" and s.frequency == 0):
+            algebraic.append(0.0)
+        elif s.kind == "sin":
+            sines += [s.frequency, -s.frequency]
+    algebraic += [float(np.angle(z)) for z in eig if abs(abs(z) - 1) <= MARGINAL_TOLERANCE]
+    rho = max((abs(z) for z in eig if abs(z) < 1 - MARGINAL_TOLERANCE), default=0.0)
+    settle = SETTLE_MARGIN * math.log(SETTLE_FACTOR) / math.log(rho) if rho > 0 else float(loop.shape[0])
+    need = _FIRST[0] * settle
+    points = [(a, False) for a in algebraic] + [(w, True) for w in sorted(set(sines))]
+    gaps = [
+        _circle_distance(a, b)
+        for i, (a, sa) in enumerate(points)
+        for b, sb in points[i + 1:]
+        if sa or sb or _circle_distance(a, b) > SAME_ANGLE
+    ]
+    if gaps:
+        gap = min(gaps)
+        need = max(need, math.inf if gap == 0 else _FIRST[0] * BEAT_RADIANS / gap)
+    steps = max(SIM_MIN_STEPS, math.ceil(need))
+    return steps if steps <= SIM_MAX_STEPS else None
+
+
+def _run(case: Case, attacks: Sequence[Attack], x0: np.ndarray, steps: int) -> np.ndarray:
+    """States (followers' errors to the leader, if any) at k = 0..steps, stacked: ``(steps + 1, N n)``."""
+    leader = case.leader
+    if leader is not None:  # the errors do not depend on the leader's state or its reference r(k)
+        leader = replace(leader, x0=np.zeros(case.model.n), reference=Signal("const", case.model.m, amplitude=0.0))
+    run = replace(case.run, steps=steps, x0=x0, xhat0=x0, record=("x",), record_every=1)
+    trajectory = simulate(replace(case, attacks=tuple(attacks), leader=leader, run=run))
+    X = trajectory.x.reshape(steps + 1, -1)
+    if trajectory.x_leader is not None:
+        X = X - np.tile(trajectory.x_leader, case.graph.n)
+    return X
+
+
+def _trend(runs: list[np.ndarray], Cf: np.ndarray, start: int, scale: float) -> Trend:
+    steps = runs[0].shape[0] - 1
+    horizon = steps - start
+    with np.errstate(over="ignore", invalid="ignore"):
+        squares = np.array([np.sum((X @ Cf.T) ** 2, axis=1) for X in runs])
+        mean, top = squares.mean(axis=0), np.sqrt(squares.max(axis=0))
+        a, b, c = start + horizon // _FIRST[0], start + horizon // _FIRST[1], start + horizon // _LAST
+        early, late = float(np.sqrt(mean[a:b].mean())), float(np.sqrt(mean[c:].mean()))
+        late_peak, peak = float(top[c:].max()), float(top.max())
+    growth = late / early if early > 0 else (math.inf if late > 0 else 1.0)
+    if not np.all(np.isfinite(squares)):
+        behaviour = UNBOUNDED  # overflow
+    elif peak <= ZERO_OUTPUT * scale or late_peak <= CONVERGED_RATIO * peak:
+        behaviour = CONVERGES
+    elif growth >= GROWTH_RATIO:
+        behaviour = UNBOUNDED
+    else:
+        behaviour = BOUNDED
+    return Trend(behaviour, steps, start, early, late, late_peak, peak, growth)
+
+
+def _undecided(start: int) -> Trend:
+    return Trend(UNDECIDED, 0, start, math.nan, math.nan, math.nan, math.nan, math.nan)
+
+
+def _replica(atk: Attack, r: int) -> Attack:
+    return replace(atk, signal=replace(atk.signal, seed=atk.signal.seed + r * _SEED_STRIDE))
+
+
+def simulated_behaviours(
+    case: Case, outputs: Sequence[Any], from_rest: bool, steps: int | None = None
+) -> tuple[SimulatedBehaviour, ...]:
+    """:func:`simulated_behaviour` for several outputs, from the same runs.
+
+    Parameters
+    ----------
+    case : Case
+    outputs : sequence of fmpq_mat or array_like
+        Output matrices ``C`` over the stacked state.
+    from_rest : bool
+    steps : int, optional
+        Steps of every run (default: a horizon from the case, see :func:`simulated_behaviour`).
+
+    Returns
+    -------
+    tuple of SimulatedBehaviour
+        One per output, in order.
+    """
+    if case.design.compensator is not None:
+        raise ValueError("simulated_behaviours models the standard protocol; found a [compensator] (remove it)")
+    if case.leader is not None and case.leader.relay != "network":
+        raise ValueError(f'leader.relay is {case.leader.relay!r}; expected "network" (the errors to the leader '
+                         "then obey the leaderless equations that attack_response decides)")
+    N, n = case.graph.n, case.model.n
+    loop = _float(closed_loop(case))
+    Cs = [_float(C) for C in outputs]
+    for C in Cs:
+        if C.shape[1] != N * n:
+            raise ValueError(f"an output has {C.shape[1]} columns; expected {N * n} (N agents x n states)")
+    deterministic = [a for a in case.attacks if a.signal.kind != "random"]
+    random = [a for a in case.attacks if a.signal.kind == "random"]
+    size = max([1.0] + [abs(a.signal.amplitude) for a in case.attacks])
+    trends: list[list[Trend | None]] = [[None, None] for _ in Cs]
+    longest = 0
+    for part, attacks in enumerate((deterministic, random)):
+        if not attacks and (part == 1 or from_rest):
+            continue  # identically zero
+        start = max((a.signal.start for a in attacks), default=0)
+        horizon = steps - start if steps is not None else _horizon(loop, attacks)
+        if horizon is None:
+            for t in trends:
+                t[part] = _undecided(start)
+            continue
+        if horizon < _FIRST[0]:
+            raise ValueError(f"steps is {steps}; expected at least {start + _FIRST[0]} (the latest start + {_FIRST[0]})")
+        if part == 0:
+            x0 = np.zeros((N, n)) if from_rest else np.random.default_rng(case.run.seed).standard_normal((N, n))
+            runs = [_run(case, attacks, x0, start + horizon)]
+        else:
+            runs = [_run(case, [_replica(a, r) for a in attacks], np.zeros((N, n)), start + horizon)
+                    for r in range(NOISE_REPLICAS)]
+        longest = max(longest, start + horizon)
+        for t, C in zip(trends, Cs):
+            t[part] = _trend(runs, C, start, size * max(1.0, float(np.abs(C).max())))
+    out = []
+    for det, noise in trends:
+        found = [t.behaviour for t in (det, noise) if t is not None]
+        if UNDECIDED in found:
+            behaviour = UNDECIDED
+        else:
+            behaviour = max(found, key=(CONVERGES, BOUNDED, UNBOUNDED).index, default=CONVERGES)
+        out.append(SimulatedBehaviour(behaviour, longest, det, noise))
+    return tuple(out)
+
+
+def simulated_behaviour(case: Case, C: Any, from_rest: bool, steps: int | None = None) -> SimulatedBehaviour:
+    """The trend of ``y = C x`` in the reference simulator (:func:`sim.simulate`): a cross-check.
+
+    From rest (``x0 = xhat0 = 0``) the state is exactly the attacks' effect; otherwise
+    ``x0`` is drawn from the case's seed. With a leader, its state and reference are set
+    to zero (the followers' errors do not depend on them) and ``x`` is the errors. The
+    deterministic tables run once; the random tables run apart, :data:`NOISE_REPLICAS`
+    times with independent seeds (tables sharing a seed keep sharing it). Each part runs
+    for a horizon after its latest start that lets the slowest stable mode settle and
+    the slowest beat between persistent frequencies average out (see the constants; at
+    least :data:`SIM_MIN_STEPS`, at most :data:`SIM_MAX_STEPS`, else UNDECIDED), and its
+    output is classified from two windows: zero, or converged (:data:`CONVERGED_RATIO`);
+    growing (:data:`GROWTH_RATIO`: polynomial, exponential or random-walk growth); else
+    bounded.
+
+    Parameters
+    ----------
+    case : Case
+        A standard-protocol case (no compensator), with or without a leader
+        (``relay = "network"``).
+    C : fmpq_mat or array_like
+        Output rows over the stacked state (agent-major), as for :func:`attack_response`.
+    from_rest : bool
+        As for :func:`attack_response`.
+    steps : int, optional
+        Steps of each run instead of the computed horizon.
+
+    Returns
+    -------
+    SimulatedBehaviour
+
+    Raises
+    ------
+    ValueError
+        With a compensator, a leader relaying to its listeners only, an output of the
+        wrong width, or ``steps`` too short for the windows.
+    """
+    return simulated_behaviours(case, [C], from_rest, steps)[0]
+
+
+def agrees(exact: LongRun | str, simulated: SimulatedBehaviour) -> bool:
+    """Whether a decided exact behaviour and a decided simulated one are the same.
+
+    Parameters
+    ----------
+    exact : LongRun or str
+        :func:`attack_response`'s result, or its ``behaviour``.
+    simulated : SimulatedBehaviour
+
+    Returns
+    -------
+    bool
+        False when either is UNDECIDED.
+    """
+    behaviour = exact.behaviour if isinstance(exact, LongRun) else exact
+    return behaviour != UNDECIDED and behaviour == simulated.behaviour

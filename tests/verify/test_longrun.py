@@ -5,7 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, response, sinusoid_response
+from flint import fmpq, fmpq_mat
+
+from verify.longrun import (
+    BOUNDED,
+    CONVERGES,
+    UNBOUNDED,
+    UNDECIDED,
+    Sinusoid,
+    response,
+    sinusoid_response,
+    superposed_response,
+)
 
 ROT = np.array([[0.0, -1.0], [1.0, 0.0]])
 
@@ -37,3 +48,80 @@ def test_sinusoid_never_resonates_with_a_rational_loop() -> None:
     assert sinusoid_response(ROT, np.eye(2), np.eye(2), 1.0).behaviour == BOUNDED
     assert sinusoid_response(np.eye(1), np.eye(1), np.eye(1), 0.5).behaviour == BOUNDED
     assert sinusoid_response(np.array([[1.0, 1.0], [0.0, 1.0]]), np.eye(2), np.eye(2), 1.0).behaviour == UNBOUNDED
+
+
+# ------------------------------------------------------------------ superposed_response
+
+HALF = 0.5 * np.eye(1)
+ONE = np.eye(1)
+
+
+def test_superposition_of_one_part_is_the_single_part_decision() -> None:
+    for M, E, W, w0 in [(HALF, ONE, ONE, [1]), (ONE, ONE, ONE, [1]), (ROT, np.eye(2), ROT, [1, 0])]:
+        assert superposed_response(M, np.eye(M.shape[0]), np.zeros(M.shape[0]), E, W, w0).behaviour == \
+            response(M, E, W, w0, np.eye(M.shape[0]), x0=np.zeros(M.shape[0])).behaviour
+    assert superposed_response(ROT, np.eye(2), None, sinusoids=[Sinusoid([1.0, 0.0], 1.0)]).behaviour == \
+        sinusoid_response(ROT, np.array([[1.0], [0.0]]), np.eye(2), 1.0).behaviour == BOUNDED
+
+
+def test_exact_initial_state_and_generator_state() -> None:
+    third = fmpq(1, 3)
+    M = fmpq_mat([[1, 1], [0, third]])  # eigenvalues 1 and 1/3; (1, -2/3) spans the 1/3 eigenvector
+    on_eigenvector = fmpq_mat([[1], [-2 * third]])
+    assert superposed_response(M, np.eye(2), on_eigenvector).behaviour == CONVERGES
+    assert superposed_response(M, np.eye(2), [1.0, -2 / 3]).behaviour == BOUNDED  # the float is off it
+    # an integrator driven by 3 w1 + w2 with w = (1/3, -1) constant: exactly no input
+    E, W = np.array([[3.0, 1.0]]), np.eye(2)
+    assert superposed_response(ONE, ONE, [0], E, W, fmpq_mat([[third], [-1]])).behaviour == CONVERGES
+    assert superposed_response(ONE, ONE, [0], E, W, [1 / 3, -1.0]).behaviour == UNBOUNDED
+
+
+def test_sinusoids_cancel_only_when_they_are_the_same_signal() -> None:
+    b, minus = [1.0], [-1.0]
+    assert superposed_response(ONE, ONE, [0], sinusoids=[Sinusoid(b, 0.5), Sinusoid(minus, 0.5)]).behaviour == CONVERGES
+    # sin(-w k) = -sin(w k): a negative frequency is the same sinusoid
+    assert superposed_response(ONE, ONE, [0], sinusoids=[Sinusoid(b, 0.5), Sinusoid(b, -0.5)]).behaviour == CONVERGES
+    # other phases or frequencies never cancel the steady state (Lindemann-Weierstrass)
+    for other in (Sinusoid(minus, 0.5, phase=0.25), Sinusoid(minus, 0.25)):
+        assert superposed_response(HALF, ONE, [0], sinusoids=[Sinusoid(b, 0.5), other]).behaviour == BOUNDED
+    # the same signal from a later start: a finite pulse into a stable loop
+    assert superposed_response(HALF, ONE, [0], sinusoids=[Sinusoid(b, 0.5), Sinusoid(minus, 0.5, start=4)]).behaviour == CONVERGES
+
+
+def test_a_resonance_is_not_cancelled_by_a_sinusoid_or_noise() -> None:
+    exo = (ONE, ONE, [1])  # a constant into an integrator: k grows
+    assert superposed_response(ONE, ONE, [0], *exo, sinusoids=[Sinusoid([1.0], 1.0)]).behaviour == UNBOUNDED
+    assert superposed_response(ONE, ONE, [0], *exo, noise=ONE).behaviour == UNBOUNDED
+    assert superposed_response(HALF, ONE, [0], *exo, sinusoids=[Sinusoid([1.0], 1.0)], noise=ONE).behaviour == BOUNDED
+
+
+def test_shared_roots_whose_coefficients_might_cancel_are_undecided() -> None:
+    # two sinusoids kick the same unstable mode 2 from different starts: their free responses might cancel
+    M = 2.0 * np.eye(1)
+    two = [Sinusoid([1.0], 0.5), Sinusoid([1.0], 0.5, start=1)]
+    assert superposed_response(M, ONE, [0], sinusoids=two).behaviour == UNDECIDED
+    # one alone is exactly unbounded: its free response has the loop's roots
+    assert superposed_response(M, ONE, [0], sinusoids=two[:1]).behaviour == UNBOUNDED
+    # ... except at -1 when theta = w s + phi is w / 2 (an exact zero of the kick's coefficient)
+    jordan = np.array([[-1.0, 1.0], [0.0, -1.0]])
+    col = [0.0, 1.0]
+    assert superposed_response(jordan, np.eye(2), [0, 0], sinusoids=[Sinusoid(col, 1.0, phase=0.5)]).behaviour == UNDECIDED
+    assert superposed_response(jordan, np.eye(2), [0, 0], sinusoids=[Sinusoid(col, 1.0, phase=0.25)]).behaviour == UNBOUNDED
+
+
+def test_noise_is_unbounded_on_the_circle_and_bounded_inside() -> None:
+    assert superposed_response(ROT, np.eye(2), [0, 0], noise=np.array([[1.0], [0.0]])).behaviour == UNBOUNDED
+    assert superposed_response(HALF, ONE, [0], noise=ONE).behaviour == BOUNDED
+    assert superposed_response(HALF, ONE, [0], noise=np.zeros((1, 1))).behaviour == CONVERGES
+    # every initial state: the marginal free loop is bounded, and the noise does not reach it
+    M = np.diag([1.0, 0.5])
+    assert superposed_response(M, np.eye(2), None, noise=np.array([[0.0], [1.0]])).behaviour == BOUNDED
+    assert superposed_response(M, np.eye(2), None, noise=np.array([[1.0], [0.0]])).behaviour == UNBOUNDED
+
+
+def test_several_phase_classes_are_compared_by_balls() -> None:
+    # sin(k/2) and sin(k/2 + 1/4) into a stable loop: the steady state is proved nonzero
+    run = superposed_response(HALF, ONE, [0], sinusoids=[Sinusoid([1.0], 0.5), Sinusoid([-1.0], 0.5, phase=0.25)])
+    assert run.behaviour == BOUNDED and "steady state at frequency 0.5: bounded" in run.detail
+    with pytest.raises(ValueError, match="frequency 0"):
+        superposed_response(HALF, ONE, [0], sinusoids=[Sinusoid([1.0], 0.0)])
