@@ -4,11 +4,19 @@
 ``h_i = sum_j a_ij``, Laplacian ``L = H - A`` and normalized Laplacian
 ``Lhat = (I + H)^-1 L`` (eq. 5 of the paper). Indices are 0-based in the Python API and
 1-based in case files and messages.
+
+The adjacency is stored in floats (the simulator's values). A weight written as a decimal
+(``0.1`` in TOML is 1/10) or given as a ``Fraction`` whose value differs from the binary
+value of its float is also kept exactly, in :attr:`Digraph.exact_weights`, which the
+rigorous checks of ``verify/`` read (:meth:`Digraph.exact_weight`). Unit and other
+float-exact weights need no entry, so named and random graphs carry none.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from fractions import Fraction
 from functools import cached_property
 from typing import Any
 
@@ -17,7 +25,15 @@ import scipy.sparse as sp
 from scipy.sparse import csgraph
 
 from .errors import CaseError
-from .values import matrix, real_scalar
+from .values import exact_scalar, matrix
+
+ExactWeights = Mapping[tuple[int, int], Fraction]
+
+
+def _exact_entries(pairs: Any) -> ExactWeights | None:
+    """The ``(i, j) -> Fraction`` entries whose exact value is not their float's, or None."""
+    kept = {(int(i), int(j)): q for (i, j), q in pairs if Fraction(float(q)) != q}
+    return kept or None
 
 #: Above this many agents the Laplacians are built as ``scipy.sparse`` matrices.
 SPARSE_THRESHOLD = 400
@@ -38,11 +54,33 @@ class Digraph:
         ``N x N`` matrix of the weights ``a_ij >= 0`` (i receives from j), zero diagonal.
     name : str or None
         The name it was built from, if any (kept for reports and serialization).
+    exact_weights : mapping of (i, j) to Fraction, or None
+        The exact values of the weights ``a_ij`` (0-based receiver i, sender j) that differ
+        from the binary value of their float in ``adjacency`` (decimals as written); every
+        other weight is exactly its float. Each entry must round to its float and name a
+        stored (nonzero) entry; a private copy is kept.
     """
 
     adjacency: sp.csr_matrix
     name: str | None = None
+    exact_weights: ExactWeights | None = field(default=None, repr=False, compare=False)
     _cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.exact_weights is None:
+            return
+        if not self.exact_weights:
+            object.__setattr__(self, "exact_weights", None)
+            return
+        adj = self.adjacency
+        for (i, j), q in self.exact_weights.items():
+            stored = float(adj[i, j]) if 0 <= i < adj.shape[0] and 0 <= j < adj.shape[1] else 0.0
+            if stored == 0.0 or float(q) != stored:
+                raise CaseError(
+                    "graph.exact_weights",
+                    f"has a_{i + 1}{j + 1} = {q}, whose float is {float(q)!r}; expected it to round to the stored weight {stored!r}",
+                )
+        object.__setattr__(self, "exact_weights", {(int(i), int(j)): Fraction(q) for (i, j), q in self.exact_weights.items()})
 
     # ------------------------------------------------------------------ builders
     @classmethod
@@ -69,7 +107,7 @@ class Digraph:
                 i = int(np.flatnonzero(mat.diagonal())[0])
                 raise CaseError(field, f"has a self-loop a_{i + 1}{i + 1} = {mat[i, i]}; expected a zero diagonal")
         else:
-            dense, _ = matrix(value, field)
+            dense, exact = matrix(value, field, exact=True)
             n_rows, n_cols = dense.shape
             if n_rows != n_cols:
                 raise CaseError(field, f"has shape {n_rows} x {n_cols}; expected a square N x N matrix")
@@ -86,6 +124,11 @@ class Digraph:
                     f"{field}[{i + 1}][{i + 1}]", f"expected 0 (no self-loops); found {dense[i, i]}"
                 )
             mat = sp.csr_matrix(dense)
+            rows, cols = np.nonzero(dense)
+            exact_weights = _exact_entries(((i, j), exact[i][j]) for i, j in zip(rows, cols))
+            mat.eliminate_zeros()
+            mat.sort_indices()
+            return cls(mat, name, exact_weights)
         mat.eliminate_zeros()
         mat.sort_indices()
         return cls(mat, name)
@@ -106,7 +149,7 @@ class Digraph:
         """
         if not isinstance(edges, (list, tuple)) or not edges:
             raise CaseError(field, f"expected a non-empty list of [from, to] or [from, to, weight]; found {edges!r}")
-        rows, cols, weights = [], [], []
+        rows, cols, weights, exact = [], [], [], []
         for e, edge in enumerate(edges):
             where = f"{field}[{e + 1}]"
             if not isinstance(edge, (list, tuple)) or len(edge) not in (2, 3):
@@ -116,7 +159,8 @@ class Digraph:
                 if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
                     raise CaseError(where, f"expected 1-based agent numbers (integers >= 1); found {edge!r}")
                 ends.append(int(v) - 1)
-            w = real_scalar(edge[2], f"{where}[3]") if len(edge) == 3 else 1.0
+            q = exact_scalar(edge[2], f"{where}[3]") if len(edge) == 3 else Fraction(1)
+            w = float(q)
             if w <= 0:
                 raise CaseError(f"{where}[3]", f"expected a positive weight; found {w}")
             if ends[0] == ends[1]:
@@ -124,6 +168,7 @@ class Digraph:
             cols.append(ends[0])
             rows.append(ends[1])
             weights.append(w)
+            exact.append(q)
         largest = max(max(rows), max(cols)) + 1
         n = largest if n_agents is None else n_agents
         if n < largest:
@@ -135,7 +180,7 @@ class Digraph:
             pairs.add(pair)
         mat = sp.csr_matrix((weights, (rows, cols)), shape=(n, n))
         mat.sort_indices()
-        return cls(mat, name)
+        return cls(mat, name, _exact_entries(((i, j), q) for i, j, q in zip(rows, cols, exact)))
 
     @classmethod
     def named(cls, name: str, seed: int | None = None, field: str = "graph.name") -> Digraph:
@@ -254,6 +299,18 @@ class Digraph:
         """Edges as 0-based arrays ``(receiver i, sender j, weight a_ij)``."""
         coo = self.adjacency.tocoo()
         return coo.row.astype(np.int64), coo.col.astype(np.int64), coo.data.copy()
+
+    def exact_weight(self, i: int, j: int, weight: float | None = None) -> Fraction:
+        """The exact weight ``a_ij`` (0-based): as written when it was given as a decimal or
+        a Fraction, else the binary value of the stored float (0 for no edge).
+
+        ``weight``, when given, is the stored float (saves the lookup in ``adjacency``).
+        """
+        if self.exact_weights is not None:
+            q = self.exact_weights.get((int(i), int(j)))
+            if q is not None:
+                return q
+        return Fraction(float(self.adjacency[i, j] if weight is None else weight))
 
     def edges(self) -> list[list[float | int]]:
         """Edges in the case format: 1-based ``[from, to]`` or ``[from, to, weight]``."""

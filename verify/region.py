@@ -7,55 +7,334 @@ is Schur on the disk ``|1 - s|^2 mu < 1`` with ``mu = lambda_max(Q1^-1 K^T Rbar 
 (Hengster-Movric et al., Automatica 2013; Lewis et al., ch. 4). The exact region
 ``{s : rho(A - sBK) < 1}`` is sampled on a grid for the figure, and the admissible
 ``c`` (every ``c lambda_i`` inside it) is found numerically along the rays of the modes.
+
+The identity holds for the exact DARE solution ``P*``, which is irrational in general;
+scipy's ``P`` is not it. The disk is therefore bounded rigorously in two ways, with
+``A``, ``B``, ``Q1``, ``R1`` as written and ``P``, ``K`` as the binary values of their
+floats (:func:`guaranteed_disk`):
+
+* the disk of ``P*`` itself: ``P - tH <= P* <= P + tH`` is proved by exact checks
+  (:func:`riccati_bracket`), and since ``K*^T Rbar* K* = A^T P* A - P* + Q1`` is affine
+  in ``P*``, ``mu*`` is bracketed by exact definiteness checks;
+* the disk on which ``P`` proves the design's own ``K`` Schur: for any symmetric ``P``
+  and any ``K``, ``P - M^H P M = Q1 - K^T[|1 - s|^2 Rbar - |s|^2 R1]K - D + conj(s) K^T G
+  + s G^T K`` exactly, with the residuals ``D = A^T P A - P + Q1 - K^T Rbar K`` and
+  ``G = B^T P A - Rbar K``; bounding ``||D|| + 2 |s| ||K^T G||`` by an exact rational
+  ``e`` (Frobenius norms) gives Schur wherever ``|1 - s|^2 lambda_max((Q1 - e I)^-1 K^T Rbar K) < 1``.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
-from flint import fmpq
+import scipy.linalg as sla
+from flint import fmpq, fmpq_mat
 
 from sim import Design
 
 from .dare import RiccatiSolution
-from .kernel import is_positive_definite_exact, is_positive_semidefinite_exact, to_fmpq_mat
+from .kernel import (
+    KernelError,
+    is_positive_definite_exact,
+    is_positive_semidefinite_exact,
+    schur_certificate,
+    to_fmpq_mat,
+)
 from .spectrum import LaplacianModes, Mode
 from .verdict import Status, Verdict
+
+#: Largest relative widening of a rigorous bracket around a float estimate before giving up.
+MAX_BRACKET_WIDTH = 1e3
+#: Multiples of the residual of ``P`` tried as the half-width ``t`` of the DARE bracket.
+BRACKET_FACTORS = (2, 8, 64, 1024)
+
+
+def _q(x: Fraction | int) -> fmpq:
+    x = Fraction(x)
+    return fmpq(x.numerator, x.denominator)
+
+
+def _frac(x: Any) -> Fraction:
+    return Fraction(int(x.p), int(x.q))
+
+
+def _floats(X: fmpq_mat) -> np.ndarray:
+    return np.array([[float(_frac(X[i, j])) for j in range(X.ncols())] for i in range(X.nrows())], dtype=float)
+
+
+def _sym(X: fmpq_mat) -> fmpq_mat:
+    return (X + X.transpose()) * fmpq(1, 2)
+
+
+def _eye(n: int) -> fmpq_mat:
+    return fmpq_mat([[int(i == j) for j in range(n)] for i in range(n)])
+
+
+def _sqrt_up(x: Fraction) -> Fraction:
+    """An exact rational upper bound of ``sqrt(x)`` for ``x >= 0``."""
+    if x <= 0:
+        return Fraction(0)
+    p, q = x.numerator, x.denominator
+    return Fraction(math.isqrt(p * q) + 1, q)
+
+
+def _frobenius_up(X: fmpq_mat) -> Fraction:
+    """An exact rational upper bound of the Frobenius norm (hence of the spectral norm)."""
+    return _sqrt_up(sum((_frac(X[i, j]) ** 2 for i in range(X.nrows()) for j in range(X.ncols())), Fraction(0)))
+
+
+def _pd(X: fmpq_mat, name: str) -> bool:
+    try:
+        return is_positive_definite_exact(X, name)
+    except KernelError:
+        return False
+
+
+def _psd(X: fmpq_mat, name: str) -> bool:
+    return is_positive_semidefinite_exact(X, name)
+
+
+def _pencil_estimate(M: fmpq_mat, W: fmpq_mat) -> float | None:
+    """Float estimate of ``lambda_max(W^-1 M)`` for symmetric ``M`` and ``W > 0``."""
+    try:
+        vals = sla.eigh(_floats(M), _floats(W), eigvals_only=True)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    return float(np.max(vals)) if np.all(np.isfinite(vals)) else None
+
+
+def _upper_bound(M: fmpq_mat, W: fmpq_mat, estimate: float, name: str) -> Fraction | None:
+    """A rational ``hi`` with ``hi W - M > 0`` exactly (so ``lambda_max(W^-1 M) < hi`` when
+    ``W > 0``), moved outward from the float estimate; None if none is found."""
+    Wf = _floats(W)
+    try:
+        w_min = float(np.min(np.linalg.eigvalsh((Wf + Wf.T) / 2)))
+    except np.linalg.LinAlgError:
+        return None
+    if not w_min > 0:
+        return None
+    scale = max(abs(estimate), float(np.linalg.norm(_floats(M))) / w_min, 1e-300)
+    width = 1e-12
+    while width <= MAX_BRACKET_WIDTH:
+        hi = Fraction(estimate + width * scale)
+        if _pd(_q(hi) * W - M, name):
+            return hi
+        width *= 10
+    return None
+
+
+def _lower_bound(M: fmpq_mat, W: fmpq_mat, estimate: float, name: str) -> Fraction:
+    """A rational ``lo >= 0`` with ``lo W - M`` not positive semidefinite exactly (so
+    ``lambda_max(W^-1 M) > lo``), or 0 (the trivial bound) if none is found."""
+    width = 1e-12
+    while width < 1:
+        lo = Fraction(max(estimate - width * abs(estimate), 0.0))
+        if lo == 0:
+            return Fraction(0)
+        if not _psd(_q(lo) * W - M, name):
+            return lo
+        width *= 10
+    return Fraction(0)
+
+
+@dataclass(frozen=True, eq=False)
+class RiccatiBracket:
+    """A proved enclosure ``P - t H <= P* <= P + t H`` (Loewner order) of the exact
+    stabilizing solution ``P*`` of the standard DARE.
+
+    With ``res(X) = A^T X A - X - A^T X B (R + B^T X B)^-1 B^T X A + Q`` and, for every
+    symmetric ``X`` with ``Rbar(X) > 0``, the exact identity
+    ``res(X + E) = res(X) + Ac(X)^T E Ac(X) - E - Ac(X)^T E B (Rbar(X) + B^T E B)^-1 B^T E Ac(X)``:
+    ``res(P + tH) <= 0`` with ``A - B K(P + tH)`` Schur gives ``P* <= P + tH``, and
+    ``res(P - tH) >= 0`` gives ``P - tH <= P*`` (``P*`` is stabilizing). ``H`` is a float
+    proposal (``H - Ac^T H Ac = I``), taken as its binary value; every check is exact.
+
+    Attributes
+    ----------
+    P, H : fmpq_mat
+        The centre (scipy's ``P``, symmetrized exactly) and the direction.
+    t : Fraction
+        The half-width.
+    residual : float
+        Largest ``|eigenvalue|`` of ``res(P)`` (float estimate), which set ``t``.
+    """
+
+    P: fmpq_mat
+    H: fmpq_mat
+    t: Fraction
+    residual: float
+
+
+def _riccati_parts(A: fmpq_mat, B: fmpq_mat, Q: fmpq_mat, R: fmpq_mat, X: fmpq_mat) -> tuple[fmpq_mat, fmpq_mat] | None:
+    """``res(X)`` and ``A - B K(X)`` exactly, or None unless ``Rbar(X) > 0`` exactly."""
+    rbar = R + B.transpose() * X * B
+    if not _pd(rbar, "Rbar"):
+        return None
+    BtXA = B.transpose() * X * A
+    K = rbar.solve(BtXA)
+    res = _sym(A.transpose() * X * A - X - BtXA.transpose() * K + Q)
+    return res, A - B * K
+
+
+def riccati_bracket(A: Any, B: Any, Q: Any, R: Any, P: Any) -> RiccatiBracket | None:
+    """Prove ``P - tH <= P* <= P + tH`` for the stabilizing solution ``P*`` (see
+    :class:`RiccatiBracket`), or return None when no ``t`` of :data:`BRACKET_FACTORS`
+    times the residual passes every check.
+
+    ``Q`` and ``R`` must be symmetric positive definite (checked exactly here), so that
+    ``P*`` exists once some ``A - BK`` is Schur and is the unique stabilizing solution.
+    """
+    Ax, Bx, Qx, Rx = (to_fmpq_mat(X, name) for X, name in ((A, "A"), (B, "B"), (Q, "Q1"), (R, "R1")))
+    Px = _sym(to_fmpq_mat(P, "P1"))
+    if not (Qx.transpose() == Qx and Rx.transpose() == Rx and _pd(Qx, "Q1") and _pd(Rx, "R1")):
+        return None
+    parts = _riccati_parts(Ax, Bx, Qx, Rx, Px)
+    if parts is None:
+        return None
+    res, Ac = parts
+    n = Ax.nrows()
+    try:
+        acf = _floats(Ac)
+        Hf = sla.solve_discrete_lyapunov(acf.T, np.eye(n))
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    if not np.all(np.isfinite(Hf)):
+        return None
+    Hx = _sym(to_fmpq_mat((Hf + Hf.T) / 2, "H"))
+    rho = float(np.max(np.abs(np.linalg.eigvalsh(_floats(res)))))
+    candidates = [Fraction(0)] if all(res[i, j] == 0 for i in range(n) for j in range(n)) else []
+    candidates += [Fraction(rho) * k for k in BRACKET_FACTORS if rho > 0]
+    for t in candidates:
+        hi = _riccati_parts(Ax, Bx, Qx, Rx, Px + _q(t) * Hx)
+        lo = _riccati_parts(Ax, Bx, Qx, Rx, Px - _q(t) * Hx)
+        if hi is None or lo is None:
+            continue
+        if (_psd(-hi[0], "-res(P + tH)") and _psd(lo[0], "res(P - tH)")
+                and schur_certificate(hi[1], name="A - B K(P + tH)").certified):
+            return RiccatiBracket(Px, Hx, t, rho)
+    return None
 
 
 @dataclass(frozen=True)
 class Disk:
-    """The guaranteed disk ``|1 - s| < radius``, with rigorous bounds on ``mu = 1 / radius^2``."""
+    """The guaranteed disk ``|1 - s| < radius`` and rigorous bounds on it.
+
+    Attributes
+    ----------
+    radius : float
+        Float estimate ``1 / sqrt(mu)`` from scipy's ``P`` and ``K`` (for figures; not a
+        certificate). ``inf`` when ``mu = 0``.
+    mu_lower, mu_upper : Fraction or None
+        Proved ``mu_lower <= mu* <= mu_upper`` for ``mu*`` of the exact DARE solution
+        (``mu_lower`` may be the trivial 0); None when the DARE bracket failed.
+    design_mu_upper : Fraction or None
+        Proved: ``A - sBK`` (the design's ``K``, its binary floats) is Schur, with ``P`` as
+        Lyapunov matrix, wherever ``|1 - s|^2 design_mu_upper < 1`` and ``|s| <= s_max``;
+        None when not established.
+    s_max : Fraction
+        The bound on ``|s|`` that ``design_mu_upper`` assumes.
+    bracket : Fraction or None
+        The half-width ``t`` of :class:`RiccatiBracket`.
+    residual_bound : Fraction or None
+        The rational ``e >= ||D|| + 2 s_max ||K^T G||`` of the module docstring.
+    detail : str
+        What was and was not established.
+    """
 
     radius: float
-    mu_lower: Fraction
-    mu_upper: Fraction
+    mu_lower: Fraction | None
+    mu_upper: Fraction | None
+    design_mu_upper: Fraction | None = None
+    s_max: Fraction = Fraction(0)
+    bracket: Fraction | None = None
+    residual_bound: Fraction | None = None
+    detail: str = ""
+
+    @property
+    def rigorous(self) -> bool:
+        """Whether the disk of the exact DARE solution is bounded on both sides."""
+        return self.mu_lower is not None and self.mu_upper is not None
+
+    @property
+    def radius_bounds(self) -> tuple[float, float] | None:
+        """Proved ``(lower, upper)`` bounds on the radius ``1 / sqrt(mu*)``, rounded outward."""
+        if not self.rigorous:
+            return None
+        lo = 0.0 if self.mu_upper == 0 else math.nextafter(1 / math.sqrt(float(self.mu_upper)), 0.0)
+        hi = math.inf if self.mu_lower == 0 else math.nextafter(1 / math.sqrt(float(self.mu_lower)), math.inf)
+        return (max(lo * (1 - 1e-15), 0.0), hi * (1 + 1e-15))
 
 
-def guaranteed_disk(sol: RiccatiSolution, Q: np.ndarray, R: np.ndarray, B: np.ndarray) -> Disk:
-    """The disk of the DARE design, ``mu`` bracketed by exact definiteness checks.
+def guaranteed_disk(sol: RiccatiSolution, Q: Any, R: Any, B: Any, A: Any = None, K: Any = None,
+                    s_max: Fraction | int = 0) -> Disk:
+    """The disk of the DARE design, bounded rigorously (see the module docstring).
 
-    ``mu < t`` iff ``t Q1 - K^T Rbar K > 0``, decided exactly on the binary values of the
-    matrices; ``t`` is moved outward from the float estimate until both checks pass.
+    Parameters
+    ----------
+    sol : RiccatiSolution
+        scipy's ``P`` and ``K`` (their binary values count).
+    Q, R, B, A : array_like
+        ``Q1``, ``R1``, ``B``, ``A`` in any form :func:`verify.kernel.to_fmpq_mat` reads
+        (exact ``Fraction`` entries as written). Without ``A`` only the float estimate is
+        computed and nothing is proved.
+    K : array_like, optional
+        The design's gain for the second bound (default ``sol.K``).
+    s_max : Fraction
+        Largest ``|s|`` the design's bound must cover.
     """
-    rbar = R + B.T @ sol.P @ B
-    M = sol.K.T @ rbar @ sol.K
-    M = (M + M.T) / 2
-    L = np.linalg.cholesky(Q)
-    Linv = np.linalg.inv(L)
-    mu = float(np.max(np.linalg.eigvalsh(Linv @ M @ Linv.T)))
-    Qx, Mx = to_fmpq_mat(Q), to_fmpq_mat(M)
-    width = 1e-9
-    while True:
-        hi = Fraction(mu * (1 + width) + 1e-300)
-        lo = Fraction(max(mu * (1 - width), 0.0))
-        ok_hi = is_positive_definite_exact(fmpq(hi.numerator, hi.denominator) * Qx - Mx, "t Q1 - K^T Rbar K")
-        ok_lo = lo == 0 or not is_positive_semidefinite_exact(fmpq(lo.numerator, lo.denominator) * Qx - Mx, "t Q1 - K^T Rbar K")
-        if ok_hi and ok_lo:
-            return Disk(1 / np.sqrt(mu), lo, hi)
-        width *= 10
+    Bx, Qx, Rx = to_fmpq_mat(B, "B"), to_fmpq_mat(Q, "Q1"), to_fmpq_mat(R, "R1")
+    Pf, Kf = np.asarray(sol.P, dtype=float), np.asarray(sol.K, dtype=float)
+    Qf, Rf, Bf = _floats(Qx), _floats(Rx), _floats(Bx)
+    Mf = Kf.T @ (Rf + Bf.T @ Pf @ Bf) @ Kf
+    try:
+        mu = float(np.max(sla.eigh((Mf + Mf.T) / 2, Qf, eigvals_only=True)))
+    except (np.linalg.LinAlgError, ValueError):
+        mu = math.nan
+    radius = math.inf if mu <= 0 else 1 / math.sqrt(mu) if math.isfinite(mu) else math.nan
+    if A is None:
+        return Disk(radius, None, None, detail="float estimate only (A not given)")
+    Ax = to_fmpq_mat(A, "A")
+    bracket = riccati_bracket(Ax, Bx, Qx, Rx, sol.P)
+    notes = []
+    mu_lo = mu_hi = None
+    if bracket is None:
+        notes.append("the exact DARE solution could not be bracketed around scipy's P (or Q1, R1 are not exactly "
+                     "symmetric positive definite)")
+    else:
+        P, H, t = bracket.P, bracket.H, _q(bracket.t)
+        MP = _sym(Ax.transpose() * P * Ax - P + Qx)
+        G = t * _sym(Ax.transpose() * H * Ax + H)
+        est = _pencil_estimate(MP, Qx)
+        if est is not None:
+            mu_hi = _upper_bound(MP + G, Qx, est, "mu Q1 - (A^T P A - P + Q1 + G)")
+            mu_lo = _lower_bound(MP - G, Qx, est, "mu Q1 - (A^T P A - P + Q1 - G)")
+        if mu_hi is None:
+            notes.append("mu of the exact DARE solution could not be bounded above")
+            mu_lo = None
+        else:
+            notes.append(f"P* bracketed within t = {float(bracket.t):.3g} (times H) of scipy's P; mu* in "
+                         f"[{float(mu_lo):.12g}, {float(mu_hi):.12g}]")
+    design_hi = e = None
+    Kx = to_fmpq_mat(sol.K if K is None else K, "K")
+    Px = _sym(to_fmpq_mat(sol.P, "P1"))
+    rbar = Rx + Bx.transpose() * Px * Bx
+    MK = _sym(Kx.transpose() * rbar * Kx)
+    D = _sym(Ax.transpose() * Px * Ax - Px + Qx - MK)
+    G = Bx.transpose() * Px * Ax - rbar * Kx
+    e = _frobenius_up(D) + 2 * Fraction(s_max) * _frobenius_up(Kx.transpose() * G)
+    W = Qx - _q(e) * _eye(Qx.nrows())
+    if _pd(Px, "P1") and _pd(W, "Q1 - e I"):
+        est = _pencil_estimate(MK, W)
+        if est is not None:
+            design_hi = _upper_bound(MK, W, est, "mu (Q1 - e I) - K^T Rbar K")
+    if design_hi is None:
+        notes.append("the design's K could not be certified Schur on a disk with P as Lyapunov matrix")
+    return Disk(radius, mu_lo, mu_hi, design_hi, Fraction(s_max), None if bracket is None else bracket.t, e,
+                "; ".join(notes))
 
 
 def _box_distance_bounds(mode: Mode, c: Fraction) -> tuple[Fraction, Fraction]:
@@ -123,18 +402,33 @@ def admissible_c(A: np.ndarray, BK: np.ndarray, lambdas: list[complex], c_max: f
     return tuple(intervals)
 
 
+def _box_modulus_bound(mode: Mode, c: Fraction) -> Fraction:
+    """A rational ``>= |c z|`` for every ``z`` in the mode's box."""
+    re = max(abs(mode.re_lo), abs(mode.re_hi))
+    im = max(abs(mode.im_lo), abs(mode.im_hi))
+    return c * (re + im)
+
+
 def sync_region_verdict(design: Design, spectrum: LaplacianModes, sol: RiccatiSolution | None) -> Verdict:
     """The ``sync-region`` check: every ``c lambda_i`` inside the guaranteed disk of (d7)-(d8).
 
-    ``proved`` / ``refuted`` by exact comparison of each mode box with rigorous bounds
-    on the disk; ``vacuous`` when the gain is not a DARE design (no disk exists). The
-    exact region's admissible ``c`` intervals are evidence either way.
+    ``A``, ``B``, ``Q1``, ``R1`` and ``c`` as written; scipy's ``P`` and ``K`` as the binary
+    values of their floats. ``proved``: every mode box lies, by exact comparison, inside
+    the disk of the exact DARE solution (``mu*`` bounded above through the proved bracket
+    of ``P*``) and inside the disk on which ``P`` proves the design's ``K`` Schur (residuals
+    of ``P`` bounded exactly). ``refuted``: some mode box lies outside the exact DARE
+    solution's disk (``mu*`` bounded below). ``inconclusive``: a box straddles the
+    boundary, or the disk could not be bounded rigorously (the float estimate is then
+    reported as such). ``vacuous`` when the gain is not a DARE design (no disk exists).
+    The exact region's admissible ``c`` intervals are numerical evidence either way.
     """
     A, BK = design.model.A, design.BK
+    c = design.c_exact if design.c_exact is not None else Fraction(design.c)
     lambdas = [m.center for m in spectrum.modes]
     intervals = admissible_c(A, BK, lambdas)
-    evidence = {
+    evidence: dict[str, Any] = {
         "c": design.c,
+        "c_exact": str(c),
         "c_lambda": [{"re": design.c * z.real, "im": design.c * z.imag} for z in lambdas],
         "admissible_c_exact_region": [[iv.low, iv.high] for iv in intervals],
         "admissible_c_method": "numerical scan of rho(A - c lambda_i BK) < 1 with bisection",
@@ -146,28 +440,55 @@ def sync_region_verdict(design: Design, spectrum: LaplacianModes, sol: RiccatiSo
             "the exact region's admissible c intervals are in the evidence.",
             evidence, cases=len(lambdas),
         )
-    disk = guaranteed_disk(sol, design.dare.Q, design.dare.R, design.model.B)
-    c = Fraction(design.c)
+    model, dare = design.model, design.dare
+    exact = {
+        "A": model.A_exact if model.A_exact is not None else model.A,
+        "B": model.B_exact if model.B_exact is not None else model.B,
+        "Q": dare.Q_exact if dare.Q_exact is not None else dare.Q,
+        "R": dare.R_exact if dare.R_exact is not None else dare.R,
+    }
+    s_max = max((_box_modulus_bound(m, c) for m in spectrum.modes), default=Fraction(0))
+    disk = guaranteed_disk(sol, exact["Q"], exact["R"], exact["B"], exact["A"], K=design.K, s_max=s_max)
     inside, outside = [], []
     for mode in spectrum.modes:
         near, far = _box_distance_bounds(mode, c)
-        if far * disk.mu_upper < 1:
+        if (disk.mu_upper is not None and disk.design_mu_upper is not None
+                and far * disk.mu_upper < 1 and far * disk.design_mu_upper < 1):
             inside.append(mode)
-        elif near * disk.mu_lower > 1:
+        elif disk.mu_lower is not None and disk.mu_upper is not None and near * disk.mu_lower > 1:
             outside.append(mode)
-    evidence.update(disk_radius=disk.radius, disk_mu_bounds=[float(disk.mu_lower), float(disk.mu_upper)])
+    bounds = disk.radius_bounds
+    evidence.update(
+        disk_radius=disk.radius,
+        disk_radius_method="float estimate 1/sqrt(mu) from scipy's P and K (not a certificate)",
+        disk_radius_bounds=None if bounds is None else list(bounds),
+        disk_mu_bounds=None if not disk.rigorous else [float(disk.mu_lower), float(disk.mu_upper)],
+        design_disk_mu_upper=None if disk.design_mu_upper is None else float(disk.design_mu_upper),
+        riccati_bracket_t=None if disk.bracket is None else float(disk.bracket),
+        residual_bound_e=None if disk.residual_bound is None else float(disk.residual_bound),
+        disk_detail=disk.detail,
+        exactness="A, B, Q1, R1, c as written; scipy's P and K as the binary values of their floats; "
+                  "the exact DARE solution P* enclosed by exact checks",
+    )
+    tolerance = {"disk": "mu* bracketed by exact definiteness checks around a proved enclosure of P*; "
+                         "residuals of P bounded by exact Frobenius norms"}
     if outside:
         z = outside[0].center
         status = Status.REFUTED
         summary = (
             f"c lambda = {design.c * z.real:.4g}{design.c * z.imag:+.4g}j lies outside the guaranteed disk "
-            f"|1 - s| < {disk.radius:.4g}; the DARE guarantee does not cover this design (the consensus check decides the exact question)."
+            f"|1 - s| < {disk.radius:.4g} (proved: |1 - c lambda|^2 mu* > 1 for the exact DARE solution); "
+            "the DARE guarantee does not cover this design (the consensus check decides the exact question)."
         )
     elif len(inside) == len(spectrum.modes):
         status = Status.PROVED
-        summary = f"Every c lambda_i lies inside the guaranteed disk |1 - s| < {disk.radius:.4g} of the DARE design."
+        summary = (f"Every c lambda_i lies inside the guaranteed disk |1 - s| < {disk.radius:.4g} of the DARE design "
+                   "(exact comparisons with the proved bounds of the disk).")
+    elif not disk.rigorous or disk.design_mu_upper is None:
+        status = Status.INCONCLUSIVE
+        summary = (f"The guaranteed disk could not be bounded rigorously ({disk.detail}); its float estimate "
+                   f"|1 - s| < {disk.radius:.4g} is not a certificate.")
     else:
         status = Status.INCONCLUSIVE
-        summary = "Some mode boxes straddle the boundary of the guaranteed disk."
-    return Verdict(status, "sync-region", "check", summary, evidence, cases=len(spectrum.modes),
-                   tolerance={"disk": "mu bracketed by exact definiteness checks"})
+        summary = "Some mode boxes straddle the boundary of the guaranteed disk (within its proved bounds)."
+    return Verdict(status, "sync-region", "check", summary, evidence, cases=len(spectrum.modes), tolerance=tolerance)

@@ -8,7 +8,8 @@ carries the eigenvalue 0: since ``Lhat_RR 1 = 0``, the exact similarity
 ``T = [1 | e_2 .. e_r]`` deflates it to ``Lhat_RR[1:, 1:] - 1 Lhat_RR[0, 1:]``, whose
 eigenvalues are the other eigenvalues of the block. Every other block is enclosed by
 rigorous balls (:func:`verify.kernel.eigenvalue_enclosures`) on its exact rational
-entries (weights are taken as the binary values of their floats); a block larger than
+entries (weights as written: a decimal weight is the rational it spells, kept by
+:attr:`sim.Digraph.exact_weights`; any other weight is the binary value of its float); a block larger than
 :data:`MAX_BALL_BLOCK` agents by one box over its Gershgorin discs. The zero eigenvalue is proved simple when no enclosure of a
 remaining eigenvalue contains 0.
 """
@@ -112,15 +113,19 @@ class LaplacianModes:
 def exact_rows(graph: Digraph, agents: np.ndarray) -> list[dict[int, Fraction]]:
     """Rows of ``Lhat[S, S]`` for the agents ``S``, exactly and sparsely.
 
-    Row ``k`` maps a position in ``S`` to the entry; weights are the values of their
-    floats, in-degrees count every in-neighbour (also those outside ``S``).
+    Row ``k`` maps a position in ``S`` to the entry; weights are as written
+    (:meth:`sim.Digraph.exact_weight`: decimals as the rationals they spell, other weights
+    as the binary values of their floats), in-degrees count every in-neighbour (also
+    those outside ``S``).
     """
     adj = graph.adjacency
+    exact = graph.exact_weights or {}
     index = {int(a): k for k, a in enumerate(agents)}
     rows = []
     for k, a in enumerate(agents):
         start, end = adj.indptr[a], adj.indptr[a + 1]
-        weights = [(int(j), Fraction(float(w))) for j, w in zip(adj.indices[start:end], adj.data[start:end])]
+        weights = [(int(j), exact.get((int(a), int(j))) or Fraction(float(w)))
+                   for j, w in zip(adj.indices[start:end], adj.data[start:end])]
         scale = 1 + sum((w for _, w in weights), Fraction(0))
         row = {k: (scale - 1) / scale}
         for j, w in weights:
@@ -131,7 +136,7 @@ def exact_rows(graph: Digraph, agents: np.ndarray) -> list[dict[int, Fraction]]:
 
 
 def exact_normalized_laplacian(graph: Digraph) -> fmpq_mat:
-    """The whole ``Lhat`` exactly (weights as the values of their floats)."""
+    """The whole ``Lhat`` exactly (weights as written, see :func:`exact_rows`)."""
     return _dense(exact_rows(graph, np.arange(graph.n)))
 
 

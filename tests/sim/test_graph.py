@@ -141,3 +141,54 @@ def test_no_spanning_tree_is_reported_with_the_unreached_groups() -> None:
         g.require_spanning_tree()
     with pytest.raises(CaseError):
         _ = g.left_null_vector
+
+
+# --- exact weights ---------------------------------------------------------------------
+
+
+def test_decimal_edge_weight_is_kept_exactly() -> None:
+    from decimal import Decimal
+    from fractions import Fraction
+
+    g = Digraph.from_edges([[1, 2, Decimal("0.1")], [2, 1], [2, 3, Decimal("2.5")]])
+    assert g.adjacency[1, 0] == 0.1
+    assert dict(g.exact_weights) == {(1, 0): Fraction(1, 10)}  # 2.5 is exact in binary: no entry
+    assert g.exact_weight(1, 0) == Fraction(1, 10)
+    assert g.exact_weight(2, 1) == Fraction(5, 2) and g.exact_weight(0, 1) == 1
+    assert Fraction(0.1) != Fraction(1, 10)
+
+
+def test_decimal_adjacency_is_kept_exactly() -> None:
+    from decimal import Decimal
+    from fractions import Fraction
+
+    g = Digraph.from_adjacency([[0, Decimal("0.3"), 0], [Decimal("1"), 0, 0], [0, Fraction(1, 3), 0]])
+    assert dict(g.exact_weights) == {(0, 1): Fraction(3, 10), (2, 1): Fraction(1, 3)}
+    assert Digraph.from_adjacency([[0, 0.3], [1, 0]]).exact_weights is None  # a float is its binary value
+
+
+def test_named_and_random_graphs_carry_no_exact_weights() -> None:
+    assert Digraph.named("example-1").exact_weights is None
+    assert Digraph.random(500, seed=1, weighted=True).exact_weights is None
+
+
+def test_inconsistent_exact_weights_are_rejected() -> None:
+    from fractions import Fraction
+
+    g = Digraph.from_edges([[1, 2, 0.5], [2, 1]])
+    with pytest.raises(CaseError, match="expected it to round to the stored weight"):
+        Digraph(g.adjacency, exact_weights={(1, 0): Fraction(1, 3)})
+    with pytest.raises(CaseError, match="expected it to round to the stored weight 0.0"):
+        Digraph(g.adjacency, exact_weights={(0, 0): Fraction(1, 10)})
+
+
+@given(st.lists(st.decimals(min_value="0.001", max_value="9.999", places=3), min_size=2, max_size=6))
+def test_decimal_weights_round_to_their_floats(weights: list) -> None:
+    from fractions import Fraction
+
+    n = len(weights) + 1
+    g = Digraph.from_edges([[k + 1, k + 2, w] for k, w in enumerate(weights)])
+    for k, w in enumerate(weights):
+        assert g.exact_weight(k + 1, k) == Fraction(w)
+        assert g.adjacency[k + 1, k] == float(w)
+    assert g.n == n

@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
+from decimal import Decimal
+from fractions import Fraction
+
+import mpmath
 import numpy as np
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
 
 from sim import AgentModel, Case
 from verify import Status
-from verify.dare import solve_riccati
-from verify.region import admissible_c, guaranteed_disk, spectral_radius_grid, sync_region_verdict
+from verify.dare import design_riccati, solve_riccati
+from verify.region import admissible_c, guaranteed_disk, riccati_bracket, spectral_radius_grid, sync_region_verdict
 from verify.spectrum import laplacian_modes
 
 
@@ -22,11 +30,92 @@ def test_disk_is_inside_the_exact_region() -> None:
     for name in ("oscillator", "auv-diving", "single-integrator"):
         m = AgentModel.named(name)
         sol = solve_riccati(m.A, m.B, np.eye(m.n), np.eye(m.m))
-        disk = guaranteed_disk(sol, np.eye(m.n), np.eye(m.m), m.B)
+        disk = guaranteed_disk(sol, np.eye(m.n), np.eye(m.m), m.B, m.A, s_max=4)
+        assert disk.rigorous and disk.design_mu_upper is not None
         assert disk.mu_lower <= disk.mu_upper
+        lo, hi = disk.radius_bounds
+        assert lo <= disk.radius <= hi
         angles = np.linspace(0, 2 * np.pi, 64)
-        s = 1 + 0.999 * disk.radius * np.exp(1j * angles)
+        s = 1 + 0.999 * lo * np.exp(1j * angles)
         assert np.all(spectral_radius_grid(m.A, m.B @ sol.K, s) < 1)
+
+
+def test_without_A_the_disk_is_only_an_estimate() -> None:
+    m = AgentModel.named("oscillator")
+    sol = solve_riccati(m.A, m.B, np.eye(m.n), np.eye(m.m))
+    disk = guaranteed_disk(sol, np.eye(m.n), np.eye(m.m), m.B)
+    assert not disk.rigorous and disk.radius_bounds is None
+    assert abs(disk.radius - 1 / np.sqrt(2)) < 1e-12
+
+
+def _scalar_dare(a: Fraction, b: Fraction, q: Fraction, r: Fraction) -> tuple[mpmath.mpf, mpmath.mpf]:
+    """Closed form: b^2 p^2 + (r (1 - a^2) - b^2 q) p - r q = 0 (positive root), and mu*."""
+    a, b, q, r = (mpmath.mpf(x.numerator) / x.denominator for x in (a, b, q, r))
+    beta = r * (1 - a**2) - b**2 * q
+    p = (-beta + mpmath.sqrt(beta**2 + 4 * b**2 * r * q)) / (2 * b**2)
+    k = b * p * a / (r + b**2 * p)
+    return p, k**2 * (r + b**2 * p) / q
+
+
+def test_golden_ratio_disk_has_radius_exactly_one() -> None:
+    """A = B = Q = R = 1: P* = (1 + sqrt 5) / 2 is irrational, but mu* = P*^2 / (1 + P*) = 1."""
+    sol = solve_riccati([[1]], [[1]], [[1]], [[1]])
+    bracket = riccati_bracket([[1]], [[1]], [[1]], [[1]], sol.P)
+    assert bracket is not None
+    phi = (1 + mpmath.sqrt(5)) / 2
+    centre = mpmath.mpf(float(sol.P[0, 0]))
+    t, h = bracket.t, bracket.H[0, 0]
+    width = mpmath.mpf(t.numerator) / t.denominator * mpmath.mpf(int(h.p)) / int(h.q)
+    assert centre - width <= phi <= centre + width
+    disk = guaranteed_disk(sol, [[1]], [[1]], [[1]], [[1]], s_max=3)
+    assert disk.mu_lower < 1 < disk.mu_upper
+    assert disk.mu_upper - disk.mu_lower < Fraction(1, 10**9)
+
+
+def _single_integrator_case(c: str) -> Case:
+    """Agent 2 listens to agent 1 (weight 1): lambda = 1/2 exactly, so s = c / 2."""
+    return Case.from_dict({"agents": {"A": [[1]], "B": [[1]]}, "graph": {"edges": [[1, 2]]},
+                           "gain": {"Q": "identity", "R": "identity", "c": Decimal(c)}})
+
+
+@pytest.mark.parametrize(("c", "status"), [("3.99", Status.PROVED), ("4", Status.INCONCLUSIVE), ("4.01", Status.REFUTED),
+                                           ("3.9999999", Status.PROVED), ("4.0000001", Status.REFUTED)])
+def test_boundary_of_the_golden_disk_is_decided_exactly(c: str, status: Status) -> None:
+    """|1 - s| < 1 exactly (mu* = 1): s = 2 lies on the boundary and is neither proved nor refuted."""
+    d = _single_integrator_case(c).design
+    v = sync_region_verdict(d, laplacian_modes(d.graph), design_riccati(d))
+    assert v.status is status
+    assert v.evidence["c_exact"] == str(Fraction(Decimal(c)))
+
+
+def test_inaccurate_P_is_not_falsely_proved() -> None:
+    """A P off by 1e-6 (residual 1e-6) makes the float disk |1 - s| < 1 + 3e-7; s = 2 + 1e-7 lies
+    outside the true disk, so the check must not prove it (the float bracket of mu did)."""
+    d = _single_integrator_case("4.0000002").design
+    sol = design_riccati(d)
+    assert sync_region_verdict(d, laplacian_modes(d.graph), sol).status is Status.REFUTED
+    bad = dataclasses.replace(sol, P=sol.P * (1 - 1e-6))
+    float_mu = float(bad.K[0, 0] ** 2 * (1 + bad.P[0, 0]))
+    assert (1 + 1e-7) ** 2 * float_mu * (1 + 1e-9) < 1  # the float disk contains s
+    v = sync_region_verdict(d, laplacian_modes(d.graph), bad)
+    assert v.status is Status.INCONCLUSIVE
+    assert v.evidence["riccati_bracket_t"] > 1e-7
+    lo, hi = v.evidence["disk_mu_bounds"]
+    assert lo < 1 < hi
+
+
+@given(st.integers(-30, 30), st.integers(1, 30), st.integers(1, 20), st.integers(1, 20))
+def test_scalar_disk_bounds_enclose_the_closed_form(a10: int, b10: int, q10: int, r10: int) -> None:
+    a, b, q, r = Fraction(a10, 10), Fraction(b10, 10), Fraction(q10, 10), Fraction(r10, 10)
+    sol = solve_riccati([[a]], [[b]], [[q]], [[r]])
+    assume(sol.closed_loop.certified)
+    mpmath.mp.dps = 50
+    _, mu = _scalar_dare(a, b, q, r)
+    disk = guaranteed_disk(sol, [[q]], [[r]], [[b]], [[a]], s_max=2)
+    assert disk.rigorous
+    lo, hi = (mpmath.mpf(x.numerator) / x.denominator for x in (disk.mu_lower, disk.mu_upper))
+    assert lo <= mu <= hi
+    assert hi - lo <= 1e-6 * max(mu, 1)
 
 
 def test_sync_region_outside_the_disk_is_refuted() -> None:
@@ -37,3 +126,21 @@ def test_sync_region_outside_the_disk_is_refuted() -> None:
     v = sync_region_verdict(d, laplacian_modes(d.graph), sol)
     assert v.status is Status.REFUTED  # c lambda = 0.25, disk |1 - s| < 0.707
     assert v.evidence["admissible_c_exact_region"][0][1] > 5
+    assert abs(v.evidence["disk_radius"] - 1 / np.sqrt(2)) < 1e-12
+
+
+def test_sync_region_inside_the_disk_is_proved() -> None:
+    case = Case.from_dict({"agents": {"model": "oscillator"}, "graph": {"name": "path:3"},
+                           "gain": {"Q": "identity", "R": "identity", "c": 2}})
+    d = case.design
+    v = sync_region_verdict(d, laplacian_modes(d.graph), design_riccati(d))
+    assert v.status is Status.PROVED  # c lambda = 1, |1 - s| = 0 < 0.707
+    assert v.evidence["c_lambda"] == [{"re": 1.0, "im": 0.0}]
+
+
+def test_sync_region_is_vacuous_without_a_dare_gain() -> None:
+    case = Case.from_dict({"agents": {"model": "single-integrator"}, "graph": {"name": "path:3"},
+                           "gain": {"K": [[0.5]], "c": 1}})
+    v = sync_region_verdict(case.design, laplacian_modes(case.graph), None)
+    assert v.status is Status.VACUOUS
+    assert v.evidence.get("disk_radius") is None

@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+from decimal import Decimal
 from fractions import Fraction
 
 import mpmath
+import numpy as np
+from flint import fmpq
 from hypothesis import given
 from hypothesis import strategies as st
 
 from sim import Digraph
-from verify.spectrum import laplacian_modes
+from verify.spectrum import exact_normalized_laplacian, laplacian_modes
 
 
 def _mp(q: Fraction) -> mpmath.mpf:
@@ -53,3 +56,35 @@ def test_large_non_root_block_excludes_zero() -> None:
     assert "scaled Gershgorin discs" in lm.method
     assert lm.zero_simple
     assert lm.count == 1999
+
+
+def test_decimal_weight_gives_its_rational_in_the_exact_laplacian() -> None:
+    """edges = [[1, 2, 0.1]]: h_2 = 1/10, so Lhat_22 = (1/10) / (11/10) = 1/11 and Lhat_21 = -1/11."""
+    from sim import Case, parse_spec
+    from verify.spectrum import exact_rows
+
+    spec = parse_spec('[agents]\nmodel = "single-integrator"\n[graph]\nedges = [[1, 2, 0.1]]\n'
+                      '[gain]\nK = [[0.5]]\nc = 1\n', "case.toml")
+    g = Case.from_dict(spec).graph
+    L = exact_normalized_laplacian(g)
+    assert (L[1, 1], L[1, 0], L[0, 0]) == (fmpq(1, 11), fmpq(-1, 11), 0)
+    assert exact_rows(g, np.array([1]))[0] == {0: Fraction(1, 11)}
+    lm = laplacian_modes(g)
+    assert [m.exact for m in lm.modes] == [Fraction(1, 11)]
+    float_graph = Digraph.from_edges([[1, 2, 0.1]])  # a Python float: its binary value
+    assert exact_normalized_laplacian(float_graph)[1, 1] != fmpq(1, 11)
+
+
+@given(st.lists(st.tuples(st.integers(0, 4), st.integers(0, 4), st.decimals("0.01", "5", places=2)), min_size=1, max_size=12))
+def test_exact_laplacian_follows_eq_5_on_decimal_weights(edges: list) -> None:
+    adjacency = [[Decimal(0)] * 5 for _ in range(5)]
+    for i, j, w in edges:
+        if i != j:
+            adjacency[i][j] = w
+    g = Digraph.from_adjacency(adjacency)
+    L = exact_normalized_laplacian(g)
+    for i in range(5):
+        h = sum(Fraction(w) for w in adjacency[i])
+        for j in range(5):
+            expected = (h if i == j else -Fraction(adjacency[i][j])) / (1 + h)
+            assert L[i, j] == fmpq(expected.numerator, expected.denominator)

@@ -1,16 +1,26 @@
-"""Theorem 5's ranges: readings, compatibility with the Schur condition."""
+"""Theorem 5's ranges: readings, compatibility with the Schur condition, exact decisions."""
 
 from __future__ import annotations
 
+from decimal import Decimal
+from fractions import Fraction
+
+import mpmath
 import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from sim import Case
 from verify import Status
+from verify.kernel import to_fmpq_mat
 from verify.region import admissible_c
-from verify.theorem5 import theorem5_readings, theorem5_verdict
+from verify.theorem5 import lambda_min_bounds, lyapunov_d16, theorem5_readings, theorem5_verdict
+
+OSCILLATOR_PATH = [[2, 1], [2, 3], [3, 4], [4, 5]]  # lambda = 1/2 (x4): lambda_m = 1/2 exactly, c > 4
 
 
-def _design(model: str, c: float, theta: float, edges: list) -> Case:
+def _design(model: str, c, theta, edges: list) -> Case:
     return Case.from_dict({
         "agents": {"model": model},
         "graph": {"edges": edges},
@@ -33,19 +43,109 @@ def test_single_integrators_on_example_1_make_theorem_5_vacuous() -> None:
     v = theorem5_verdict(case.design, eig, adm)
     assert v.status is Status.VACUOUS
     assert all(r["c_range"][0] == 4.0 for r in v.evidence["readings"])
+    assert all(r["c_rigorous"] == "failed" for r in v.evidence["readings"])
 
 
 def test_upper_bound_on_c_is_infinite_when_m_is_less_than_n() -> None:
-    """T = K^T B^T P B K has rank m < n, so lambda_min(T Q1^-1) = 0."""
-    case = _design("oscillator", 5.0, 0.3, [[2, 1], [2, 3], [3, 4], [4, 5]])
+    """T = K^T B^T P B K has rank m < n, so lambda_min(T Q1^-1) = 0 (exactly: det T = 0)."""
+    case = _design("oscillator", 5.0, 0.3, OSCILLATOR_PATH)
     eig, adm = _check(case)
     for r in theorem5_readings(case.design, eig, adm):
         assert r.c_range.high == float("inf")
         assert r.c_ok and r.theta_ok and r.compatible_with_schur  # c = 5 lies in (4, 5.46)
-    assert theorem5_verdict(case.design, eig, adm).status is Status.HOLDS
+        assert r.c_decided is True and r.theta_decided is True
+        assert r.lambda_m_bounds == (Fraction(1, 2), Fraction(1, 2))
+    assert theorem5_verdict(case.design, eig, adm).status is Status.PROVED
 
 
 def test_theta_too_large_is_refuted() -> None:
-    case = _design("oscillator", 5.0, 0.9, [[2, 1], [2, 3], [3, 4], [4, 5]])
+    case = _design("oscillator", 5.0, 0.9, OSCILLATOR_PATH)
     eig, adm = _check(case)
+    v = theorem5_verdict(case.design, eig, adm)
+    assert v.status is Status.REFUTED
+    assert all(r["theta_rigorous"] == "failed" for r in v.evidence["readings"])
+
+
+def test_c_just_above_the_bound_is_met_although_its_float_is_not() -> None:
+    """c = 4 + 1e-17 rounds to 4.0, which fails 2 / lambda_m < c in floats; exactly it holds."""
+    case = _design("oscillator", Decimal("4.00000000000000001"), Decimal("0.3"), OSCILLATOR_PATH)
+    assert case.design.c == 4.0
+    eig, adm = _check(case)
+    readings = theorem5_readings(case.design, eig, adm)
+    assert not any(r.c_ok for r in readings)  # the float comparison
+    assert all(r.c_decided is True for r in readings)
+    assert theorem5_verdict(case.design, eig, adm).status is Status.PROVED
+
+
+def test_c_on_the_bound_is_refuted_exactly() -> None:
+    case = _design("oscillator", Decimal("4"), Decimal("0.3"), OSCILLATOR_PATH)
+    eig, adm = _check(case)
+    assert all(r.c_decided is False for r in theorem5_readings(case.design, eig, adm))
     assert theorem5_verdict(case.design, eig, adm).status is Status.REFUTED
+
+
+def test_theta_below_one_over_sqrt_2_is_not_falsely_refuted() -> None:
+    """theta = 0.70710678118654752 < 1/sqrt(2) (the kron-all bound), but its float is above
+    float(1/sqrt(2)): floats fail every reading; exactly the kron-all readings hold and the
+    kron-nonzero ones fail, so the readings disagree."""
+    case = _design("oscillator", Decimal("5"), Decimal("0.70710678118654752"), OSCILLATOR_PATH)
+    eig, adm = _check(case)
+    readings = theorem5_readings(case.design, eig, adm)
+    assert not any(r.c_ok and r.theta_ok for r in readings)
+    by_name = {r.name.split("theta: ")[1]: r.theta_decided for r in readings}
+    assert by_name == {"kron-all": True, "kron-nonzero": False}
+    assert theorem5_verdict(case.design, eig, adm).status is Status.INCONCLUSIVE
+
+
+def test_eigenvalues_of_another_graph_leave_the_decisions_open() -> None:
+    case = _design("oscillator", 5.0, 0.3, OSCILLATOR_PATH)
+    eig, adm = _check(case)
+    readings = theorem5_readings(case.design, eig[:2], adm)
+    assert all(r.c_decided is None and r.theta_decided is None for r in readings)
+    assert theorem5_verdict(case.design, eig[:2], adm).status is Status.HOLDS  # floats only
+
+
+def test_lambda_min_of_a_singular_T_is_exactly_zero() -> None:
+    assert lambda_min_bounds(to_fmpq_mat([[0, 0], [0, 1]]), to_fmpq_mat([[3, 0], [0, 1]])) == (0, 0)
+
+
+@given(st.integers(1, 50), st.integers(1, 50), st.integers(-20, 20), st.fractions(Fraction(-3), Fraction(3), max_denominator=7))
+def test_lambda_min_bounds_bracket_the_generalized_eigenvalue(w1: int, w2: int, off: int, shift: Fraction) -> None:
+    """2 x 2: lambda_min(W^-1 T) against the smaller root of det(T - x W) = 0 at 50 digits."""
+    a11, a12, a22 = 1 + shift, Fraction(off, 10), 2 + shift
+    W = to_fmpq_mat([[w1, 0], [0, w2]])
+    T = to_fmpq_mat([[a11, a12], [a12, a22]])
+    b = lambda_min_bounds(T, W, "T")
+    assert b is not None
+    lo, hi = b
+    mpmath.mp.dps = 50
+    mp = lambda x: mpmath.mpf(x.numerator) / x.denominator  # noqa: E731
+    qa, qb, qc = mp(Fraction(w1 * w2)), -mp(a11 * w2 + a22 * w1), mp(a11 * a22 - a12 * a12)
+    root = (-qb - mpmath.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
+    assert mp(lo) <= root <= mp(hi)
+    assert hi - lo <= Fraction(1, 10**6)
+
+
+def test_d16_is_decided_on_the_exact_laplacian() -> None:
+    case = Case.from_dict({
+        "agents": {"model": "oscillator"},
+        "graph": {"edges": [[2, 1, Decimal("0.1")], [1, 2], [2, 3, Decimal("0.3")]]},
+        "gain": {"Q": "identity", "R": "identity", "c": Decimal("1.1")},
+        "compensator": {"theta": Decimal("0.3")},
+    })
+    flags = lyapunov_d16(case.design, case.graph.normalized_laplacian(sparse=False))
+    assert flags.lhat_source.startswith("exact: the graph's Lhat")
+    assert flags.v_positive_definite is False  # Lhat 1 = 0: V vanishes on 1 kron v (every design)
+    assert flags.q2_symmetric is False
+    other = lyapunov_d16(case.design, np.eye(3))  # not the graph's Lhat: its binary values count
+    assert other.lhat_source == "the binary values of the float Lhat given"
+    assert other.q2_symmetric is True and other.q2_positive_definite is True
+
+
+@pytest.mark.parametrize("theta", ["0.2", "0.05"])
+def test_verdict_carries_d16_flags(theta: str) -> None:
+    case = _design("oscillator", Decimal("5"), Decimal(theta), OSCILLATOR_PATH)
+    eig, adm = _check(case)
+    v = theorem5_verdict(case.design, eig, adm, case.graph.normalized_laplacian(sparse=False))
+    assert v.status is Status.PROVED
+    assert v.evidence["lyapunov_d16_with_R2_identity"]["v_positive_definite"] is False
