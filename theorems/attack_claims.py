@@ -22,10 +22,20 @@ from verify.longrun import CONVERGES, UNBOUNDED, UNDECIDED
 
 from . import strategies
 from .claim import Claim, Hypothesis, Instance, Outcome
-from .linear import agent_output, attack_response
+from .linear import Decision, agent_output, decide
 from .design_claims import PROTOCOL
 from .paper import FIVE_AGENT_EXAMPLE
-from .predicates import COMPROMISED_NAME, every_listed_agent_compromised, s_nonzero
+from .predicates import (
+    COMPROMISED_NAME,
+    DEF2,
+    READINGS,
+    READINGS_NOTE,
+    compromised_by_reading,
+    every_listed_agent_compromised,
+    reading_kind,
+    reading_kinds,
+    s_nonzero,
+)
 
 
 def _case(spec: dict[str, Any]) -> Case:
@@ -39,14 +49,14 @@ def _marginal(spec: dict[str, Any]) -> bool:
 
 def _imp(spec: dict[str, Any]) -> bool:
     case = _case(spec)
-    return classify_signal(case.attacks[0].signal, case.model.A, case.model.A_exact).kind == "imp"
+    return all(classify_signal(a.signal, case.model.A, case.model.A_exact).kind == "imp" for a in case.attacks)
 
 
-def _behaviours(case: Case, from_rest: bool) -> list[str]:
-    return [attack_response(case, agent_output(case, i), from_rest).behaviour for i in range(case.graph.n)]
+def _behaviours(case: Case, from_rest: bool) -> list[Decision]:
+    return [decide(case, agent_output(case, i), from_rest, f"x_{i + 1}") for i in range(case.graph.n)]
 
 
-IMP_BASED = Hypothesis("IMP-based attack (Def. 3, exact)", _imp)
+IMP_BASED = Hypothesis("IMP-based attack (Def. 3, exact; with several tables, every signal IMP-based)", _imp)
 SINGLE_ATTACK = Hypothesis("one [[attack]] table (one signal, one channel, one or several agents)",
                            lambda s: len(s.get("attack", [])) == 1)
 COMPROMISED = Hypothesis(COMPROMISED_NAME, every_listed_agent_compromised)
@@ -63,7 +73,8 @@ MARGINAL = Hypothesis("A marginally stable: every eigenvalue on the unit circle 
 def check_theorem31(spec: dict[str, Any]) -> Outcome:
     """Every agent's state is unbounded under the attack (from rest), decided exactly."""
     case = _case(spec)
-    found = _behaviours(case, from_rest=True)
+    decisions = tuple(_behaviours(case, from_rest=True))
+    found = [d.behaviour for d in decisions]
     evidence = {"agent_behaviour": {str(i + 1): b for i, b in enumerate(found)}}
     if all(b == UNBOUNDED for b in found):
         return Outcome(Status.PROVED, "every agent's state grows without bound (exact linear structure).", 1.0,
@@ -74,7 +85,7 @@ def check_theorem31(spec: dict[str, Any]) -> Outcome:
     calm = [i + 1 for i, b in enumerate(found) if b != UNBOUNDED]
     return Outcome(Status.REFUTED,
                    f"an IMP-based attack on a root node leaves agents {calm} bounded: it does not destabilize the "
-                   "complete network", -1.0, evidence, spec, "exact linear structure")
+                   "complete network", -1.0, evidence, spec, "exact linear structure", decisions=decisions)
 
 
 def _oscillator_case(agent: int, signal: dict[str, Any]) -> dict[str, Any]:
@@ -101,7 +112,7 @@ def attacked_designs(draw: st.DrawFn, targets: str = "any", kinds: tuple[str, ..
     model = draw(strategies.agent_models(n=(1, 3), m=(1, 2), kind="marginal"))
     gain = draw(strategies.dare_gains(model))
     c = draw(strategies.coupling_gains(model, gain.K, graph, inside=True))
-    tables = draw(strategies.attacks(graph.n, model.n, model.m, graph=graph, A=model.A, max_attacked=2, max_tables=1,
+    tables = draw(strategies.attacks(graph.n, model.n, model.m, graph=graph, A=model.A, max_attacked=2, max_tables=3,
                                      targets=targets, kinds=kinds, channels=channels, spectra=spectra))
     spec = {"agents": {"A": model.A.tolist(), "B": model.B.tolist()},
             "graph": {"edges": graph.edges(), "agents": graph.n},
@@ -114,7 +125,7 @@ THEOREM_31 = Claim(
     id="theorem-3.1",
     where="Theorem 3, part 1 (eqs. 20-20c, Im_14)",
     statement="An IMP-based attack destabilizes the complete network, if S(k) != 0, i.e., if attack is on a root node",
-    hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, S_NONZERO),
+    hypotheses=(COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, S_NONZERO),
     check=check_theorem31,
     paper_instances=lambda: [
         Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),
@@ -135,25 +146,31 @@ THEOREM_31 = Claim(
 def check_theorem32(spec: dict[str, Any]) -> Outcome:
     """Every state bounded, and every agent reachable from a compromised one deviates."""
     case = _case(spec)
-    bounded = _behaviours(case, from_rest=True)
-    deviation = [attack_response(case, agent_output(case, i), True).behaviour for i in range(case.graph.n)]
-    attacked = set(case.attacks[0].agents)
-    reach = sorted({int(i) for a in attacked for i in case.graph.reachable_from(a)} - attacked)  # intact agents
+    decisions = tuple(_behaviours(case, from_rest=True))
+    bounded = [d.behaviour for d in decisions]
+    deviation = bounded  # the attack's effect from rest: bounded or not, and whether it tends to 0
+    readings = compromised_by_reading(spec)
+    reach = {r: sorted({int(i) for a in hit for i in case.graph.reachable_from(a)} - set(hit))  # intact agents
+             for r, hit in readings.items()}
     evidence = {"agent_behaviour": {str(i + 1): b for i, b in enumerate(bounded)},
-                "intact_reachable_from_compromised": [i + 1 for i in reach]}
+                "intact_reachable_from_compromised": {r: [i + 1 for i in reach[r]] for r in READINGS}}
     if UNDECIDED in bounded:
         return Outcome(Status.INCONCLUSIVE, "some agent's long-run behaviour is undecided", 0.0, evidence, spec,
                        "exact linear structure")
     grown = [i + 1 for i, b in enumerate(bounded) if b == UNBOUNDED]
     if grown:
-        kind = case.attacks[0].signal.kind
+        kinds = "/".join(sorted({a.signal.kind for a in case.attacks}))
         return Outcome(Status.REFUTED,
-                       f"a {kind} attack on agent(s) {[a + 1 for a in case.attacks[0].agents]} makes agents {grown} "
-                       "unbounded: it does cause instability", -1.0, evidence, spec, "exact linear structure")
-    calm = [i + 1 for i in reach if deviation[i] == CONVERGES]
-    if calm:
-        return Outcome(Status.REFUTED, f"intact agents {calm} are reachable from a compromised agent but do not deviate",
-                       -0.5, evidence, spec, "exact linear structure")
+                       f"a {kinds} attack on agent(s) {[a + 1 for a in readings[DEF2]]} makes agents {grown} "
+                       "unbounded: it does cause instability", -1.0, evidence, spec, "exact linear structure",
+                       kind="instability", decisions=decisions)
+    calm = {r: [i + 1 for i in reach[r] if deviation[i] == CONVERGES] for r in READINGS}
+    failed = [r for r in READINGS if calm[r]]
+    if failed:
+        return Outcome(Status.REFUTED, f"intact agents {calm[failed[0]]} are reachable from a compromised agent but do "
+                       f"not deviate, with compromised read as in {failed[0]} ({reading_kind(failed)})",
+                       -0.5, evidence, spec, "exact linear structure", kind=reading_kind(failed, "no deviation, "),
+                       decisions=decisions)
     return Outcome(Status.PROVED, "every state stays bounded and every reachable agent deviates (exact).", 1.0,
                    evidence, spec, "exact linear structure")
 
@@ -163,7 +180,7 @@ THEOREM_32 = Claim(
     where="Theorem 3, part 2 (eqs. Im_15)",
     statement="Any non-IMP based attack or IMP-based attack with S(k) = 0 deviates agents from the desired consensus "
               "behavior but does not cause instability, if agents are reachable from the compromised one",
-    hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL,
+    hypotheses=(COMPROMISED, MARGINAL, PROTOCOL,
                 Hypothesis("non-IMP attack, or IMP with S(k) = 0 (eq. 20c)", lambda s: not (_imp(s) and s_nonzero(s)))),
     check=check_theorem32,
     paper_instances=lambda: [
@@ -172,8 +189,9 @@ THEOREM_32 = Claim(
         Instance("Example 1 graph, u_ac = 1 on agent 3 (non-root)", _example_1_case(3)),
     ],
     strategy=attacked_designs,
+    failure_kinds=("instability",) + reading_kinds("no deviation, "),
     method="Exact linear structure per agent: bounded or not from rest; deviation = the error to the attack-free run "
-           "does not tend to 0. A random attack counts as an arbitrary bounded input (BIBO).",
+           "does not tend to 0. A random attack counts as an arbitrary bounded input (BIBO)." + READINGS_NOTE,
 )
 
 CLAIMS = (THEOREM_31, THEOREM_32)

@@ -27,9 +27,10 @@ from verify import Status, Verdict, combine_statuses
 
 from . import corpus
 from .claim import Claim, Outcome
-from sim import case_to_toml
+from sim import Case, case_to_toml
 
 from .corpus import CORPUS_DIR, canonical
+from .linear import cross_check
 
 
 class _Counterexample(Exception):
@@ -60,9 +61,11 @@ def _raised(exc: BaseException) -> list[_Counterexample]:
 def confirm(claim: Claim, outcome: Outcome) -> Outcome:
     """Re-check a refutation on the case as it is printed (decimals as written).
 
-    The printed case must satisfy every hypothesis and refute the conclusion again;
-    otherwise the refutation is ``inconclusive`` and says why. Refutations decided over
-    symbolic families (no case) are returned as they are.
+    The printed case must satisfy every hypothesis and refute the conclusion again, and
+    every exact long-run decision the refutation rests on (``Outcome.decisions``) must
+    agree with the reference simulator (:func:`theorems.linear.cross_check`); otherwise
+    the refutation is ``inconclusive`` with both sides in the evidence. Refutations
+    decided over symbolic families (no case) are returned as they are.
     """
     if outcome.status is not Status.REFUTED or outcome.case is None or claim.check is None:
         return outcome
@@ -76,7 +79,18 @@ def confirm(claim: Claim, outcome: Outcome) -> Outcome:
     if again.status is not Status.REFUTED:
         return Outcome(Status.INCONCLUSIVE, f"a counterexample did not re-verify on its printed values: {again.summary}",
                        0.0, {"first_found": outcome.summary, "recheck": again.evidence}, printed, again.decided_by)
-    return replace(again, case=printed)
+    if not again.decisions:
+        return replace(again, case=printed)
+    # the second route: the reference simulator on every exact decision the refutation rests on
+    try:
+        check = cross_check(Case.from_dict(printed), again.decisions)
+    except ValueError as exc:  # a protocol the cross-check does not simulate
+        return replace(again, case=printed, evidence={**again.evidence, "simulation": f"not cross-checked: {exc}"})
+    evidence = {**again.evidence, "simulation": check.to_dict()}
+    if check.disagreements:
+        return Outcome(Status.INCONCLUSIVE, "the exact decision and the simulator disagree on a counterexample: "
+                       + "; ".join(check.disagreements), 0.0, evidence, printed, again.decided_by + " vs simulation")
+    return replace(again, case=printed, evidence=evidence, decided_by=again.decided_by + ", simulation agrees")
 
 
 @dataclass(frozen=True)

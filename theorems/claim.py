@@ -50,6 +50,10 @@ class Outcome:
     kind : str
         For a refutation, how the conclusion fails (one of the claim's
         ``failure_kinds``; ``"refuted"`` when the claim names none). Shrinking keeps it.
+    decisions : tuple
+        The exact long-run decisions the conclusion rests on
+        (:class:`theorems.linear.Decision`), which the campaign cross-checks by
+        simulation before it reports a counterexample; not part of the JSON.
     """
 
     status: Status
@@ -59,6 +63,7 @@ class Outcome:
     case: dict[str, Any] | None = None
     decided_by: str = "numeric"
     kind: str = "refuted"
+    decisions: tuple[Any, ...] = ()
 
 
 @dataclass(frozen=True)

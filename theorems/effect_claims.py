@@ -10,6 +10,7 @@ corrupted measurement keeps a nonzero true ``eps_i``.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 from hypothesis import assume
@@ -26,21 +27,30 @@ from .attack_claims import (
     MARGINAL,
     PROTOCOL,
     ROTATION,
-    SINGLE_ATTACK,
     COMPROMISED,
     S_NONZERO,
     _example_1_case,
     _oscillator_case,
 )
-from .predicates import every_listed_agent_compromised, s_nonzero
+from .predicates import (
+    DEF2,
+    READINGS,
+    READINGS_NOTE,
+    compromised_by_reading,
+    every_listed_agent_compromised,
+    reading_kind,
+    reading_kinds,
+    s_nonzero,
+)
 from .claim import Claim, Hypothesis, Instance, Outcome
 from .design_claims import THEOREM_1, _designs, _paper_designs, check_theorem1
-from .linear import agent_output, attack_response, edge_differences, error_outputs, select_rows
+from .linear import Decision, agent_output, decide, edge_differences, error_outputs, select_rows
 
 
-def _intact(case: Case) -> list[int]:
-    hit = set(case.attacks[0].agents) if case.attacks else set()
-    return [i for i in range(case.graph.n) if i not in hit]
+def _intact(case: Case, spec: dict[str, Any]) -> dict[str, list[int]]:
+    """The intact agents under each reading of "compromised"."""
+    hit = compromised_by_reading(spec) if case.attacks else {r: () for r in READINGS}
+    return {r: [i for i in range(case.graph.n) if i not in hit[r]] for r in READINGS}
 
 
 def _eps_rows(case: Case, agents: list[int]) -> list[int]:
@@ -48,16 +58,13 @@ def _eps_rows(case: Case, agents: list[int]) -> list[int]:
     return [i * n + a for i in agents for a in range(n)]
 
 
-def _behaviour(case: Case, C: Any, from_rest: bool = False) -> str:
-    return attack_response(case, C, from_rest).behaviour
-
-
-def _outcome(ok: bool, undecided: bool, good: str, bad: str, evidence: dict, spec: dict) -> Outcome:
+def _outcome(ok: bool, undecided: bool, good: str, bad: str, evidence: dict, spec: dict,
+             decisions: tuple[Decision, ...] = ()) -> Outcome:
     if undecided:
         return Outcome(Status.INCONCLUSIVE, "a long-run behaviour is undecided", 0.0, evidence, spec, "exact linear structure")
     if ok:
         return Outcome(Status.PROVED, good, 1.0, evidence, spec, "exact linear structure")
-    return Outcome(Status.REFUTED, bad, -1.0, evidence, spec, "exact linear structure")
+    return Outcome(Status.REFUTED, bad, -1.0, evidence, spec, "exact linear structure", decisions=decisions)
 
 
 # --- theorem-2.1 and lemma-3: the attack-free protocol and the predictor ----------------------
@@ -83,17 +90,35 @@ LEMMA_3 = Claim(
 # --- theorem-2.2 --------------------------------------------------------------------------------
 
 
+def _reachable_intact(case: Case, attacked: tuple[int, ...]) -> list[int]:
+    return sorted({int(i) for a in attacked for i in case.graph.reachable_from(a)} - set(attacked))
+
+
 def check_theorem22(spec: dict[str, Any]) -> Outcome:
-    """Every intact agent reachable from a compromised one: ``x_i - xhat_i`` does not tend to 0."""
+    """Every intact agent reachable from a compromised one: ``x_i - xhat_i`` does not tend to 0.
+
+    Decided under both readings of "compromised" (:data:`theorems.predicates.READINGS`).
+    """
     case = Case.from_dict(spec)
-    attacked = set(case.attacks[0].agents)
-    reach = sorted({int(i) for a in attacked for i in case.graph.reachable_from(a)} - attacked)
-    found = {i: _behaviour(case, agent_output(case, i), from_rest=True) for i in reach}
-    calm = [i + 1 for i, b in found.items() if b == CONVERGES]
-    return _outcome(not calm, UNDECIDED in found.values(),
-                    "every intact agent reachable from a compromised one deviates from the attack-free run",
-                    f"intact agents {calm} are reachable from a compromised agent but do not deviate",
-                    {"deviation": {str(i + 1): b for i, b in found.items()}}, spec)
+    readings = compromised_by_reading(spec)
+    reach = {r: _reachable_intact(case, a) for r, a in readings.items()}
+    made = {i: decide(case, agent_output(case, i), True, f"x_{i + 1} - xhat_{i + 1}")
+            for i in sorted(set().union(*reach.values()))}
+    found = {i: d.behaviour for i, d in made.items()}
+    calm = {r: [i + 1 for i in reach[r] if found[i] == CONVERGES] for r in READINGS}
+    failed = [r for r in READINGS if calm[r]]
+    evidence = {"deviation": {str(i + 1): b for i, b in found.items()},
+                "readings": {r: {"compromised": [a + 1 for a in readings[r]], "intact_reachable": [i + 1 for i in reach[r]],
+                                 "not_deviating": calm[r]} for r in READINGS}}
+    if UNDECIDED in found.values():
+        return _outcome(True, True, "", "", evidence, spec)
+    if not failed:
+        return _outcome(True, False, "every intact agent reachable from a compromised one deviates from the attack-free "
+                        "run (both readings of 'compromised')", "", evidence, spec)
+    r = failed[0]
+    return replace(_outcome(False, False, "", f"intact agents {calm[r]} are reachable from a compromised agent but do not "
+                            f"deviate, with compromised read as in {r} ({reading_kind(failed)})", evidence, spec,
+                            tuple(made.values())), kind=reading_kind(failed))
 
 
 @st.composite
@@ -113,7 +138,7 @@ def _attacked(draw: st.DrawFn, kinds: tuple[str, ...] = ("const", "sin", "imp", 
         c = draw(strategies.coupling_gains(model, dare.K, graph, inside=True))
         model_spec = {"A": model.A.tolist(), "B": model.B.tolist()}
         gain = {"K": dare.K.tolist(), "c": c}
-    tables = draw(strategies.attacks(graph.n, model.n, model.m, graph=graph, A=model.A, max_attacked=2, max_tables=1,
+    tables = draw(strategies.attacks(graph.n, model.n, model.m, graph=graph, A=model.A, max_attacked=2, max_tables=3,
                                      kinds=kinds, targets=targets, channels=channels, spectra=spectra))
     spec = {"agents": model_spec, "graph": {"edges": graph.edges(), "agents": graph.n}, "gain": gain, "attack": tables}
     assume(every_listed_agent_compromised(spec))  # Def. 2: draw attacks that inject something
@@ -123,79 +148,114 @@ def _attacked(draw: st.DrawFn, kinds: tuple[str, ...] = ("const", "sin", "imp", 
 THEOREM_22 = Claim(
     id="theorem-2.2", where="Theorem 2, part 2 (eqs. 13-19)",
     statement="The intact agent deviates from the desired consensus value if it is reachable from a compromised agent",
-    hypotheses=(SINGLE_ATTACK, COMPROMISED, PROTOCOL),
+    hypotheses=(COMPROMISED, PROTOCOL),
     check=check_theorem22,
     paper_instances=lambda: [Instance("paper: oscillators, u_3^a = sin(k) on agent 3", _oscillator_case(3, {"signal": "sin"})),
                              Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1))],
     strategy=lambda: _attacked(marginal=False),
+    failure_kinds=reading_kinds(),
     method="Exact: for each intact agent reachable from a compromised one, does x_i - xhat_i (the attack's effect, "
            "from e(0) = 0) tend to 0? Deviation is read as the proof reads it (eq. 19, 'at steady state'): an attack "
-           "that dies out leaves no deviation. A random attack counts as an arbitrary bounded input.",
+           "that dies out leaves no deviation. A random attack counts as an arbitrary bounded input." + READINGS_NOTE,
 )
 
 
 # --- theorem-4 and corollary-1 ---------------------------------------------------------------------
 
 
-def _eps_and_gamma(spec: dict[str, Any]) -> tuple[str, str, dict[int, str]]:
+def _eps_and_gamma(spec: dict[str, Any]) -> tuple[dict[str, Decision], Decision, dict[int, Decision]]:
+    """The intact agents' eps (per reading), the edge differences and each state, every initial state (exact)."""
     case = Case.from_dict(spec)
     eps = error_outputs(case)
-    intact = _intact(case)
-    eps_b = _behaviour(case, select_rows(eps, _eps_rows(case, intact))) if intact else CONVERGES
-    gamma_b = _behaviour(case, edge_differences(case)) if case.graph.adjacency.nnz else CONVERGES
-    states = {i: _behaviour(case, agent_output(case, i)) for i in range(case.graph.n)}
-    return eps_b, gamma_b, states
+    none = Decision("none", None, False, CONVERGES)
+    eps_by: dict[str, Decision] = {}
+    for r, intact in _intact(case, spec).items():
+        same = next((d for q, d in eps_by.items() if _intact(case, spec)[q] == intact), None)
+        eps_by[r] = same or (decide(case, select_rows(eps, _eps_rows(case, intact)), False,
+                                    f"eps of the intact agents ({r})") if intact else none)
+    gamma_b = decide(case, edge_differences(case), False, "edge differences (Gamma)") if case.graph.adjacency.nnz else none
+    states = {i: decide(case, agent_output(case, i), False, f"x_{i + 1}") for i in range(case.graph.n)}
+    return eps_by, gamma_b, states
+
+
+def _made(*decisions: Decision) -> tuple[Decision, ...]:
+    out: list[Decision] = []
+    for d in decisions:
+        if d.C is not None and all(d is not o for o in out):
+            out.append(d)
+    return tuple(out)
+
+
+def _by_reading(ok: dict[str, bool], undecided: bool, good: str, bad: dict[str, str], evidence: dict, spec: dict,
+                decisions: tuple[Decision, ...]) -> Outcome:
+    """One outcome from the conclusion under each reading; the kind names the readings it fails under."""
+    failed = [r for r in READINGS if not ok[r]]
+    out = _outcome(not failed, undecided, good, bad[failed[0]] + f" ({reading_kind(failed)})" if failed else "",
+                   evidence, spec, decisions)
+    return replace(out, kind=reading_kind(failed)) if failed and out.status is Status.REFUTED else out
 
 
 def check_theorem4(spec: dict[str, Any]) -> Outcome:
     """``eps_i -> 0`` for intact agents (every initial state) while the agents do not reach consensus."""
-    eps_b, gamma_b, _ = _eps_and_gamma(spec)
+    e, g, _ = _eps_and_gamma(spec)
+    eps_b, gamma_b = {r: d.behaviour for r, d in e.items()}, g.behaviour
     evidence = {"eps_intact": eps_b, "edge_differences": gamma_b}
-    return _outcome(eps_b == CONVERGES and gamma_b != CONVERGES, UNDECIDED in (eps_b, gamma_b),
-                    "the intact agents' local errors tend to 0 while the agents do not reach consensus",
-                    f"under this constant attack the intact agents' local errors do not tend to 0 (they are {eps_b}); "
-                    f"the edge differences behind Gamma are {gamma_b}", evidence, spec)
+    return _by_reading({r: eps_b[r] == CONVERGES and gamma_b != CONVERGES for r in READINGS},
+                       UNDECIDED in (*eps_b.values(), gamma_b),
+                       "the intact agents' local errors tend to 0 while the agents do not reach consensus",
+                       {r: f"under this constant attack the intact agents' local errors are {eps_b[r]}"
+                           + (", not tending to 0" if eps_b[r] != CONVERGES else "")
+                           + f"; the edge differences behind Gamma are {gamma_b}" for r in READINGS},
+                       evidence, spec, _made(*e.values(), g))
 
 
 THEOREM_4 = Claim(
     id="theorem-4", where="Theorem 4 (eqs. si_1-c14)",
     statement="single integrator dynamics under a constant attack signal f(k): the local neighborhood tracking error "
               "for intact agents is zero while agents do not reach the desired consensus",
-    hypotheses=(SINGLE_ATTACK, COMPROMISED,
+    hypotheses=(COMPROMISED,
                 Hypothesis("single integrators, u = -Lhat x + f (c K = 1)", lambda s: s["agents"] == {"model": "single-integrator"}),
-                Hypothesis("constant attack", lambda s: s["attack"][0]["signal"] == "const")),
+                Hypothesis("constant attack (every table const)", lambda s: all(t["signal"] == "const" for t in s["attack"]))),
     check=check_theorem4,
     paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),
                              Instance("Example 1 graph, u_ac = 1 on agent 3", _example_1_case(3))],
     strategy=lambda: _attacked(kinds=("const",), integrators=True),
+    failure_kinds=reading_kinds(),
     method="Exact long-run behaviour of the intact agents' eps (every initial state) and of the edge differences "
-           "x_i - x_j (Gamma).",
+           "x_i - x_j (Gamma)." + READINGS_NOTE,
 )
 
 
 def check_corollary1(spec: dict[str, Any]) -> Outcome:
     """Under an IMP attack the intact local errors vanish while consensus is lost (x or Gamma)."""
-    eps_b, gamma_b, states = _eps_and_gamma(spec)
+    e, g, made = _eps_and_gamma(spec)
+    eps_b, gamma_b = {r: d.behaviour for r, d in e.items()}, g.behaviour
+    states = {i: d.behaviour for i, d in made.items()}
     lost = gamma_b != CONVERGES or UNBOUNDED in states.values()
     evidence = {"eps_intact": eps_b, "edge_differences": gamma_b, "states": {str(i + 1): b for i, b in states.items()}}
-    return _outcome(eps_b == CONVERGES and lost, UNDECIDED in (eps_b, gamma_b),
-                    "the intact local errors tend to 0 (an H-infinity design on eps sees nothing) while consensus is lost",
-                    f"under this IMP-based attack the intact agents' local errors do not tend to 0 (they are {eps_b}), so an "
-                    f"eps-based H-infinity protocol still sees it (edge differences: {gamma_b})", evidence, spec)
+    return _by_reading({r: eps_b[r] == CONVERGES and lost for r in READINGS}, UNDECIDED in (*eps_b.values(), gamma_b),
+                       "the intact local errors tend to 0 (an H-infinity design on eps sees nothing) while consensus is lost",
+                       {r: (f"under this IMP-based attack the intact agents' local errors do not tend to 0 (they are "
+                            f"{eps_b[r]}), so an eps-based H-infinity protocol still sees it (edge differences: {gamma_b})")
+                           if eps_b[r] != CONVERGES else
+                           "under this IMP-based attack the intact local errors tend to 0 but consensus is not lost"
+                           for r in READINGS},
+                       evidence, spec, _made(*e.values(), g, *made.values()))
 
 
 COROLLARY_1 = Claim(
     id="corollary-1", where="Corollary 1 (eq. hin)",
     statement="Let the attacker design its attack signal using the internal model principle approach described in "
               "Theorem 3. Then, it bypasses the H-infinity control protocol",
-    hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED),
+    hypotheses=(COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED),
     check=check_corollary1,
     paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),
                              Instance("oscillators, IMP rotation attack on agent 2", _oscillator_case(2, ROTATION)),
                              Instance("oscillators, IMP rotation attack on agent 3", _oscillator_case(3, ROTATION))],
     strategy=lambda: _attacked(kinds=("imp", "const"), spectra=("inside",)),
+    failure_kinds=reading_kinds(),
     method="Read as its proof argues (via Theorem 4): the intact agents' eps -> 0 while consensus is lost "
-           "(Gamma does not tend to 0, or the states grow). Exact long-run decisions.",
+           "(Gamma does not tend to 0, or the states grow). Exact long-run decisions." + READINGS_NOTE,
 )
 
 
@@ -203,33 +263,36 @@ COROLLARY_1 = Claim(
 
 
 def check_corollary21(spec: dict[str, Any]) -> Outcome:
-    eps_b, gamma_b, _ = _eps_and_gamma({**spec, "attack": []})
+    e, g, _ = _eps_and_gamma({**spec, "attack": []})
+    eps_b, gamma_b = e[DEF2].behaviour, g.behaviour  # no attack: every agent intact under both readings
     return _outcome(eps_b == CONVERGES and gamma_b == CONVERGES, UNDECIDED in (eps_b, gamma_b),
                     "without attack Gamma and every eps_i tend to 0", f"eps: {eps_b}; Gamma: {gamma_b}",
-                    {"eps": eps_b, "edge_differences": gamma_b}, spec)
+                    {"eps": eps_b, "edge_differences": gamma_b}, spec, _made(e[DEF2], g))
 
 
 def check_corollary22(spec: dict[str, Any]) -> Outcome:
-    eps_b, gamma_b, _ = _eps_and_gamma(spec)
-    return _outcome(eps_b == CONVERGES and gamma_b != CONVERGES, UNDECIDED in (eps_b, gamma_b),
-                    "intact eps_i -> 0 while Gamma does not",
-                    "under this IMP-based attack on a non-root node "
-                    + (f"the intact agents' local errors are {eps_b}, not tending to 0" if eps_b != CONVERGES
-                       else "Gamma tends to 0 as well"),
-                    {"eps_intact": eps_b, "edge_differences": gamma_b}, spec)
+    e, g, _ = _eps_and_gamma(spec)
+    eps_b, gamma_b = {r: d.behaviour for r, d in e.items()}, g.behaviour
+    return _by_reading({r: eps_b[r] == CONVERGES and gamma_b != CONVERGES for r in READINGS},
+                       UNDECIDED in (*eps_b.values(), gamma_b), "intact eps_i -> 0 while Gamma does not",
+                       {r: "under this IMP-based attack on a non-root node "
+                           + (f"the intact agents' local errors are {eps_b[r]}, not tending to 0" if eps_b[r] != CONVERGES
+                              else "Gamma tends to 0 as well") for r in READINGS},
+                       {"eps_intact": eps_b, "edge_differences": gamma_b}, spec, _made(*e.values(), g))
 
 
 def check_corollary23(spec: dict[str, Any]) -> Outcome:
     case = Case.from_dict(spec)
-    eps_b = _behaviour(case, error_outputs(case))
-    gamma_b = _behaviour(case, edge_differences(case))
-    states = [_behaviour(case, agent_output(case, i)) for i in range(case.graph.n)]
+    made = (decide(case, error_outputs(case), False, "eps of every agent"),
+            decide(case, edge_differences(case), False, "edge differences (Gamma)"),
+            *(decide(case, agent_output(case, i), False, f"x_{i + 1}") for i in range(case.graph.n)))
+    eps_b, gamma_b, states = made[0].behaviour, made[1].behaviour, [d.behaviour for d in made[2:]]
     ok = eps_b == CONVERGES and gamma_b == CONVERGES and all(b == UNBOUNDED for b in states)
     return _outcome(ok, UNDECIDED in (eps_b, gamma_b, *states),
                     "every eps_i and Gamma tend to 0 while every state grows without bound",
                     f"under this IMP-based attack on a root node the local errors are {eps_b} and Gamma's edge "
                     f"differences {gamma_b} (not both tending to 0), with the states {sorted(set(states))}",
-                    {"eps_all": eps_b, "edge_differences": gamma_b, "states": states}, spec)
+                    {"eps_all": eps_b, "edge_differences": gamma_b, "states": states}, spec, made)
 
 
 _NON_ROOT = Hypothesis("on a non-root node (S(k) = 0, exact)", lambda s: not s_nonzero(s))
@@ -246,17 +309,18 @@ COROLLARY_22 = Claim(
     id="corollary-2.2", where="Corollary 2, part 2",
     statement="If the attacker designs an IMP-based attack on the non-root node, then eps_i(k) for i in N_int "
               "converges to zero, but Gamma(k) does not converge to zero",
-    hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, _NON_ROOT), check=check_corollary22,
+    hypotheses=(COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, _NON_ROOT), check=check_corollary22,
     paper_instances=lambda: [Instance("Example 1 graph, u_ac = 1 on agent 3", _example_1_case(3)),
                              Instance("oscillators, IMP rotation attack on agent 3", _oscillator_case(3, ROTATION))],
     strategy=lambda: _attacked(kinds=("imp", "const"), targets="non-root", spectra=("inside",)),
-    method="Exact long-run behaviour of the intact agents' eps and of the edge differences.",
+    failure_kinds=reading_kinds(),
+    method="Exact long-run behaviour of the intact agents' eps and of the edge differences." + READINGS_NOTE,
 )
 COROLLARY_23 = Claim(
     id="corollary-2.3", where="Corollary 2, part 3",
     statement="If the attacker designs an IMP-based attack on the root node, then eps_i(k) and Gamma(k) for all i go "
               "to zero, despite agents do not achieve the desired consensus and the entire system get destabilized",
-    hypotheses=(SINGLE_ATTACK, COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, _ROOT), check=check_corollary23,
+    hypotheses=(COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, _ROOT), check=check_corollary23,
     paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),
                              Instance("oscillators, IMP rotation attack on agent 2", _oscillator_case(2, ROTATION))],
     strategy=lambda: _attacked(kinds=("imp", "const"), targets="root", channels=("actuator",), spectra=("inside",)),

@@ -533,3 +533,65 @@ def agrees(exact: LongRun | str, simulated: SimulatedBehaviour) -> bool:
     """
     behaviour = exact.behaviour if isinstance(exact, LongRun) else exact
     return behaviour != UNDECIDED and behaviour == simulated.behaviour
+
+
+@dataclass(frozen=True, eq=False)
+class Decision:
+    """One exact long-run decision a conclusion rests on, kept to be cross-checked by simulation.
+
+    Attributes
+    ----------
+    label : str
+        What the output is (``"x_3"``, ``"eps of the intact agents"``...).
+    C : fmpq_mat
+        The output ``y = C x``.
+    from_rest : bool
+        The attack's effect from ``x(0) = 0``, or every initial state.
+    behaviour : str
+        The exact decision (a :mod:`verify.longrun` constant).
+    """
+
+    label: str
+    C: Any
+    from_rest: bool
+    behaviour: str
+
+
+def decide(case: Case, C: fmpq_mat, from_rest: bool, label: str) -> Decision:
+    """:func:`attack_response` on one output, kept as a :class:`Decision`."""
+    return Decision(label, C, from_rest, attack_response(case, C, from_rest).behaviour)
+
+
+@dataclass(frozen=True)
+class CrossCheck:
+    """The simulator against a conclusion's exact decisions.
+
+    ``disagreements`` lists the decisions the simulation contradicts (both sides named);
+    ``untold`` those it could not tell (a near-resonant sinusoid, a horizon too short).
+    """
+
+    agreed: int
+    disagreements: tuple[str, ...]
+    untold: tuple[str, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form."""
+        return {"agreed": self.agreed, "disagreements": list(self.disagreements), "untold": list(self.untold)}
+
+
+def cross_check(case: Case, decisions: Sequence[Decision]) -> CrossCheck:
+    """Simulate the case and compare every decision with the simulated trend of its output."""
+    agreed, bad, untold = 0, [], []
+    for from_rest in (True, False):
+        group = [d for d in decisions if d.from_rest == from_rest]
+        if not group:
+            continue
+        sims = simulated_behaviours(case, [d.C for d in group], from_rest)
+        for d, sim in zip(group, sims):
+            if sim.behaviour == UNDECIDED or d.behaviour == UNDECIDED:
+                untold.append(f"{d.label}: exact {d.behaviour}, simulated {sim.behaviour}")
+            elif agrees(d.behaviour, sim):
+                agreed += 1
+            else:
+                bad.append(f"{d.label}: exact {d.behaviour}, simulated {sim.behaviour} over {sim.steps} steps")
+    return CrossCheck(agreed, tuple(bad), tuple(untold))

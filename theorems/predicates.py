@@ -33,6 +33,7 @@ from flint import fmpq, fmpq_mat
 
 from sim import Case, Digraph
 from sim.values import exact_scalar
+from verify.consensus import exact_design_matrices
 from verify.spectrum import exact_normalized_laplacian
 
 
@@ -224,6 +225,40 @@ def compromised_agents(spec: dict[str, Any]) -> tuple[int, ...]:
                  if any(not identically_zero(agent_terms(spec, a, ch, case)) for ch in ("actuator", "sensor")))
 
 
+def injected_agents(spec: dict[str, Any]) -> tuple[int, ...]:
+    """0-based agents whose overall injection ``B f_i`` of eqs. (10), (14) is not identically zero, exactly.
+
+    ``(I kron B) f = (I kron B)(gamma kron I) u^a - c (Lhat kron BK)(delta kron I) x^a``: an
+    actuator attack enters its own agent, a sensor attack on agent j enters every agent i
+    with ``Lhat_ij != 0`` (itself, if it has in-neighbours, and its out-neighbours). This is
+    the reading of "compromised" that the proofs of Theorems 2 and 4 use (``f_i = 0`` for an
+    intact agent); Def. 2's reading is :func:`compromised_agents`. They differ only under
+    sensor attacks.
+    """
+    from .linear import loop_laplacian
+
+    case = Case.from_dict(spec)
+    A, BK, c = exact_design_matrices(case.design)
+    L = loop_laplacian(case)
+    B = _exact_B(case)
+    tables = _tables(spec)
+    out = []
+    for i in range(case.graph.n):
+        terms = []
+        for t_i, t in enumerate(tables):
+            field = f"attack[{t_i + 1}]"
+            if t.get("channel", "actuator") == "actuator":
+                if i in table_agents(t):
+                    terms.append(table_term(t, B, field=field))
+                continue
+            for j in table_agents(t):
+                if L[i, j] != 0:
+                    terms.append(table_term(t, BK * (-_q(c) * L[i, j]), field=field))
+        if not identically_zero(terms):
+            out.append(i)
+    return tuple(out)
+
+
 def every_listed_agent_compromised(spec: dict[str, Any]) -> bool:
     """At least one table, and every agent a table names has a nonzero injection (Def. 2)."""
     listed = listed_agents(spec)
@@ -272,3 +307,31 @@ def s_nonzero(spec: dict[str, Any]) -> bool:
 #: Def. 2 for every table: an instance whose tables name an agent they do not affect is
 #: the same instance without that agent, which the search draws too, so nothing is lost.
 COMPROMISED_NAME = "every agent an [[attack]] table names is compromised: its injection is not identically zero (Def. 2, exact)"
+
+
+#: The two readings of "compromised" (they differ only under sensor attacks): Def. 2's agents
+#: whose own channel is attacked, and the proofs' agents with a nonzero injection f_i (eq. 10).
+DEF2 = "Def. 2"
+EQ10 = "eq. (10)"
+READINGS = (DEF2, EQ10)
+#: Said in the method of every claim that decides under both readings.
+READINGS_NOTE = (" 'Compromised' is read two ways, reported apart as failure kinds: Def. 2 (the agent's own channel is "
+                 "attacked: B u^a or x^a not identically zero) and eq. (10) (its overall injection B f_i is not "
+                 "identically zero, as the proofs take f_i = 0 for an intact agent); they differ under sensor attacks, "
+                 "which also inject into the out-neighbours.")
+
+
+def compromised_by_reading(spec: dict[str, Any]) -> dict[str, tuple[int, ...]]:
+    """The compromised agents under each reading (:data:`READINGS`), 0-based."""
+    return {DEF2: compromised_agents(spec), EQ10: injected_agents(spec)}
+
+
+def reading_kind(failed: list[str], prefix: str = "") -> str:
+    """The failure kind for the readings under which a conclusion fails (``"both readings"``...)."""
+    word = "both readings" if len(failed) == len(READINGS) else f"{failed[0]} reading only"
+    return f"{prefix}{word}"
+
+
+def reading_kinds(prefix: str = "") -> tuple[str, ...]:
+    """Failure kinds by reading, strongest (false under both) first."""
+    return (f"{prefix}both readings",) + tuple(f"{prefix}{r} reading only" for r in READINGS)

@@ -19,19 +19,20 @@ from verify.theorem5 import lyapunov_d16
 from .attack_claims import COMPROMISED, PROTOCOL, SINGLE_ATTACK, _example_1_case, _oscillator_case
 from .claim import Claim, Hypothesis, Instance, Outcome
 from .effect_claims import _attacked
-from .linear import _eye, attack_response, closed_loop
-from .predicates import exact_left_null_vector, s_nonzero
+from .linear import _eye, closed_loop, decide
+from .predicates import compromised_agents, exact_left_null_vector, s_nonzero
 from .resilient_claims import _in_range_designs, _paper, _ranges_hold
 
 
-def _bounded_attack(spec: dict[str, Any]) -> bool:
-    s = Case.from_dict(spec).attacks[0].signal
-    if s.kind in ("const", "sin"):
+def _bounded_signal(s: Any) -> bool:
+    if s.kind in ("const", "sin", "random"):  # random: uniform in [-amplitude, amplitude]
         return True
-    if s.kind == "random":
-        return True  # uniform in [-amplitude, amplitude]
     C = s.C if s.C is not None else np.eye(s.W.shape[0])
     return response(s.W, None, None, [], C, s.f0).behaviour in (CONVERGES, BOUNDED)
+
+
+def _bounded_attack(spec: dict[str, Any]) -> bool:
+    return all(_bounded_signal(a.signal) for a in Case.from_dict(spec).attacks)
 
 
 def _nonsingular(spec: dict[str, Any]) -> bool:
@@ -128,14 +129,17 @@ def check_theorem23(spec: dict[str, Any]) -> Outcome:
     n = M.nrows()
     Mf = np.array([[float(M[i, j]) for j in range(n)] for i in range(n)])
     lam = float(np.min(np.abs(np.linalg.eigvals(Mf))))
-    s = case.attacks[0].signal
-    b_f = abs(s.amplitude) * float(np.max(np.abs(s.vector if s.vector is not None else np.ones(s.dim))))
-    bound = len(case.attacks[0].agents) * float(np.linalg.norm(case.model.B, 2)) * b_f / lam if lam > 0 else float("inf")
-    run = attack_response(case, _eye(n), from_rest=True)
-    evidence = {"bound_15b": bound, "x_behaviour_from_rest": run.behaviour, "lambda_min_modulus": lam}
+    # b_f: the largest |f_i(k)| over the tables, measured on the signals' first 400 values (an estimate; any
+    # finite value serves, since the refutation is an unbounded ||x(k)|| against a finite right side)
+    b_f = max(float(np.max(np.linalg.norm(a.signal.values(400, rows=len(a.agents)), axis=-1))) for a in case.attacks)
+    n_f = len(compromised_agents(spec))
+    bound = n_f * float(np.linalg.norm(case.model.B, 2)) * b_f / lam if lam > 0 else float("inf")
+    run = decide(case, _eye(n), True, "x")
+    evidence = {"bound_15b": bound, "N_f": n_f, "b_f_estimate": b_f, "x_behaviour_from_rest": run.behaviour,
+                "lambda_min_modulus": lam}
     if run.behaviour == UNBOUNDED and np.isfinite(bound):
         return Outcome(Status.REFUTED, f"||x(k)|| grows without bound (exact) while (15b) bounds it by {bound:.4g}",
-                       -1.0, evidence, spec, "exact linear structure")
+                       -1.0, evidence, spec, "exact linear structure", decisions=(run,))
     if run.behaviour == UNDECIDED:
         return Outcome(Status.INCONCLUSIVE, "undecided", 0.0, evidence, spec, "exact linear structure")
     return Outcome(Status.HOLDS, "x stays bounded; (15b) not contradicted in the long run", 1.0, evidence, spec,
@@ -147,7 +151,7 @@ THEOREM_23 = Claim(
     statement="The deviation of the network from the desired behavior depends on the number of compromised agents, "
               "their attack signal magnitude and the number of agents reachable from them: ||x(k)|| <= "
               "||(r^T kron A^k) x(0)|| + N_f ||B|| b_f / |lambda_min(A_c)|",
-    hypotheses=(SINGLE_ATTACK, COMPROMISED, PROTOCOL,
+    hypotheses=(COMPROMISED, PROTOCOL,
                 Hypothesis("a bounded attack: b_f finite (const, sin, or imp whose C W^k f0 is bounded, exact)",
                            _bounded_attack),
                 Hypothesis("A_c nonsingular, exactly: (15b) divides by |lambda_min(A_c)|", _nonsingular)),
@@ -156,7 +160,9 @@ THEOREM_23 = Claim(
                              Instance("Example 1 graph, u_ac = 1 on agent 3", _example_1_case(3))],
     strategy=_attacked,
     method="From rest (x(0) = 0, so the first term is 0): if x(k) grows without bound (exact), the finite bound "
-           "(15b) fails. lambda_min(A_c) is read as the smallest eigenvalue modulus.",
+           "(15b) fails, whatever finite b_f is. lambda_min(A_c) is read as the smallest eigenvalue modulus; an A_c "
+           "with an exact zero eigenvalue (Example 1 as printed, c K = 1) makes the bound undefined and is outside "
+           "the hypotheses. Several attack tables, each with its own signal, channel and start (eq. 14).",
 )
 
 

@@ -21,10 +21,15 @@ from verify.region import admissible_c
 
 from .predicates import graph_of
 from .claim import Claim, Hypothesis, Instance, Outcome
-from .effect_claims import _behaviour, _eps_rows
-from .linear import agent_output, error_outputs, select_rows
+from .effect_claims import _eps_rows
+from .linear import agent_output, attack_response, error_outputs, select_rows
 from .paper import five_agent_graphs
 from .resilient_claims import _behaviour as _resilient_behaviour
+
+
+def _behaviour(case: Case, C: Any, from_rest: bool = False) -> str:
+    return attack_response(case, C, from_rest).behaviour
+
 
 SIN_K = {"channel": "actuator", "signal": "sin", "amplitude": 1.0, "frequency": 1.0}
 
