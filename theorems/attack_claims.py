@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 from hypothesis import assume
 from hypothesis import strategies as st
 
@@ -32,6 +31,7 @@ from .predicates import (
     READINGS_NOTE,
     compromised_by_reading,
     every_listed_agent_compromised,
+    marginally_stable,
     reading_kind,
     reading_kinds,
     s_nonzero,
@@ -43,8 +43,8 @@ def _case(spec: dict[str, Any]) -> Case:
 
 
 def _marginal(spec: dict[str, Any]) -> bool:
-    eig = np.linalg.eigvals(_case(spec).model.A)
-    return bool(np.all(np.abs(np.abs(eig) - 1.0) < 1e-9))
+    model = _case(spec).model
+    return marginally_stable(model.A_exact if model.A_exact is not None else model.A)
 
 
 def _imp(spec: dict[str, Any]) -> bool:
@@ -64,7 +64,7 @@ COMPROMISED = Hypothesis(COMPROMISED_NAME, every_listed_agent_compromised)
 #: also on a root, so the paper's "S(k) != 0, i.e., if attack is on a root node" joins two
 #: conditions that differ for sensor attacks; the formula is the reading taken.
 S_NONZERO = Hypothesis("S(k) != 0 (eq. 20c, exact)", s_nonzero)
-MARGINAL = Hypothesis("A marginally stable: every eigenvalue on the unit circle (Sec. III-B)", _marginal)
+MARGINAL = Hypothesis("A marginally stable: every eigenvalue on the unit circle, semisimple (Sec. III-B, exact)", _marginal)
 
 
 # --- theorem-3.1 ------------------------------------------------------------------------

@@ -41,6 +41,7 @@ from .predicates import (
     reading_kind,
     reading_kinds,
     s_nonzero,
+    single_integrators_unit_gain,
 )
 from .claim import Claim, Hypothesis, Instance, Outcome
 from .design_claims import THEOREM_1, _designs, _paper_designs, check_theorem1
@@ -214,7 +215,8 @@ THEOREM_4 = Claim(
     statement="single integrator dynamics under a constant attack signal f(k): the local neighborhood tracking error "
               "for intact agents is zero while agents do not reach the desired consensus",
     hypotheses=(COMPROMISED,
-                Hypothesis("single integrators, u = -Lhat x + f (c K = 1)", lambda s: s["agents"] == {"model": "single-integrator"}),
+                Hypothesis("single integrators, u = -Lhat x + f: A = B = 1 and c K = 1 (eqs. si_1-si_2, exact)",
+                           single_integrators_unit_gain),
                 Hypothesis("constant attack (every table const)", lambda s: all(t["signal"] == "const" for t in s["attack"]))),
     check=check_theorem4,
     paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),

@@ -335,3 +335,64 @@ def reading_kind(failed: list[str], prefix: str = "") -> str:
 def reading_kinds(prefix: str = "") -> tuple[str, ...]:
     """Failure kinds by reading, strongest (false under both) first."""
     return (f"{prefix}both readings",) + tuple(f"{prefix}{r} reading only" for r in READINGS)
+
+
+def _self_reciprocal_on_circle(coeffs: list[Fraction]) -> bool:
+    """Every root of an irreducible rational polynomial (degree >= 2, coefficients low to high) has modulus 1.
+
+    A non-real root on the circle has its conjugate ``1 / z`` as a root too, so the factor is
+    self-reciprocal and of even degree ``2e``: ``f(z) = z^e g(z + 1/z)``, and its roots lie on
+    the circle iff the ``e`` roots of ``g`` are real and in ``[-2, 2]`` (Sturm count, exact).
+    """
+    import sympy as sp
+
+    d = len(coeffs) - 1
+    if d % 2 or coeffs != coeffs[::-1]:
+        return False
+    w = sp.Symbol("w")
+    z = sp.Symbol("z")
+    f = sum(sp.Rational(c.numerator, c.denominator) * z**i for i, c in enumerate(coeffs))
+    # g(w) with f(z) = z^e g(z + 1/z): reduce by z^e and rewrite the symmetric Laurent polynomial in w
+    e = d // 2
+    laurent = sp.expand(f / z**e)
+    g = sp.Integer(0)
+    while laurent != 0:
+        top = sp.Poly(sp.expand(laurent * z**e), z).degree() - e
+        lead = sp.Poly(sp.expand(laurent * z**e), z).LC()
+        g += lead * w**top
+        laurent = sp.expand(laurent - lead * (z + 1 / z) ** top)
+    poly = sp.Poly(g, w)
+    return poly.degree() == e and poly.count_roots(-2, 2) == e
+
+
+def marginally_stable(A: Any) -> bool:
+    """Every eigenvalue of ``A`` on the unit circle and semisimple, decided exactly (values as written).
+
+    Marginal stability (Sec. III-B): ``A^k`` bounded and not tending to 0, here with every
+    eigenvalue on the circle, as the paper assumes; a Jordan block on the circle (the
+    minimal polynomial not squarefree) makes ``A^k`` grow. ``A``: exact entries
+    (Fractions, decimals) or floats (their binary values).
+    """
+    from verify import to_fmpq_mat
+
+    Ax = to_fmpq_mat(A, "A")
+    minimal = Ax.minpoly()
+    if minimal.gcd(minimal.derivative()).degree() > 0:
+        return False
+    for factor, _ in Ax.charpoly().factor()[1]:
+        coeffs = [Fraction(int(c.p), int(c.q)) for c in factor.coeffs()]
+        if len(coeffs) == 2:
+            if abs(-coeffs[0] / coeffs[1]) != 1:
+                return False
+        elif not _self_reciprocal_on_circle([c / coeffs[-1] for c in coeffs]):
+            return False
+    return True
+
+
+def single_integrators_unit_gain(spec: dict[str, Any]) -> bool:
+    """``A = B = [1]`` and ``c K = 1`` exactly: the dynamics (si_1)-(si_2), ``u = -Lhat x + f``."""
+    case = Case.from_dict(spec)
+    A, BK, c = exact_design_matrices(case.design)
+    B = _exact_B(case)
+    one = fmpq_mat([[1]])
+    return A == one and B == one and BK * _q(c) == one

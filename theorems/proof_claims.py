@@ -20,7 +20,7 @@ from .attack_claims import COMPROMISED, PROTOCOL, SINGLE_ATTACK, _example_1_case
 from .claim import Claim, Hypothesis, Instance, Outcome
 from .effect_claims import _attacked
 from .linear import _eye, closed_loop, decide
-from .predicates import compromised_agents, exact_left_null_vector, s_nonzero
+from .predicates import compromised_agents, exact_left_null_vector, marginally_stable, s_nonzero
 from .resilient_claims import _in_range_designs, _paper, _ranges_hold
 
 
@@ -243,8 +243,7 @@ def _steady_exists(spec: dict[str, Any]) -> bool:
 
 
 def _marginal_agent(case: Case) -> bool:
-    eig = np.linalg.eigvals(case.model.A)
-    return bool(np.all(np.abs(np.abs(eig) - 1.0) < 1e-9))
+    return marginally_stable(case.model.A_exact if case.model.A_exact is not None else case.model.A)
 
 
 def check_remark3(spec: dict[str, Any]) -> Outcome:

@@ -155,7 +155,6 @@ def test_leaderless_figures_on_the_example_graph() -> None:
 
 def test_proof_steps() -> None:
     from theorems.proof_claims import check_d16, check_sum_bound
-    from theorems.attack_claims import _example_1_case
 
     from theorems.proof_claims import STEP_SUM_BOUND, _sum_bound_case
 

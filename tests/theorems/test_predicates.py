@@ -99,3 +99,37 @@ def test_the_exact_decision_agrees_with_the_signal_values(tables: list[dict]) ->
         assert np.max(np.abs(total)) < 1e-12
     else:
         assert np.max(np.abs(total)) > 1e-9  # a nonzero sum shows within a few steps of the last start
+
+
+def test_marginal_stability_is_decided_exactly() -> None:
+    from fractions import Fraction as F
+
+    from theorems.predicates import marginally_stable
+
+    assert marginally_stable([[0, -1], [1, 0]])  # +-i
+    assert marginally_stable([[F(3, 5), F(-4, 5)], [F(4, 5), F(3, 5)]])  # cos = 3/5: on the circle, not a root of unity
+    assert not marginally_stable([[0.6, -0.8], [0.8, 0.6]])  # the floats' binary values are off the circle
+    assert marginally_stable([[0, -1], [1, 0.5]])  # det 1, trace 1/2
+    assert not marginally_stable([[0, -1], [1, 3]])  # self-reciprocal, roots off the circle
+    assert not marginally_stable([[1, 1], [0, 1]])  # a Jordan block on the circle grows
+    assert not marginally_stable([[0.5]])
+
+
+def test_single_integrators_need_c_K_equal_to_one() -> None:
+    from theorems.predicates import single_integrators_unit_gain
+
+    assert single_integrators_unit_gain(EXAMPLE_1)
+    assert single_integrators_unit_gain({**EXAMPLE_1, "gain": {"K": [[0.5]], "c": 2.0}})
+    assert not single_integrators_unit_gain({**EXAMPLE_1, "gain": {"K": [[0.5]], "c": 1.0}})
+    assert single_integrators_unit_gain({**EXAMPLE_1, "agents": {"A": [[Decimal("1.0")]], "B": [[1]]}})
+
+
+def test_a_sensor_attack_injects_into_the_out_neighbours() -> None:
+    from theorems.predicates import compromised_by_reading
+
+    path = {"agents": {"model": "single-integrator"}, "graph": {"name": "path:3"}, "gain": {"K": [[1.0]], "c": 1.0}}
+    readings = compromised_by_reading(_with(path, {"agent": 2, "channel": "sensor", "signal": "const"}))
+    assert readings == {"Def. 2": (1,), "eq. (10)": (1, 2)}  # agent 3 receives the corrupted x_2^c
+    no_coupling = {"agents": {"A": [[0.5]], "B": [[0.0]]}, "graph": {"edges": [[1, 2]]}, "gain": {"K": [[0.0]], "c": 1.0}}
+    assert compromised_by_reading(_with(no_coupling, {"agent": 1, "channel": "sensor", "signal": "const"})) == {
+        "Def. 2": (0,), "eq. (10)": ()}
