@@ -78,7 +78,7 @@ def check_theorem31(spec: dict[str, Any]) -> Outcome:
     evidence = {"agent_behaviour": {str(i + 1): b for i, b in enumerate(found)}}
     if all(b == UNBOUNDED for b in found):
         return Outcome(Status.PROVED, "every agent's state grows without bound (exact linear structure).", 1.0,
-                       evidence, spec, "exact linear structure")
+                       evidence, spec, "exact linear structure", decisions=decisions)
     if UNDECIDED in found:
         return Outcome(Status.INCONCLUSIVE, "some agent's long-run behaviour is undecided", 0.0, evidence, spec,
                        "exact linear structure")
@@ -172,7 +172,7 @@ def check_theorem32(spec: dict[str, Any]) -> Outcome:
                        -0.5, evidence, spec, "exact linear structure", kind=reading_kind(failed, "no deviation, "),
                        decisions=decisions)
     return Outcome(Status.PROVED, "every state stays bounded and every reachable agent deviates (exact).", 1.0,
-                   evidence, spec, "exact linear structure")
+                   evidence, spec, "exact linear structure", decisions=decisions)
 
 
 THEOREM_32 = Claim(

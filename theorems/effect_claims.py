@@ -64,7 +64,7 @@ def _outcome(ok: bool, undecided: bool, good: str, bad: str, evidence: dict, spe
     if undecided:
         return Outcome(Status.INCONCLUSIVE, "a long-run behaviour is undecided", 0.0, evidence, spec, "exact linear structure")
     if ok:
-        return Outcome(Status.PROVED, good, 1.0, evidence, spec, "exact linear structure")
+        return Outcome(Status.PROVED, good, 1.0, evidence, spec, "exact linear structure", decisions=decisions)
     return Outcome(Status.REFUTED, bad, -1.0, evidence, spec, "exact linear structure", decisions=decisions)
 
 
@@ -115,7 +115,7 @@ def check_theorem22(spec: dict[str, Any]) -> Outcome:
         return _outcome(True, True, "", "", evidence, spec)
     if not failed:
         return _outcome(True, False, "every intact agent reachable from a compromised one deviates from the attack-free "
-                        "run (both readings of 'compromised')", "", evidence, spec)
+                        "run (both readings of 'compromised')", "", evidence, spec, tuple(made.values()))
     r = failed[0]
     return replace(_outcome(False, False, "", f"intact agents {calm[r]} are reachable from a compromised agent but do not "
                             f"deviate, with compromised read as in {r} ({reading_kind(failed)})", evidence, spec,

@@ -273,6 +273,12 @@ GROWTH_RATIO = 2.0
 NOISE_REPLICAS = 8
 #: The window fractions of the horizon ``T``: first ``[T/32, T/16)``, last ``[T/2, T]``.
 _FIRST, _LAST = (32, 16), 2
+#: A state norm beyond which the run is cut (its squares would overflow).
+STATE_LIMIT = 1e100
+#: An output within this many machine epsilons of ||C|| ||x(k)|| is rounding noise ...
+ROUNDING_FLOOR = 1e6
+#: ... once the state has grown by this factor from the early window to the late one.
+STATE_GROWTH = 1e6
 _SEED_STRIDE = 2**32
 
 
@@ -383,17 +389,35 @@ def _run(case: Case, attacks: Sequence[Attack], x0: np.ndarray, steps: int) -> n
 
 
 def _trend(runs: list[np.ndarray], Cf: np.ndarray, start: int, scale: float) -> Trend:
+    """Classify ``y = Cf x`` over the runs (see the constants).
+
+    Floats cannot resolve an output far below the state it is computed from: rounding puts
+    an error of about ``eps ||C|| ||x(k)||`` on it each step. Where the state grows (an
+    unstable ``A`` on the consensus direction), the run is cut where the state passes
+    :data:`STATE_LIMIT`, and once the state has grown by :data:`STATE_GROWTH`, an output
+    that stays within :data:`ROUNDING_FLOOR` machine epsilons of it is undecided, neither
+    converging nor growing.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        state = np.max([np.sqrt(np.sum(X**2, axis=1)) for X in runs], axis=0)
+    bad = np.flatnonzero(~np.isfinite(state) | (state > STATE_LIMIT))
+    if bad.size:
+        runs = [X[: bad[0]] for X in runs]
+        state = state[: bad[0]]
     steps = runs[0].shape[0] - 1
     horizon = steps - start
-    with np.errstate(over="ignore", invalid="ignore"):
-        squares = np.array([np.sum((X @ Cf.T) ** 2, axis=1) for X in runs])
-        mean, top = squares.mean(axis=0), np.sqrt(squares.max(axis=0))
-        a, b, c = start + horizon // _FIRST[0], start + horizon // _FIRST[1], start + horizon // _LAST
-        early, late = float(np.sqrt(mean[a:b].mean())), float(np.sqrt(mean[c:].mean()))
-        late_peak, peak = float(top[c:].max()), float(top.max())
+    if horizon < 2 * _FIRST[0]:
+        return _undecided(start)
+    squares = np.array([np.sum((X @ Cf.T) ** 2, axis=1) for X in runs])
+    mean, top = squares.mean(axis=0), np.sqrt(squares.max(axis=0))
+    a, b, c = start + horizon // _FIRST[0], start + horizon // _FIRST[1], start + horizon // _LAST
+    early, late = float(np.sqrt(mean[a:b].mean())), float(np.sqrt(mean[c:].mean()))
+    late_peak, peak = float(top[c:].max()), float(top.max())
     growth = late / early if early > 0 else (math.inf if late > 0 else 1.0)
-    if not np.all(np.isfinite(squares)):
-        behaviour = UNBOUNDED  # overflow
+    noise = ROUNDING_FLOOR * np.finfo(float).eps * float(np.linalg.norm(Cf, 2)) * float(state[c:].max())
+    state_grew = float(state[c:].max()) > STATE_GROWTH * max(float(state[a:b].max()), np.finfo(float).tiny)
+    if state_grew and late_peak <= noise:
+        behaviour = UNDECIDED  # at the rounding level of a state too large to resolve it
     elif peak <= ZERO_OUTPUT * scale or late_peak <= CONVERGED_RATIO * peak:
         behaviour = CONVERGES
     elif growth >= GROWTH_RATIO:
@@ -588,6 +612,338 @@ def cross_check(case: Case, decisions: Sequence[Decision]) -> CrossCheck:
             continue
         sims = simulated_behaviours(case, [d.C for d in group], from_rest)
         for d, sim in zip(group, sims):
+            if sim.behaviour == UNDECIDED or d.behaviour == UNDECIDED:
+                untold.append(f"{d.label}: exact {d.behaviour}, simulated {sim.behaviour}")
+            elif agrees(d.behaviour, sim):
+                agreed += 1
+            else:
+                bad.append(f"{d.label}: exact {d.behaviour}, simulated {sim.behaviour} over {sim.steps} steps")
+    return CrossCheck(agreed, tuple(bad), tuple(untold))
+
+
+# ------------------------------------------------------------- the resilient protocol (d9)-(d11a)
+#
+# With a [compensator], ``z = (x - xhat, d)`` obeys (verify/loop.py)
+#     z+ = M z + [I kron B; 0] u^a + [-c (Lhat kron BK); theta c (Lhat kron K)] x^a,
+#     M  = [[A_c, -I kron B], [theta c Lhat kron K, theta I]],
+# from z = 0 (the predictor starts where the agents do, d(0) = 0), and before the
+# compensator's ``start`` the standard protocol runs (d stays 0, no d-input). The top block
+# of every input column is the standard protocol's :func:`injection`; for a sensor attack
+# the bottom block is ``-theta (I kron T0)`` times it, with ``T0 B K = K`` exactly (T0
+# exists whenever B is injective on the range of K: always for a B of full column rank
+# and for a DARE gain's exact value). So the tables go through the same helpers as
+# :func:`attack_response` (:func:`_exosystem`, :func:`_noise_columns`), lifted to ``z``.
+
+
+def _particular_left_solution(X: fmpq_mat, Y: fmpq_mat) -> fmpq_mat | None:
+    """Some ``T`` with ``T X = Y`` exactly (free unknowns set to 0), or None when there is none."""
+    rows, cols = X.ncols(), Y.nrows()  # solve X^T T^T = Y^T
+    aug = fmpq_mat([[X[j, i] for j in range(X.nrows())] + [Y[r, i] for r in range(cols)] for i in range(rows)])
+    rref, rank = aug.rref()
+    n_unknowns = X.nrows()
+    T = fmpq_mat(cols, n_unknowns)
+    for i in range(rank):
+        pivot = next(j for j in range(aug.ncols()) if rref[i, j] != 0)
+        if pivot >= n_unknowns:
+            return None  # inconsistent
+        for r in range(cols):
+            T[r, pivot] = rref[i, n_unknowns + r]
+    return T
+
+
+@dataclass(frozen=True, eq=False)
+class ResilientInputs:
+    """The exact resilient error loop of a compensated case and its tables, lifted to ``z``.
+
+    Attributes
+    ----------
+    M : fmpq_mat
+        The loop on ``z = (x - xhat, d)`` (``N n`` then ``N m`` rows), exactly as written
+        (:func:`verify.loop.exact_resilient_loop` on the exact ``Lhat``).
+    standard : fmpq_mat
+        The loop before the compensator's start: ``[[A_c, 0], [0, 0]]``.
+    states : int
+        ``N n``, the rows of ``x - xhat``.
+    exosystems : tuple of (Attack, _Exosystem, _Exosystem)
+        Each const or imp table (and a constant sin table, frequency 0, without its
+        factor ``sin(phase)``), with its exosystem on ``z`` from the compensator's start
+        and on ``z`` before it (no d-input).
+    sinusoids : tuple of (Attack, Sinusoid)
+        Each sin table of nonzero frequency, its column on ``z`` and its own start.
+    noise : fmpq_mat or None
+        Columns on ``z`` of the independent random sources (as :func:`_noise_columns`).
+    detail : str
+        Why the lift failed (``T0`` missing), else empty; then the collections are empty.
+    """
+
+    M: fmpq_mat
+    standard: fmpq_mat
+    states: int
+    exosystems: tuple[tuple[Attack, _Exosystem, _Exosystem], ...]
+    sinusoids: tuple[tuple[Attack, Sinusoid], ...]
+    noise: fmpq_mat | None
+    detail: str = ""
+
+
+def _lift(top: fmpq_mat, bottom: fmpq_mat | None, d_rows: int) -> fmpq_mat:
+    """``[top; bottom]`` (``bottom`` zero when None)."""
+    return _vstack([top, bottom if bottom is not None else fmpq_mat(d_rows, top.ncols())])
+
+
+def resilient_inputs(case: Case, theta: Any = None) -> ResilientInputs:
+    """The exact resilient loop of ``case`` and its ``[[attack]]`` tables on ``z`` (see above).
+
+    Parameters
+    ----------
+    case : Case
+        A case with a ``[compensator]`` (with or without a leader: then ``Lhat`` is pinned).
+    theta : Fraction or float, optional
+        Another theta for the same case (a float counts as the decimal it prints as);
+        default the compensator's own value as written.
+    """
+    from fractions import Fraction
+
+    from verify.loop import exact_resilient_loop
+
+    comp = case.design.compensator
+    if comp is None:
+        raise ValueError("resilient_inputs needs a [compensator] (the resilient protocol's theta)")
+    design = case.design
+    if theta is not None:
+        exact = theta if isinstance(theta, Fraction) else Fraction(repr(float(theta)))
+        design = replace(design, compensator=replace(comp, theta=float(exact), theta_exact=exact))
+    th = design.compensator.theta_exact if design.compensator.theta_exact is not None else Fraction(design.compensator.theta)
+    loop = exact_resilient_loop(design, loop_laplacian(case))
+    M = to_fmpq_mat(loop.M, "M")
+    N, n, m = case.graph.n, case.model.n, case.model.m
+    Nn, Nm = N * n, N * m
+    standard = fmpq_mat(Nn + Nm, Nn + Nm)
+    Ac = closed_loop(case)
+    for i in range(Nn):
+        for j in range(Nn):
+            standard[i, j] = Ac[i, j]
+    _, BK, _ = exact_design_matrices(case.design)
+    K = to_fmpq_mat(case.design.K_exact if case.design.K_exact is not None else case.design.K, "K")
+    T0 = _particular_left_solution(BK, K) if any(a.channel == "sensor" for a in case.attacks) else None
+    if T0 is None and any(a.channel == "sensor" for a in case.attacks):
+        return ResilientInputs(M, standard, Nn, (), (), None, "no T0 with T0 B K = K (B not injective on the range "
+                               "of K): the compensator's sensor input is not lifted from the standard injection")
+    to_d = None if T0 is None else -fmpq(th.numerator, th.denominator) * _kron(_eye(N), T0)
+
+    def on_z(channel: str, top: fmpq_mat) -> fmpq_mat:
+        return _lift(top, to_d * top if channel == "sensor" else None, Nm)
+
+    exos: list[tuple[Attack, _Exosystem, _Exosystem]] = []
+    sinusoids: list[tuple[Attack, Sinusoid]] = []
+    random: list[Attack] = []
+    for atk in case.attacks:
+        s = atk.signal
+        if s.kind == "random":
+            random.append(atk)
+            continue
+        exo = _exosystem(case, atk)  # for sin: its column (amplitude and vector) as a const table's
+        if s.kind == "sin" and s.frequency != 0:
+            sinusoids.append((atk, Sinusoid(on_z(atk.channel, exo.E), s.frequency, s.phase, s.start)))
+        elif s.kind != "sin" or (s.amplitude != 0 and s.phase != 0):
+            exos.append((atk, replace(exo, E=on_z(atk.channel, exo.E)), replace(exo, E=_lift(exo.E, None, Nm))))
+    noise = None
+    for channel in sorted({a.channel for a in random}):
+        # one call per channel, the other channel's tables silenced: the sources and draws keep
+        # their order (it depends on seeds, agents and dimensions only), so the columns align
+        tables = [a if a.channel == channel else replace(a, signal=replace(a.signal, amplitude=0.0)) for a in random]
+        cols = _noise_columns(case, tables)
+        if cols is not None:
+            lifted = on_z(channel, cols)
+            noise = lifted if noise is None else noise + lifted
+    return ResilientInputs(M, standard, Nn, tuple(exos), tuple(sinusoids), noise)
+
+
+def resilient_response(case: Case, C: Any = None, theta: Any = None) -> LongRun:
+    """Behaviour of ``y = C (x - xhat)`` under the resilient protocol (d9)-(d11a), from rest.
+
+    The same superposition as :func:`attack_response` on the loop ``z = (x - xhat, d)``:
+    const and imp tables form one exact exosystem, propagated from rest (through the
+    standard protocol before the compensator's ``start``, then the resilient loop) to the
+    latest of their starts and the compensator's; ``sin`` tables are sinusoidal inputs,
+    ``random`` tables arbitrary bounded inputs; :func:`verify.longrun.superposed_response`
+    decides, UNDECIDED where it cannot. A ``sin`` or ``random`` table that starts before a
+    later compensator start leaves a non-rational state at that start: decided only when
+    the resilient loop's free response (seen by ``C``) converges, else UNDECIDED.
+
+    Parameters
+    ----------
+    case : Case
+        A case with a ``[compensator]``.
+    C : fmpq_mat or array_like, optional
+        Rows over ``x - xhat`` (agent-major, ``N n`` columns); default the identity.
+    theta : optional
+        Another theta (see :func:`resilient_inputs`).
+
+    Returns
+    -------
+    LongRun
+        As :func:`attack_response`; constant sin tables follow its rule (alone among the
+        const and imp tables they are decided, else UNDECIDED).
+    """
+    lifted = resilient_inputs(case, theta)
+    M, Nn = lifted.M, lifted.states
+    size = M.nrows()
+    Cx = _eye(Nn) if C is None else to_fmpq_mat(C, "C") if not isinstance(C, fmpq_mat) else C
+    if Cx.ncols() != Nn:
+        raise ValueError(f"C has {Cx.ncols()} columns; expected {Nn} (x - xhat: N agents x n states)")
+    Ca = fmpq_mat([[Cx[i, j] if j < Nn else 0 for j in range(size)] for i in range(Cx.nrows())])
+    if lifted.detail:
+        return LongRun(UNDECIDED, (), 0, lifted.detail)
+    constant_sines = [a for a, _, _ in lifted.exosystems if a.signal.kind == "sin"]
+    if constant_sines and (len(lifted.exosystems) > 1):
+        return LongRun(UNDECIDED, (), 0, "constant sin tables (frequency 0) with transcendental values "
+                       "beside other constant or imp tables: a cancellation cannot be excluded exactly")
+    s = case.design.compensator.start
+    early = [a for a, _ in lifted.sinusoids if a.signal.start < s]
+    early += [a for a in case.attacks if a.signal.kind == "random" and a.signal.start < s]
+    if early:
+        free = superposed_response(M, Ca, None)
+        if free.behaviour != CONVERGES:
+            return LongRun(UNDECIDED, free.roots, free.dimension, f"{len(early)} sin or random table(s) start before the "
+                           f"compensator (step {s}) and the loop's free response is {free.behaviour}: the state they "
+                           "leave at its start is not rational")
+    sinusoids = [replace(sn, start=max(sn.start, s)) for _, sn in lifted.sinusoids]
+    exos = [(on, before) for _, on, before in lifted.exosystems]
+    if not exos:
+        return superposed_response(M, Ca, fmpq_mat(size, 1), sinusoids=sinusoids, noise=lifted.noise)
+    latest = max([on.start for on, _ in exos] + [s])
+    z = fmpq_mat(size, 1)
+    w: list[fmpq_mat | None] = [None] * len(exos)
+    for k in range(latest + 1):
+        w = [on.w0 if on.start == k else state for (on, _), state in zip(exos, w)]
+        if k == latest:
+            break
+        z = (M if k >= s else lifted.standard) * z
+        for (on, before), state in zip(exos, w):
+            if state is not None:
+                z += (on.E if k >= s else before.E) * state
+        w = [on.W * state if state is not None else None for (on, _), state in zip(exos, w)]
+    E = fmpq_mat([[on.E[i, j] for on, _ in exos for j in range(on.E.ncols())] for i in range(size)])
+    return superposed_response(M, Ca, z, E, _block_diagonal([on.W for on, _ in exos]), _vstack(w), sinusoids,
+                               lifted.noise)
+
+
+def _run_resilient(case: Case, attacks: Sequence[Attack], steps: int) -> np.ndarray:
+    """``x - xhat`` from rest at k = 0..steps, stacked: ``(steps + 1, N n)``."""
+    leader = case.leader
+    if leader is not None:  # x - xhat does not depend on the leader (u_0 enters x and xhat alike)
+        leader = replace(leader, x0=np.zeros(case.model.n), reference=Signal("const", case.model.m, amplitude=0.0))
+    zero = np.zeros((case.graph.n, case.model.n))
+    run = replace(case.run, steps=steps, x0=zero, xhat0=zero, record=("x", "xhat"), record_every=1)
+    trajectory = simulate(replace(case, attacks=tuple(attacks), leader=leader, run=run))
+    return (trajectory.x - trajectory.xhat).reshape(steps + 1, -1)
+
+
+def simulated_resilient_behaviours(
+    case: Case, outputs: Sequence[Any] | None = None, steps: int | None = None
+) -> tuple[SimulatedBehaviour, ...]:
+    """The trend of ``y = C (x - xhat)`` in the reference simulator, for a compensated case.
+
+    As :func:`simulated_behaviours` (same horizon rule on the resilient loop, same windows,
+    thresholds and random replicas), from rest: ``x0 = xhat0 = 0``, so ``x - xhat`` is
+    exactly the attacks' effect. The windows are counted from the latest of the part's
+    attack starts and the compensator's ``start`` (before it the standard protocol runs).
+
+    Parameters
+    ----------
+    case : Case
+        A case with a ``[compensator]``.
+    outputs : sequence of fmpq_mat or array_like, optional
+        Rows over ``x - xhat`` (``N n`` columns); default one output, the identity.
+    steps : int, optional
+        Steps of every run instead of the computed horizon.
+
+    Raises
+    ------
+    ValueError
+        Without a compensator, with an output of the wrong width, or ``steps`` too short.
+    """
+    comp = case.design.compensator
+    if comp is None:
+        raise ValueError("simulated_resilient_behaviours needs a [compensator]; use simulated_behaviours")
+    Nn = case.graph.n * case.model.n
+    Cs = [np.eye(Nn)] if outputs is None else [_float(C) for C in outputs]
+    for C in Cs:
+        if C.shape[1] != Nn:
+            raise ValueError(f"an output has {C.shape[1]} columns; expected {Nn} (x - xhat: N agents x n states)")
+    loop = _float(resilient_inputs(case).M)
+    deterministic = [a for a in case.attacks if a.signal.kind != "random"]
+    random = [a for a in case.attacks if a.signal.kind == "random"]
+    size = max([1.0] + [abs(a.signal.amplitude) for a in case.attacks])
+    trends: list[list[Trend | None]] = [[None, None] for _ in Cs]
+    longest = 0
+    for part, attacks in enumerate((deterministic, random)):
+        if not attacks:
+            continue  # from rest, no input: identically zero
+        start = max([a.signal.start for a in attacks] + [comp.start])
+        horizon = steps - start if steps is not None else _horizon(loop, attacks)
+        if horizon is None:
+            for t in trends:
+                t[part] = _undecided(start)
+            continue
+        if horizon < _FIRST[0]:
+            raise ValueError(f"steps is {steps}; expected at least {start + _FIRST[0]} (the latest start + {_FIRST[0]})")
+        if part == 0:
+            runs = [_run_resilient(case, attacks, start + horizon)]
+        else:
+            runs = [_run_resilient(case, [_replica(a, r) for a in attacks], start + horizon) for r in range(NOISE_REPLICAS)]
+        longest = max(longest, start + horizon)
+        for t, C in zip(trends, Cs):
+            t[part] = _trend(runs, C, start, size * max(1.0, float(np.abs(C).max())))
+    out = []
+    for det, noise in trends:
+        found = [t.behaviour for t in (det, noise) if t is not None]
+        if UNDECIDED in found:
+            behaviour = UNDECIDED
+        else:
+            behaviour = max(found, key=(CONVERGES, BOUNDED, UNBOUNDED).index, default=CONVERGES)
+        out.append(SimulatedBehaviour(behaviour, longest, det, noise))
+    return tuple(out)
+
+
+def simulated_resilient_behaviour(case: Case, C: Any = None, steps: int | None = None) -> SimulatedBehaviour:
+    """:func:`simulated_resilient_behaviours` for one output (default ``x - xhat`` itself)."""
+    return simulated_resilient_behaviours(case, None if C is None else [C], steps)[0]
+
+
+@dataclass(frozen=True, eq=False)
+class ResilientDecision(Decision):
+    """A :class:`Decision` about ``x - xhat`` under the resilient protocol (d9)-(d11a).
+
+    ``C`` has rows over ``x - xhat`` (``N n`` columns) and ``from_rest`` is True
+    (``x0 = xhat0``, ``d(0) = 0``); :func:`cross_check_protocol` simulates it with
+    :func:`simulated_resilient_behaviours`, where a plain :class:`Decision` goes to
+    :func:`cross_check` (the standard protocol).
+    """
+
+
+def decide_resilient(case: Case, C: Any = None, label: str = "x - xhat") -> ResilientDecision:
+    """:func:`resilient_response` on one output (rows over ``x - xhat``; default the identity)."""
+    Cx = _eye(case.graph.n * case.model.n) if C is None else C
+    return ResilientDecision(label, Cx, True, resilient_response(case, Cx).behaviour)
+
+
+def cross_check_protocol(case: Case, decisions: Sequence[Decision]) -> CrossCheck:
+    """:func:`cross_check`, with each decision simulated under the protocol it is about.
+
+    :class:`ResilientDecision` entries go to :func:`simulated_resilient_behaviours`
+    (the case must have a ``[compensator]``); every other :class:`Decision` goes to
+    :func:`cross_check`, unchanged (which raises ValueError for a compensated case).
+    """
+    resilient = [d for d in decisions if isinstance(d, ResilientDecision)]
+    standard = [d for d in decisions if not isinstance(d, ResilientDecision)]
+    agreed, bad, untold = 0, [], []
+    if standard:
+        done = cross_check(case, standard)
+        agreed, bad, untold = done.agreed, list(done.disagreements), list(done.untold)
+    if resilient:
+        sims = simulated_resilient_behaviours(case, [d.C for d in resilient])
+        for d, sim in zip(resilient, sims):
             if sim.behaviour == UNDECIDED or d.behaviour == UNDECIDED:
                 untold.append(f"{d.label}: exact {d.behaviour}, simulated {sim.behaviour}")
             elif agrees(d.behaviour, sim):

@@ -143,7 +143,7 @@ def check_theorem23(spec: dict[str, Any]) -> Outcome:
     if run.behaviour == UNDECIDED:
         return Outcome(Status.INCONCLUSIVE, "undecided", 0.0, evidence, spec, "exact linear structure")
     return Outcome(Status.HOLDS, "x stays bounded; (15b) not contradicted in the long run", 1.0, evidence, spec,
-                   "exact linear structure")
+                   "exact linear structure", decisions=(run,))
 
 
 THEOREM_23 = Claim(

@@ -195,3 +195,38 @@ def test_counterexamples_are_cases_that_simulate_and_certify_accept(tmp_path) ->
         path.write_text(json.dumps({**v.counterexample, "run": {"steps": 5}}))
         assert main(["simulate", str(path), "--json"]) == 0
         assert main(["certify", str(path), "--json"]) == 0
+
+
+LONG_RUN_CLAIMS = ("theorem-2.2", "theorem-2.3", "theorem-3.1", "theorem-3.2", "theorem-4", "corollary-1",
+                   "corollary-2.1", "corollary-2.2", "corollary-2.3")
+
+
+@pytest.mark.parametrize("claim_id", LONG_RUN_CLAIMS)
+def test_every_exact_decision_of_a_claim_agrees_with_the_simulator(claim_id: str) -> None:
+    """The mission's cross-check: instances drawn from the claim's own strategy, each exact long-run
+    decision its conclusion rests on against the reference simulator's trend."""
+    from hypothesis import HealthCheck, given, settings
+
+    from sim import Case
+    from theorems.linear import cross_check
+
+    claim = get_claim(claim_id)
+    seen = {"decisions": 0, "untold": 0}
+
+    @settings(max_examples=6, suppress_health_check=list(HealthCheck), deadline=None)
+    @given(claim.strategy())
+    def run(data: dict) -> None:
+        if claim.failed_hypotheses(data):
+            return
+        outcome = claim.check(data)
+        if not outcome.decisions:
+            return
+        check = cross_check(Case.from_dict(data), outcome.decisions)
+        assert not check.disagreements, check.disagreements
+        seen["decisions"] += check.agreed + len(check.untold)
+        seen["untold"] += len(check.untold)
+
+    run()
+    # some decisions told apart (floats cannot resolve eps -> 0 beside a state growing with an unstable A:
+    # those are counted as untold, never as agreement)
+    assert seen["decisions"] - seen["untold"] > 0
