@@ -603,22 +603,36 @@ class CrossCheck:
         return {"agreed": self.agreed, "disagreements": list(self.disagreements), "untold": list(self.untold)}
 
 
+def _compare(decisions: Sequence[Decision], sims: Sequence[SimulatedBehaviour], agreed: list[str], bad: list[str],
+             untold: list[str]) -> None:
+    for d, sim in zip(decisions, sims):
+        if sim.behaviour == UNDECIDED or d.behaviour == UNDECIDED:
+            untold.append(f"{d.label}: exact {d.behaviour}, simulated {sim.behaviour}")
+        elif agrees(d.behaviour, sim):
+            agreed.append(d.label)
+        else:
+            bad.append(f"{d.label}: exact {d.behaviour}, simulated {sim.behaviour} over {sim.steps} steps")
+
+
 def cross_check(case: Case, decisions: Sequence[Decision]) -> CrossCheck:
-    """Simulate the case and compare every decision with the simulated trend of its output."""
-    agreed, bad, untold = 0, [], []
+    """Simulate the case and compare every decision with the simulated trend of its output.
+
+    A :class:`ResilientDecision` is simulated under the resilient protocol
+    (:func:`simulated_resilient_behaviours`), every other :class:`Decision` under the
+    standard one (:func:`simulated_behaviours`).
+    """
+    agreed: list[str] = []
+    bad: list[str] = []
+    untold: list[str] = []
+    standard = [d for d in decisions if not isinstance(d, ResilientDecision)]
     for from_rest in (True, False):
-        group = [d for d in decisions if d.from_rest == from_rest]
-        if not group:
-            continue
-        sims = simulated_behaviours(case, [d.C for d in group], from_rest)
-        for d, sim in zip(group, sims):
-            if sim.behaviour == UNDECIDED or d.behaviour == UNDECIDED:
-                untold.append(f"{d.label}: exact {d.behaviour}, simulated {sim.behaviour}")
-            elif agrees(d.behaviour, sim):
-                agreed += 1
-            else:
-                bad.append(f"{d.label}: exact {d.behaviour}, simulated {sim.behaviour} over {sim.steps} steps")
-    return CrossCheck(agreed, tuple(bad), tuple(untold))
+        group = [d for d in standard if d.from_rest == from_rest]
+        if group:
+            _compare(group, simulated_behaviours(case, [d.C for d in group], from_rest), agreed, bad, untold)
+    resilient = [d for d in decisions if isinstance(d, ResilientDecision)]
+    if resilient:
+        _compare(resilient, simulated_resilient_behaviours(case, [d.C for d in resilient]), agreed, bad, untold)
+    return CrossCheck(len(agreed), tuple(bad), tuple(untold))
 
 
 # ------------------------------------------------------------- the resilient protocol (d9)-(d11a)
@@ -839,6 +853,28 @@ def _run_resilient(case: Case, attacks: Sequence[Attack], steps: int) -> np.ndar
     return (trajectory.x - trajectory.xhat).reshape(steps + 1, -1)
 
 
+def _grew_from_rounding(runs: list[np.ndarray], Cf: np.ndarray, trend: Trend, scale: float) -> bool:
+    """Whether an exponential growth in ``runs`` starts from below ``ZERO_OUTPUT * scale`` at ``trend.start``.
+
+    The rate is read over the last window (up to the last finite, nonzero step of the
+    RMS over the runs) and the growth is extrapolated back to the start; an attack that
+    reaches an unstable mode starts it at the attack's own size, a float rounding at
+    about the unit roundoff.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        size = np.sqrt(np.array([np.sum((X @ Cf.T) ** 2, axis=1) for X in runs]).mean(axis=0))
+    ok = np.flatnonzero(np.isfinite(size) & (size > 0))
+    ok = ok[ok > trend.start]
+    if ok.size < 2:
+        return False
+    k2 = int(ok[-1])
+    k1 = int(ok[max(0, np.searchsorted(ok, trend.start + (k2 - trend.start) // _LAST))]) if k2 > trend.start else k2
+    if k1 >= k2 or size[k2] <= size[k1]:
+        return False
+    rate = math.log(size[k2] / size[k1]) / (k2 - k1)
+    return math.log(size[k2]) - rate * (k2 - trend.start) < math.log(ZERO_OUTPUT * scale)
+
+
 def simulated_resilient_behaviours(
     case: Case, outputs: Sequence[Any] | None = None, steps: int | None = None
 ) -> tuple[SimulatedBehaviour, ...]:
@@ -848,6 +884,11 @@ def simulated_resilient_behaviours(
     thresholds and random replicas), from rest: ``x0 = xhat0 = 0``, so ``x - xhat`` is
     exactly the attacks' effect. The windows are counted from the latest of the part's
     attack starts and the compensator's ``start`` (before it the standard protocol runs).
+    When the float loop has an eigenvalue outside the unit circle, a growing run whose
+    growth, extrapolated back to that start at its own late rate, began below
+    :data:`ZERO_OUTPUT` times the inputs' size grew from rounding errors, which excite a
+    mode the attacks may not reach exactly: that trend is UNDECIDED (see
+    :func:`_grew_from_rounding`).
 
     Parameters
     ----------
@@ -872,6 +913,7 @@ def simulated_resilient_behaviours(
         if C.shape[1] != Nn:
             raise ValueError(f"an output has {C.shape[1]} columns; expected {Nn} (x - xhat: N agents x n states)")
     loop = _float(resilient_inputs(case).M)
+    unstable = bool(np.any(np.abs(np.linalg.eigvals(loop)) > 1 + MARGINAL_TOLERANCE))
     deterministic = [a for a in case.attacks if a.signal.kind != "random"]
     random = [a for a in case.attacks if a.signal.kind == "random"]
     size = max([1.0] + [abs(a.signal.amplitude) for a in case.attacks])
@@ -894,7 +936,11 @@ def simulated_resilient_behaviours(
             runs = [_run_resilient(case, [_replica(a, r) for a in attacks], start + horizon) for r in range(NOISE_REPLICAS)]
         longest = max(longest, start + horizon)
         for t, C in zip(trends, Cs):
-            t[part] = _trend(runs, C, start, size * max(1.0, float(np.abs(C).max())))
+            scale = size * max(1.0, float(np.abs(C).max()))
+            trend = _trend(runs, C, start, scale)
+            if trend.behaviour == UNBOUNDED and unstable and _grew_from_rounding(runs, C, trend, scale):
+                trend = replace(trend, behaviour=UNDECIDED)
+            t[part] = trend
     out = []
     for det, noise in trends:
         found = [t.behaviour for t in (det, noise) if t is not None]
@@ -916,7 +962,7 @@ class ResilientDecision(Decision):
     """A :class:`Decision` about ``x - xhat`` under the resilient protocol (d9)-(d11a).
 
     ``C`` has rows over ``x - xhat`` (``N n`` columns) and ``from_rest`` is True
-    (``x0 = xhat0``, ``d(0) = 0``); :func:`cross_check_protocol` simulates it with
+    (``x0 = xhat0``, ``d(0) = 0``); :func:`cross_check` simulates it with
     :func:`simulated_resilient_behaviours`, where a plain :class:`Decision` goes to
     :func:`cross_check` (the standard protocol).
     """
@@ -926,28 +972,3 @@ def decide_resilient(case: Case, C: Any = None, label: str = "x - xhat") -> Resi
     """:func:`resilient_response` on one output (rows over ``x - xhat``; default the identity)."""
     Cx = _eye(case.graph.n * case.model.n) if C is None else C
     return ResilientDecision(label, Cx, True, resilient_response(case, Cx).behaviour)
-
-
-def cross_check_protocol(case: Case, decisions: Sequence[Decision]) -> CrossCheck:
-    """:func:`cross_check`, with each decision simulated under the protocol it is about.
-
-    :class:`ResilientDecision` entries go to :func:`simulated_resilient_behaviours`
-    (the case must have a ``[compensator]``); every other :class:`Decision` goes to
-    :func:`cross_check`, unchanged (which raises ValueError for a compensated case).
-    """
-    resilient = [d for d in decisions if isinstance(d, ResilientDecision)]
-    standard = [d for d in decisions if not isinstance(d, ResilientDecision)]
-    agreed, bad, untold = 0, [], []
-    if standard:
-        done = cross_check(case, standard)
-        agreed, bad, untold = done.agreed, list(done.disagreements), list(done.untold)
-    if resilient:
-        sims = simulated_resilient_behaviours(case, [d.C for d in resilient])
-        for d, sim in zip(resilient, sims):
-            if sim.behaviour == UNDECIDED or d.behaviour == UNDECIDED:
-                untold.append(f"{d.label}: exact {d.behaviour}, simulated {sim.behaviour}")
-            elif agrees(d.behaviour, sim):
-                agreed += 1
-            else:
-                bad.append(f"{d.label}: exact {d.behaviour}, simulated {sim.behaviour} over {sim.steps} steps")
-    return CrossCheck(agreed, tuple(bad), tuple(untold))

@@ -94,3 +94,15 @@ def test_every_published_counterexample_refutes_again_through_check_case(
     verdict = json.loads(capsys.readouterr().out)["claims"][0]
     assert all(h["holds"] for h in verdict["evidence"]["hypotheses"])  # inside every hypothesis, decided exactly
     assert verdict["status"] == "refuted", verdict["summary"]
+
+
+@pytest.mark.campaign
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_the_committed_statuses_do_not_depend_on_the_seed(seed: int) -> None:
+    """Every claim, at the default budget and another seed, keeps the status the committed report gives it."""
+    from theorems import get_claim, run_claim
+
+    doc = json.loads(COMMITTED.read_text())
+    examples = doc["provenance"]["examples per claim"]
+    for v in doc["claims"]:
+        assert run_claim(get_claim(v["claim"]), examples=examples, rng_seed=seed).status.value == v["status"], v["claim"]

@@ -6,13 +6,26 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from sim import Case, load_case
-from theorems.linear import agent_output, agrees, attack_response, simulated_behaviour, simulated_behaviours
+from theorems.linear import (
+    agent_output,
+    agrees,
+    attack_response,
+    cross_check,
+    decide,
+    decide_resilient,
+    resilient_response,
+    simulated_behaviour,
+    simulated_behaviours,
+    simulated_resilient_behaviour,
+)
 from theorems.strategies import agent_models, attacks, coupling_gains, dare_gains, digraphs
+from verify import to_fmpq_mat
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -193,3 +206,89 @@ def test_paper_cases_with_and_without_a_leader_agree(name: str) -> None:
     for from_rest in (True, False):
         exact = [attack_response(case, C, from_rest) for C in outputs]
         assert all(agrees(e, s) for e, s in zip(exact, simulated_behaviours(case, outputs, from_rest)))
+
+
+# ------------------------------------------------------------ the resilient protocol (d9)-(d11a)
+
+ROTATION_RESILIENT = {"agents": {"A": [[0.0, -1.0], [1.0, 0.0]], "B": [[1.0], [0.0]]},
+                      "graph": {"edges": [[1, 2]], "agents": 2},
+                      "gain": {"Q": "identity", "R": "identity", "c": 4.366025}, "compensator": {"theta": 0.05}}
+STABLE_RESILIENT = {"agents": {"A": [[0.5]], "B": [[1.0]]}, "graph": {"edges": [[1, 2], [2, 1]], "agents": 2},
+                    "gain": {"K": [[0.5]], "c": 1.0}, "compensator": {"theta": 0.05}}
+
+
+def test_resilient_sensor_columns_are_the_loops_own() -> None:
+    from fractions import Fraction
+
+    from theorems.linear import resilient_inputs
+    from verify.loop import exact_loop_laplacian, exact_resilient_loop
+
+    table = {"agent": 1, "channel": "sensor", "signal": "const", "vector": [1.0, -2.0], "amplitude": 0.5}
+    case = _case(ROTATION_RESILIENT, table)
+    loop = exact_resilient_loop(case.design, exact_loop_laplacian(case))
+    raw = np.array([Fraction(1, 2), Fraction(-1), Fraction(0), Fraction(0)], dtype=object)  # x^a of agent 1, stacked
+    column = resilient_inputs(case).exosystems[0][1].E
+    assert [Fraction(int(column[i, 0].p), int(column[i, 0].q)) for i in range(6)] == list(loop.E_sensor @ raw)
+    assert resilient_inputs(case).M == to_fmpq_mat(loop.M)
+
+
+def test_resilient_opposite_tables_cancel_and_several_tables_agree_with_the_simulator() -> None:
+    sine = {"agent": 2, "channel": "sensor", "signal": "sin", "frequency": 0.5, "phase": 0.2, "start": 3}
+    case = _case(ROTATION_RESILIENT, sine, {**sine, "amplitude": -1.0})
+    assert resilient_response(case).behaviour == CONVERGES
+    assert simulated_resilient_behaviour(case).behaviour == CONVERGES
+    mixed = _case(ROTATION_RESILIENT, sine, _const(1, start=2), {"agent": 1, "signal": "random", "seed": 3})
+    run = resilient_response(mixed)
+    assert run.behaviour == UNBOUNDED  # the random table walks along A's modes on the consensus direction
+    assert agrees(run, simulated_resilient_behaviour(mixed))
+    calm = _case(ROTATION_RESILIENT, sine, _const(2, start=2))
+    assert agrees(resilient_response(calm), simulated_resilient_behaviour(calm))
+    assert resilient_response(calm).behaviour == BOUNDED
+
+
+def test_resilient_compensator_start_is_minded() -> None:
+    late = {**ROTATION_RESILIENT, "compensator": {"theta": 0.05, "start": 30}}
+    for tables in ([_const(1)], [_const(1, start=40), {"agent": 1, "signal": "imp", "W": [[-1.0]], "f0": [1.0], "start": 10}]):
+        case = _case(late, *tables)
+        assert agrees(resilient_response(case), simulated_resilient_behaviour(case))
+    early_sine = _case(late, {"agent": 2, "channel": "sensor", "signal": "sin", "frequency": 0.5})
+    run = resilient_response(early_sine)
+    assert run.behaviour == UNDECIDED and "before the compensator" in run.detail  # A's modes never decay
+    stable = _case({**STABLE_RESILIENT, "compensator": {"theta": 0.05, "start": 30}},
+                   {"agent": 2, "channel": "sensor", "signal": "sin", "frequency": 0.5})
+    assert resilient_response(stable).behaviour == BOUNDED  # the free response decays: decided
+    assert agrees(resilient_response(stable), simulated_resilient_behaviour(stable))
+
+
+def test_resilient_simulation_does_not_count_growth_from_rounding() -> None:
+    # theta = 0.4 leaves a disagreement mode outside the circle; an attack on both agents alike never reaches it
+    spec = {"agents": {"A": [[-1.0]], "B": [[1.0]]}, "graph": {"edges": [[1, 2, 1.5], [2, 1]], "agents": 2},
+            "gain": {"Q": "identity", "R": "identity", "c": 2.380031}, "compensator": {"theta": 0.4}}
+    case = _case(spec, {"agent": [1, 2], "signal": "sin", "frequency": 0.5, "start": 4})
+    assert resilient_response(case).behaviour == BOUNDED
+    assert simulated_resilient_behaviour(case).behaviour == UNDECIDED  # floats excite it from 1e-16
+    reached = _case(spec, {"agent": 1, "signal": "sin", "frequency": 0.5, "start": 4})
+    assert resilient_response(reached).behaviour == UNBOUNDED
+    assert simulated_resilient_behaviour(reached).behaviour == UNBOUNDED
+
+
+def test_resilient_sensor_input_needs_t0() -> None:
+    spec = {"agents": {"A": [[0.5]], "B": [[1.0, 1.0]]}, "graph": {"edges": [[1, 2], [2, 1]], "agents": 2},
+            "gain": {"K": [[1.0], [-1.0]], "c": 1.0}, "compensator": {"theta": 0.05}}  # B K = 0, K != 0
+    run = resilient_response(_case(spec, {"agent": 1, "channel": "sensor", "signal": "const"}))
+    assert run.behaviour == UNDECIDED and "T0" in run.detail
+    actuator = _case(spec, _const(1))  # only a sensor input needs the lift
+    assert resilient_response(actuator).behaviour == BOUNDED
+    assert agrees(resilient_response(actuator), simulated_resilient_behaviour(actuator))
+
+
+def test_cross_check_routes_each_decision_to_its_protocol() -> None:
+    standard = _case(EXAMPLE_1, _const(1))
+    decisions = [decide(standard, agent_output(standard, i), True, f"x_{i + 1}") for i in range(4)]
+    assert cross_check(standard, decisions).agreed == 4
+    resilient = _case(ROTATION_RESILIENT, _const(1), _const(2, 0.5, start=3))
+    checked = cross_check(resilient, [decide_resilient(resilient), decide_resilient(resilient, agent_output(
+        Case.from_dict({**ROTATION_RESILIENT, "attack": []}), 1), "x_2 - xhat_2")])
+    assert checked.agreed == 2 and not checked.disagreements
+    with pytest.raises(ValueError, match="compensator"):  # a plain Decision on a compensated case: as cross_check
+        cross_check(resilient, [decide(standard, agent_output(standard, 0), True, "x_1")])
