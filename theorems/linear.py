@@ -465,15 +465,32 @@ def simulated_behaviours(
     for C in Cs:
         if C.shape[1] != N * n:
             raise ValueError(f"an output has {C.shape[1]} columns; expected {N * n} (N agents x n states)")
+    x0 = np.zeros((N, n)) if from_rest else np.random.default_rng(case.run.seed).standard_normal((N, n))
+
+    def run(attacks: list[Attack], total: int, noise: bool) -> np.ndarray:
+        return _run(case, attacks, np.zeros((N, n)) if noise else x0, total)
+
+    return _simulate_parts(case, Cs, loop, steps, run, free=not from_rest)
+
+
+def _simulate_parts(case: Case, Cs: list[np.ndarray], loop: np.ndarray, steps: int | None,
+                    run: Any, free: bool = False, not_before: int = 0,
+                    adjust: Any = None) -> tuple[SimulatedBehaviour, ...]:
+    """The trends of the outputs: deterministic tables in one run, random ones in replicas.
+
+    ``run(attacks, total_steps, noise)`` simulates; ``free``: the deterministic part runs
+    even without tables (a free initial state); ``not_before``: the windows start no
+    earlier (a compensator's start); ``adjust(runs, C, trend, scale)`` may revise a trend.
+    """
     deterministic = [a for a in case.attacks if a.signal.kind != "random"]
     random = [a for a in case.attacks if a.signal.kind == "random"]
     size = max([1.0] + [abs(a.signal.amplitude) for a in case.attacks])
     trends: list[list[Trend | None]] = [[None, None] for _ in Cs]
     longest = 0
     for part, attacks in enumerate((deterministic, random)):
-        if not attacks and (part == 1 or from_rest):
+        if not attacks and (part == 1 or not free):
             continue  # identically zero
-        start = max((a.signal.start for a in attacks), default=0)
+        start = max([a.signal.start for a in attacks] + [not_before])
         horizon = steps - start if steps is not None else _horizon(loop, attacks)
         if horizon is None:
             for t in trends:
@@ -482,14 +499,14 @@ def simulated_behaviours(
         if horizon < _FIRST[0]:
             raise ValueError(f"steps is {steps}; expected at least {start + _FIRST[0]} (the latest start + {_FIRST[0]})")
         if part == 0:
-            x0 = np.zeros((N, n)) if from_rest else np.random.default_rng(case.run.seed).standard_normal((N, n))
-            runs = [_run(case, attacks, x0, start + horizon)]
+            runs = [run(attacks, start + horizon, False)]
         else:
-            runs = [_run(case, [_replica(a, r) for a in attacks], np.zeros((N, n)), start + horizon)
-                    for r in range(NOISE_REPLICAS)]
+            runs = [run([_replica(a, r) for a in attacks], start + horizon, True) for r in range(NOISE_REPLICAS)]
         longest = max(longest, start + horizon)
         for t, C in zip(trends, Cs):
-            t[part] = _trend(runs, C, start, size * max(1.0, float(np.abs(C).max())))
+            scale = size * max(1.0, float(np.abs(C).max()))
+            trend = _trend(runs, C, start, scale)
+            t[part] = adjust(runs, C, trend, scale) if adjust is not None else trend
     out = []
     for det, noise in trends:
         found = [t.behaviour for t in (det, noise) if t is not None]
@@ -914,42 +931,16 @@ def simulated_resilient_behaviours(
             raise ValueError(f"an output has {C.shape[1]} columns; expected {Nn} (x - xhat: N agents x n states)")
     loop = _float(resilient_inputs(case).M)
     unstable = bool(np.any(np.abs(np.linalg.eigvals(loop)) > 1 + MARGINAL_TOLERANCE))
-    deterministic = [a for a in case.attacks if a.signal.kind != "random"]
-    random = [a for a in case.attacks if a.signal.kind == "random"]
-    size = max([1.0] + [abs(a.signal.amplitude) for a in case.attacks])
-    trends: list[list[Trend | None]] = [[None, None] for _ in Cs]
-    longest = 0
-    for part, attacks in enumerate((deterministic, random)):
-        if not attacks:
-            continue  # from rest, no input: identically zero
-        start = max([a.signal.start for a in attacks] + [comp.start])
-        horizon = steps - start if steps is not None else _horizon(loop, attacks)
-        if horizon is None:
-            for t in trends:
-                t[part] = _undecided(start)
-            continue
-        if horizon < _FIRST[0]:
-            raise ValueError(f"steps is {steps}; expected at least {start + _FIRST[0]} (the latest start + {_FIRST[0]})")
-        if part == 0:
-            runs = [_run_resilient(case, attacks, start + horizon)]
-        else:
-            runs = [_run_resilient(case, [_replica(a, r) for a in attacks], start + horizon) for r in range(NOISE_REPLICAS)]
-        longest = max(longest, start + horizon)
-        for t, C in zip(trends, Cs):
-            scale = size * max(1.0, float(np.abs(C).max()))
-            trend = _trend(runs, C, start, scale)
-            if trend.behaviour == UNBOUNDED and unstable and _grew_from_rounding(runs, C, trend, scale):
-                trend = replace(trend, behaviour=UNDECIDED)
-            t[part] = trend
-    out = []
-    for det, noise in trends:
-        found = [t.behaviour for t in (det, noise) if t is not None]
-        if UNDECIDED in found:
-            behaviour = UNDECIDED
-        else:
-            behaviour = max(found, key=(CONVERGES, BOUNDED, UNBOUNDED).index, default=CONVERGES)
-        out.append(SimulatedBehaviour(behaviour, longest, det, noise))
-    return tuple(out)
+
+    def run(attacks: list[Attack], total: int, noise: bool) -> np.ndarray:
+        return _run_resilient(case, attacks, total)
+
+    def adjust(runs: list[np.ndarray], C: np.ndarray, trend: Trend, scale: float) -> Trend:
+        if trend.behaviour == UNBOUNDED and unstable and _grew_from_rounding(runs, C, trend, scale):
+            return replace(trend, behaviour=UNDECIDED)
+        return trend
+
+    return _simulate_parts(case, Cs, loop, steps, run, not_before=comp.start, adjust=adjust)
 
 
 def simulated_resilient_behaviour(case: Case, C: Any = None, steps: int | None = None) -> SimulatedBehaviour:
