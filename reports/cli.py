@@ -171,14 +171,18 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _save_counterexamples(verdicts: list[Any]) -> list[Path]:
-    """Store every counterexample this run's search found (the corpus keeps one file per case)."""
+    """Store the counterexamples this run's search found of a failure kind that no paper instance,
+    corpus entry or family already shows (one per kind: the corpus stays small and replays fast)."""
     from theorems import corpus
 
     saved = []
     for v in verdicts:
-        for found in v.evidence.get("counterexamples", []):
-            if found["source"].startswith("search") and found["case"] is not None:
-                path = corpus.save(v.id, found["case"], f"{v.id}: {found['kind']} ({found['source']})\n{found['summary']}")
+        found = v.evidence.get("counterexamples", [])
+        known = {c["kind"] for c in found if not c["source"].startswith("search")}
+        for c in found:
+            if c["source"].startswith("search") and c["case"] is not None and c["kind"] not in known:
+                known.add(c["kind"])
+                path = corpus.save(v.id, c["case"], f"{v.id}: {c['kind']} ({c['source']})\n{c['summary']}")
                 if path is not None:
                     saved.append(path)
     return saved

@@ -29,7 +29,7 @@ from . import corpus
 from .claim import Claim, Outcome
 from sim import Case, case_to_toml
 
-from .corpus import CORPUS_DIR, canonical
+from .corpus import canonical
 from .linear import cross_check
 
 
@@ -212,7 +212,7 @@ def _size(case: dict[str, Any] | None) -> int:
     return 0 if case is None else len(case_to_toml(case))
 
 
-def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, corpus_root: Path = CORPUS_DIR) -> Verdict:
+def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, corpus_root: Path | None = None) -> Verdict:
     """Decide a claim: paper instances, the corpus, symbolic families, search; one Verdict.
 
     Parameters
@@ -222,8 +222,8 @@ def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, corpus_root:
         Hypothesis examples for the search (0: paper instances, corpus and families only).
     rng_seed : int
         The search's seed: the same seed gives the same verdict.
-    corpus_root : pathlib.Path
-        The corpus folder (default the committed one).
+    corpus_root : pathlib.Path, optional
+        The corpus folder (default the committed one, :data:`theorems.corpus.CORPUS_DIR`).
     """
     start = time.perf_counter()
     paper = [(inst.label, _decide(claim, inst.data)) for inst in claim.paper_instances()]

@@ -46,16 +46,16 @@ def _digest(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:12]
 
 
-def entries(claim_id: str, root: Path = CORPUS_DIR) -> list[CorpusEntry]:
-    """The stored counterexamples of a claim, in file-name order."""
-    folder = root / claim_id
+def entries(claim_id: str, root: Path | None = None) -> list[CorpusEntry]:
+    """The stored counterexamples of a claim, in file-name order (``root``: default :data:`CORPUS_DIR`)."""
+    folder = (root or CORPUS_DIR) / claim_id
     if not folder.is_dir():
         return []
     return [CorpusEntry(p, read_spec(p)) for p in sorted(folder.glob("*.toml"))]
 
 
-def save(claim_id: str, case: dict[str, Any], comment: str, root: Path = CORPUS_DIR) -> Path | None:
-    """Store a counterexample unless the same case text is stored already.
+def save(claim_id: str, case: dict[str, Any], comment: str, root: Path | None = None) -> Path | None:
+    """Store a counterexample unless the same case text is stored already (``root``: default :data:`CORPUS_DIR`).
 
     Returns
     -------
@@ -63,7 +63,7 @@ def save(claim_id: str, case: dict[str, Any], comment: str, root: Path = CORPUS_
         The new file, or None when it was there already.
     """
     text = case_to_toml(case)
-    folder = root / claim_id
+    folder = (root or CORPUS_DIR) / claim_id
     known = {_digest(case_to_toml(e.case)) for e in entries(claim_id, root)}
     digest = _digest(text)
     if digest in known:

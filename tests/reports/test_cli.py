@@ -132,3 +132,54 @@ def test_report_rejects_bad_options(tmp_path: Path, capsys: pytest.CaptureFixtur
     err = capsys.readouterr().err
     assert err.count("\n") == 2 and "--examples" in err and "--out" in err
     assert not (tmp_path / "r").exists()
+
+
+CANCELLING = """[agents]
+A = [[1.0]]
+B = [[1.0, 1.0]]
+[graph]
+edges = [[1, 2], [2, 1]]
+[gain]
+K = [[0.25], [0.25]]
+c = 1.0
+[[attack]]
+agent = 1
+signal = "const"
+vector = [1.0, -1.0]
+"""
+
+
+def test_check_case_names_the_failing_hypothesis(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "cancelling.toml"
+    path.write_text(CANCELLING)  # B u^a = 0: agent 1 is not compromised (Def. 2)
+    assert main(["check", "theorem-3.1", "--case", str(path), "--json"]) == 0
+    v = json.loads(capsys.readouterr().out)["claims"][0]
+    assert v["status"] == "vacuous" and "compromised" in v["summary"]
+    assert v["evidence"]["hypotheses"][0]["holds"] is False  # the first: every named agent compromised
+    assert all(h["holds"] is None for h in v["evidence"]["hypotheses"][1:])  # not evaluated after a failure
+
+
+def test_check_case_bad_input_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text(CANCELLING.replace("B = [[1.0, 1.0]]", "B = [[1.0, 1.0], [2.0, 2.0]]"))
+    assert main(["check", "theorem-3.1", "--case", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("dmas-verify: error: agents.B")
+    assert main(["check", "theorem-3.1", "--case", str(bad), "--save"]) == 2
+
+
+def test_save_keeps_one_search_counterexample_per_new_kind(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from types import SimpleNamespace
+
+    from reports.cli import _save_counterexamples
+    from theorems import corpus
+
+    monkeypatch.setattr(corpus, "CORPUS_DIR", tmp_path)
+    found = [{"source": "paper: Example 1", "kind": "unbounded", "summary": "s", "case": {"n": 1}},
+             {"source": "search (seed 0)", "kind": "unbounded", "summary": "s", "case": {"n": 2}},
+             {"source": "search (seed 0)", "kind": "not-small", "summary": "s", "case": {"n": 3}},
+             {"source": "search (seed 0)", "kind": "not-small", "summary": "s", "case": {"n": 4}}]
+    verdict = SimpleNamespace(id="theorem-5", evidence={"counterexamples": found})
+    saved = _save_counterexamples([verdict])
+    assert [corpus.entries("theorem-5")[0].case] == [{"n": 3}] and len(saved) == 1
+    assert _save_counterexamples([verdict]) == []  # stored already
