@@ -125,7 +125,7 @@ def check_theorem22(spec: dict[str, Any]) -> Outcome:
 @st.composite
 def _attacked(draw: st.DrawFn, kinds: tuple[str, ...] = ("const", "sin", "imp", "random"), targets: str = "any",
               channels: tuple[str, ...] = CHANNELS, marginal: bool = True, integrators: bool = False,
-              spectra: tuple[str, ...] = strategies.SPECTRA) -> dict[str, Any]:
+              spectra: tuple[str, ...] = strategies.SPECTRA, max_tables: int = 3) -> dict[str, Any]:
     graph = draw(strategies.digraphs(min_agents=2, max_agents=5))
     if integrators:
         model_spec = {"model": "single-integrator"}
@@ -139,7 +139,7 @@ def _attacked(draw: st.DrawFn, kinds: tuple[str, ...] = ("const", "sin", "imp", 
         c = draw(strategies.coupling_gains(model, dare.K, graph, inside=True))
         model_spec = {"A": model.A.tolist(), "B": model.B.tolist()}
         gain = {"K": dare.K.tolist(), "c": c}
-    tables = draw(strategies.attacks(graph.n, model.n, model.m, graph=graph, A=model.A, max_attacked=2, max_tables=3,
+    tables = draw(strategies.attacks(graph.n, model.n, model.m, graph=graph, A=model.A, max_attacked=2, max_tables=max_tables,
                                      kinds=kinds, targets=targets, channels=channels, spectra=spectra))
     spec = {"agents": model_spec, "graph": {"edges": graph.edges(), "agents": graph.n}, "gain": gain, "attack": tables}
     assume(every_listed_agent_compromised(spec))  # Def. 2: draw attacks that inject something

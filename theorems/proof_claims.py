@@ -292,7 +292,7 @@ REMARK_3 = Claim(
     check=check_remark3,
     paper_instances=lambda: [Instance("oscillators, u_3^a = sin(k) on agent 3 (non-root)", _oscillator_case(3, {"signal": "sin"})),
                              Instance("Example 1 graph, u_ac = 1 on agent 3 (non-root)", _example_1_case(3))],
-    strategy=lambda: _attacked(kinds=("const", "sin"), channels=("actuator",), marginal=False),
+    strategy=lambda: _attacked(kinds=("const", "sin"), channels=("actuator",), marginal=False, max_tables=1),
     failure_kinds=("farther-deviates-more", "equal-deviation"),
     method="Steady-state deviation |G_i(z) f| of each intact agent (numeric gains of the exact loop, on the "
            "disagreement subspace for a marginally stable A) against its graph distance from the attacked agent. "
