@@ -1,7 +1,16 @@
 """The ``dmas-verify`` command line.
 
-Exit status 0 when a command ran (whatever its verdicts), 2 with one line on stderr for
-bad input. ``--json`` prints one JSON document on stdout.
+Exit status:
+
+- 0 when a command ran (whatever its verdicts);
+- 2 for bad input (command line, case file, output path), with one line on stderr,
+  ``dmas-verify: error: <file or field>: expected ...; found ...``, and nothing written;
+- 3 for an internal error (a bug: any other exception), also in one line that names the
+  exception and asks for a report, never a traceback;
+- 130 when interrupted (Ctrl-C).
+
+``--json`` prints one JSON document on stdout. ``--out`` and ``--plot`` are checked before
+any work (not a folder, in a writable folder); an existing file there is replaced.
 """
 
 from __future__ import annotations
@@ -17,9 +26,15 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # small dense matrices: thre
 
 import numpy as np  # noqa: E402
 
-from sim import Case, CaseError, load_case, read_spec, simulate  # noqa: E402
+from sim import CaseError, load_case, read_spec, simulate  # noqa: E402
+from sim.case import validate_spec  # noqa: E402
 
 PROG = "dmas-verify"
+
+#: Exit status of bad input and of an internal error (see the module docstring).
+EXIT_BAD_INPUT = 2
+EXIT_INTERNAL = 3
+EXIT_INTERRUPTED = 130
 
 
 class UsageError(Exception):
@@ -38,15 +53,25 @@ def _state_names(model_name: str | None, n: int) -> list[str] | None:
 
 
 def _output_path(value: str, option: str) -> Path:
+    """Check an output file path before any work: its folder exists and is writable, and
+    the path itself is not a folder or another non-regular file (an existing file is replaced)."""
     path = Path(value)
     if not path.parent.is_dir():
-        raise UsageError(f"{option}: the folder {str(path.parent)!r} does not exist")
+        raise UsageError(f"{option}: expected a file in an existing folder; found no folder {str(path.parent)!r}")
+    if path.is_dir():
+        raise UsageError(f"{option}: expected a file path; found the folder {str(path)!r}")
+    if path.exists() and not path.is_file():
+        raise UsageError(f"{option}: expected a regular file path; found {str(path)!r}, which is not a regular file")
+    if not os.access(path.parent, os.W_OK | os.X_OK):
+        raise UsageError(f"{option}: expected a writable folder; found {str(path.parent)!r} not writable")
     return path
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     plot = _output_path(args.plot, "--plot") if args.plot else None
     case = load_case(args.case)
+    if plot is not None and "x" not in case.run.record:
+        raise CaseError("run.record", f'expected "x" among the recorded fields to draw --plot; found {list(case.run.record)}')
     traj = simulate(case)
     if plot is not None:
         from .figures import save_figure, trajectory_figure
@@ -85,6 +110,10 @@ def _summary(case: Any, traj: Any, plot: Path | None) -> str:
 
 def _cmd_certify(args: argparse.Namespace) -> int:
     out = _output_path(args.out, "--out") if args.out else None
+    if out is not None:
+        from .certificate import figure_path
+
+        _output_path(str(figure_path(out)), "--out (its figure)")
     case = load_case(args.design)
     from verify.certify import certify
 
@@ -153,7 +182,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
         if args.save:
             raise UsageError("--save: stores what a search finds; it does not go with --case")
         spec = read_spec(args.case)
-        Case.from_dict(spec)  # the one validator: a bad case file is an error, not a verdict
+        validate_spec(spec, args.case)  # the one validator: a bad case file is an error, not a verdict
         verdicts = [check_case(c, spec, args.case) for c in claims]
     else:
         verdicts = [run_claim(c, examples=args.examples, rng_seed=args.seed) for c in claims]
@@ -212,12 +241,14 @@ def build_parser() -> argparse.ArgumentParser:
     sim_p = sub.add_parser("simulate", help="simulate a case (TOML or JSON) and plot or print its trajectories")
     sim_p.add_argument("case", metavar="CASE.toml", help="the case file (TOML or JSON)")
     sim_p.add_argument("--json", action="store_true", help="print the trajectories as one JSON document")
-    sim_p.add_argument("--plot", metavar="FILE.png", help="write a figure of every state, ||eps_i|| and Gamma")
+    sim_p.add_argument("--plot", metavar="FILE.png",
+                       help="write a figure of every state, ||eps_i|| and Gamma (an existing file is replaced)")
     sim_p.set_defaults(run=_cmd_simulate)
     cert = sub.add_parser("certify", help="certify a gain design (TOML or JSON): every check, with its method")
     cert.add_argument("design", metavar="DESIGN.toml", help="the design file (the case schema)")
     cert.add_argument("--json", action="store_true", help='print {"design": ..., "checks": [Verdict, ...]}')
-    cert.add_argument("--out", metavar="FILE.md", help="write a Markdown certificate (and FILE-region.png beside it)")
+    cert.add_argument("--out", metavar="FILE.md", help="write a Markdown certificate (and FILE-region.png beside it); "
+                      "existing files are replaced")
     cert.set_defaults(run=_cmd_certify)
     lst = sub.add_parser("claims", help="list the paper's claims (fixed ids)")
     lst.add_argument("--json", action="store_true", help="print the catalogue as JSON")
@@ -231,7 +262,8 @@ def build_parser() -> argparse.ArgumentParser:
     chk.add_argument("--json", action="store_true", help='print {"claims": [Verdict, ...]}')
     chk.set_defaults(run=_cmd_check)
     rep = sub.add_parser("report", help="decide every claim and write the paper's verification report")
-    rep.add_argument("--out", default="reports/paper", metavar="DIR", help="output folder (default reports/paper)")
+    rep.add_argument("--out", default="reports/paper", metavar="DIR",
+                     help="output folder (default reports/paper), replaced whole when the new report is complete")
     rep.add_argument("--examples", type=int, default=100, help="hypothesis examples per claim (default 100)")
     rep.add_argument("--seed", type=int, default=0, help="seed of the searches (default 0)")
     rep.add_argument("--quiet", action="store_true", help="no progress display on stderr")
@@ -239,17 +271,36 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def internal_error_line(exc: BaseException) -> str:
+    """The one stderr line of an unexpected exception (exit :data:`EXIT_INTERNAL`)."""
+    detail = _one_line(exc) or "no message"
+    if len(detail) > 300:
+        detail = detail[:297] + "..."
+    return (f"{PROG}: error: internal error ({type(exc).__name__}: {detail}); this is a bug in dmas-verify, "
+            "please report it to its issue tracker with the command line and the input file")
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status (see the module docstring)."""
     try:
         args = build_parser().parse_args(argv)
         return args.run(args)
     except (CaseError, UsageError) as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
+        print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # the last resort: one line, never a traceback
+        try:
+            print(internal_error_line(exc), file=sys.stderr)
+        except Exception:  # noqa: BLE001 - even printing failed (e.g. a closed stderr)
+            pass
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

@@ -2,8 +2,9 @@
 
 The claims are decided by :mod:`theorems` (this module only runs and renders them).
 Output: ``DIR/paper-verification.md``, ``DIR/verdicts.json``, ``DIR/figures/*.png``,
-written into a fresh folder that replaces ``DIR`` only when complete, so a failed or
-interrupted run leaves the previous report whole.
+written into a fresh staging folder that replaces ``DIR`` only when complete, so a failed or
+interrupted run leaves the previous report whole (see :func:`reports.files.swap_folder`;
+the next run restores a report left in ``.DIR.old`` and removes stale staging folders).
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ import json
 import platform
 import shutil
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any, TextIO
@@ -24,6 +24,7 @@ from theorems import CATALOGUE_IDS, get_claim, run_claim
 from verify import Verdict
 
 from .figures import save_figure, trajectory_figure
+from .files import make_staging, recover_folder, swap_folder
 from sim.toml_writer import case_to_toml
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -218,10 +219,11 @@ def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: 
     """Decide every claim and write the report folder atomically (see the module docstring)."""
     progress = Progress(stderr, quiet)
     start = time.perf_counter()
-    verdicts = decide_all(ids, examples, seed, progress)
     out = Path(out)
+    recover_folder(out)  # a previous run killed mid-swap or mid-render
+    verdicts = decide_all(ids, examples, seed, progress)
     out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    staging = make_staging(out)
     try:
         figures = staging / "figures"
         figures.mkdir()
@@ -236,20 +238,8 @@ def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: 
         (staging / "paper-verification.md").write_text(markdown, encoding="utf-8")
         doc = {"provenance": provenance, "claims": [v.to_json() for v in verdicts]}
         (staging / "verdicts.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n", encoding="utf-8")
-        _replace_folder(staging, out)
+        swap_folder(staging, out)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return verdicts
-
-
-def _replace_folder(new: Path, out: Path) -> None:
-    """Swap the finished folder in; the old one is removed only after the swap."""
-    if out.exists():
-        old = out.with_name(f".{out.name}.old")
-        shutil.rmtree(old, ignore_errors=True)
-        out.rename(old)
-        new.rename(out)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        new.rename(out)

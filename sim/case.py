@@ -6,8 +6,11 @@ every error names its field. Decimal numbers are read exactly (see :mod:`sim.val
 
 from __future__ import annotations
 
+import errno
 import json
 import math
+import os
+import stat
 import tomllib
 from dataclasses import dataclass
 from decimal import Decimal
@@ -20,11 +23,31 @@ from .attack import SIGNAL_KEYS, Attack, Signal
 from .design import Design
 from .errors import CaseError
 from .graph import Digraph
-from .model import AgentModel
-from .values import choice, integer, matrix, table, vector
+from .model import NAMED_MODELS, AgentModel
+from .values import (
+    MAX_DIGITS,
+    MAX_FILE_BYTES,
+    MAX_NESTING,
+    check_nesting,
+    choice,
+    describe,
+    integer,
+    matrix,
+    table,
+    vector,
+)
 
 TOP_KEYS = ("agents", "graph", "gain", "compensator", "attack", "leader", "run")
 RECORDABLE = ("x", "xc", "eps", "epsbar", "epshat", "xhat", "d", "Gamma")
+
+#: The keys each signal kind reads (``Signal.stream``); any other signal key would be ignored,
+#: so a case that gives one is rejected.
+SIGNAL_USES = {
+    "const": ("signal", "amplitude", "vector", "start"),
+    "sin": ("signal", "amplitude", "frequency", "phase", "vector", "start"),
+    "imp": ("signal", "amplitude", "start", "W", "f0", "C"),
+    "random": ("signal", "amplitude", "start", "seed"),
+}
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,6 +113,7 @@ class Case:
     def from_dict(cls, spec: Any) -> Case:
         """Validate a case given as a mapping with the keys of the schema."""
         table(spec, "", TOP_KEYS)
+        check_nesting(spec, "case")
         for key in ("agents", "graph", "gain"):
             if key not in spec:
                 raise CaseError(key, "missing; a case needs [agents], [graph] and [gain]")
@@ -111,7 +135,8 @@ class Case:
         if not isinstance(attacks_spec, list):
             raise CaseError("attack", f"expected a list of [[attack]] tables; found {attacks_spec!r}")
         attacks = tuple(
-            Attack.from_table(a, graph.n, model.n, model.m, f"attack[{i + 1}]", default_seed=seed + i + 1)
+            Attack.from_table(_used_signal_keys(a, f"attack[{i + 1}]"), graph.n, model.n, model.m, f"attack[{i + 1}]",
+                              default_seed=seed + i + 1)
             for i, a in enumerate(attacks_spec)
         )
         run = _run(run_spec, graph.n, model.n, seed)
@@ -123,6 +148,8 @@ def _model(spec: Any) -> AgentModel:
     if "model" in spec:
         if "A" in spec or "B" in spec:
             raise CaseError("agents", "expected either model or A and B; found both")
+        if not isinstance(spec["model"], str):
+            raise CaseError("agents.model", f"expected one of {', '.join(NAMED_MODELS)}; found {describe(spec['model'])}")
         return AgentModel.named(spec["model"])
     for key in ("A", "B"):
         if key not in spec:
@@ -135,8 +162,16 @@ def _graph(spec: Any) -> Digraph:
     given = [k for k in ("adjacency", "edges", "name") if k in spec]
     if len(given) != 1:
         raise CaseError("graph", f"expected exactly one of adjacency, edges, name; found {given or 'none'}")
+    if "seed" in spec and not (isinstance(spec.get("name"), str) and spec["name"].startswith("random:")):
+        raise CaseError("graph.seed", "expected only beside name = \"random:N\" (it seeds that graph); found it beside "
+                        + next(k for k in ("name", "edges", "adjacency") if k in spec))
+    if "agents" in spec and "edges" not in spec:
+        raise CaseError("graph.agents", "expected only beside edges (it sets the number of agents); found it beside "
+                        + next(k for k in ("name", "adjacency") if k in spec))
     if "name" in spec:
         seed = integer(spec["seed"], "graph.seed", minimum=0) if "seed" in spec else None
+        if seed is not None and spec["name"].count(":") > 1:
+            raise CaseError("graph.seed", f"expected the seed in graph.name or in graph.seed, not both; found both (name = {spec['name']!r})")
         return Digraph.named(spec["name"], seed=seed)
     if "edges" in spec:
         n = integer(spec["agents"], "graph.agents", minimum=1) if "agents" in spec else None
@@ -155,9 +190,10 @@ def _leader(spec: Any, model: AgentModel, graph: Digraph, seed: int) -> Leader:
     if k0.shape != (model.m, model.n):
         raise CaseError("leader.K0", f"has shape {k0.shape[0]} x {k0.shape[1]}; expected {model.m} x {model.n}")
     sign = spec.get("sign", 1)
-    if sign not in (1, -1):
+    if isinstance(sign, bool) or not isinstance(sign, (int, Decimal, float)) or sign not in (1, -1):
         raise CaseError("leader.sign", f"expected 1 (u0 = K0 x0 + r, as printed) or -1 (u0 = -K0 x0 + r); found {sign!r}")
     ref_spec = table(spec.get("reference", {"signal": "const", "amplitude": 0}), "leader.reference", SIGNAL_KEYS)
+    ref_spec = _used_signal_keys(ref_spec, "leader.reference")
     reference = Signal.from_table(ref_spec, model.m, "leader.reference", default_seed=seed)
     raw = spec.get("listeners")
     if not isinstance(raw, list) or not raw:
@@ -167,6 +203,8 @@ def _leader(spec: Any, model: AgentModel, graph: Digraph, seed: int) -> Leader:
         a = integer(a, "leader.listeners")
         if not 1 <= a <= graph.n:
             raise CaseError("leader.listeners", f"expected follower numbers in 1..{graph.n}; found {a}")
+        if a - 1 in listeners:
+            raise CaseError("leader.listeners", f"expected each follower once; found {a} twice")
         listeners.append(a - 1)
     weights = vector(spec["weights"], "leader.weights", len(listeners)) if "weights" in spec else np.ones(len(listeners))
     if np.any(weights <= 0):
@@ -176,6 +214,20 @@ def _leader(spec: Any, model: AgentModel, graph: Digraph, seed: int) -> Leader:
     leader = Leader(k0, float(sign), reference, tuple(listeners), weights, relay, x0)
     augmented_graph(graph, leader).require_spanning_tree("leader.listeners")
     return leader
+
+
+def _used_signal_keys(spec: Any, field: str) -> Any:
+    """Reject a signal key that the table's kind would ignore (e.g. ``frequency`` of a const)."""
+    if not isinstance(spec, dict):
+        return spec
+    kind = spec.get("signal")
+    uses = SIGNAL_USES.get(kind) if isinstance(kind, str) else None
+    if uses is None:
+        return spec  # a missing or unknown signal gets its own error
+    for key in SIGNAL_KEYS:
+        if key in spec and key not in uses:
+            raise CaseError(f"{field}.{key}", f"expected only {', '.join(uses[1:])} beside signal = {kind!r}; found {key}, which it does not use")
+    return spec
 
 
 def augmented_graph(graph: Digraph, leader: Leader) -> Digraph:
@@ -222,27 +274,117 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
 def parse_spec(text: str, source: str, fmt: str = "toml") -> dict[str, Any]:
     """Parse case text (``fmt`` "toml" or "json") into a dict, decimals as :class:`decimal.Decimal`.
+
+    JSON objects must not repeat a key (TOML forbids it already). Integers longer than
+    :data:`sim.values.MAX_DIGITS` digits and nesting deeper than
+    :data:`sim.values.MAX_NESTING` are rejected here; the other limits of
+    :mod:`sim.values` are checked field by field when the case is validated.
 
     Raises
     ------
     CaseError
         Naming ``source`` when the text is not valid TOML/JSON or not a table.
     """
-    if fmt == "json":
-        try:
-            spec = json.loads(text, parse_float=Decimal, parse_constant=lambda s: math.nan)
-        except json.JSONDecodeError as exc:
-            raise CaseError(source, f"is not valid JSON: {exc}") from None
-    else:
-        try:
-            spec = tomllib.loads(text, parse_float=Decimal)
-        except tomllib.TOMLDecodeError as exc:
-            raise CaseError(source, f"is not valid TOML: {exc}") from None
+
+    def unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for key, value in pairs:
+            if key in out:
+                raise CaseError(source, f"expected each key once in a JSON object; found {describe(key)} twice")
+            out[key] = value
+        return out
+
+    def short_int(digits: str) -> int:
+        if len(digits.lstrip("-")) > MAX_DIGITS:
+            raise CaseError(source, f"expected integers of at most {MAX_DIGITS} digits; found one of {len(digits.lstrip('-'))}")
+        return int(digits)
+
+    try:
+        if fmt == "json":
+            try:
+                spec = json.loads(text, parse_float=Decimal, parse_int=short_int,
+                                  parse_constant=lambda s: math.nan, object_pairs_hook=unique_keys)
+            except json.JSONDecodeError as exc:
+                raise CaseError(source, f"is not valid JSON: {_one_line(exc)}") from None
+        else:
+            try:
+                spec = tomllib.loads(text, parse_float=Decimal)
+            except tomllib.TOMLDecodeError as exc:
+                raise CaseError(source, f"is not valid TOML: {_one_line(exc)}") from None
+    except CaseError:
+        raise
+    except RecursionError:
+        raise CaseError(source, f"expected tables and lists nested at most {MAX_NESTING} deep; found far deeper nesting") from None
+    except ValueError as exc:  # e.g. an integer past Python's int-string limit (4300 digits)
+        if "digits" in str(exc):
+            raise CaseError(source, f"expected integers of at most {MAX_DIGITS} digits; found a longer one") from None
+        raise CaseError(source, f"expected a valid {fmt.upper()} document; found {_one_line(exc)}") from None
     if not isinstance(spec, dict):
         raise CaseError(source, f"expected a table at the top level; found {type(spec).__name__}")
+    check_nesting(spec, source)
     return spec
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def read_text(path: str | Path) -> str:
+    """The UTF-8 text of a regular file of at most :data:`sim.values.MAX_FILE_BYTES` bytes.
+
+    The file is opened without blocking (a FIFO cannot hang the read) and checked with
+    ``fstat`` on the open descriptor; at most one byte past the limit is read.
+
+    Raises
+    ------
+    CaseError
+        Naming ``path`` when it is missing, unreadable, not a regular file, too large or
+        not UTF-8.
+    """
+    name = str(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        if exc.errno == errno.EISDIR:
+            raise CaseError(name, "expected a regular file; found a folder") from None
+        raise CaseError(name, f"cannot be read ({exc.strerror or exc})") from None
+    except ValueError as exc:  # e.g. a NUL byte in the path
+        raise CaseError(name, f"expected a file name; found {_one_line(exc)}") from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise CaseError(name, f"expected a regular file; found {_kind(info.st_mode)}")
+        if info.st_size > MAX_FILE_BYTES:
+            raise CaseError(name, f"expected a case file of at most {MAX_FILE_BYTES} bytes; found {info.st_size}")
+        with os.fdopen(fd, "rb", closefd=False) as handle:
+            data = handle.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise CaseError(name, f"cannot be read ({exc.strerror or exc})") from None
+    finally:
+        os.close(fd)
+    if len(data) > MAX_FILE_BYTES:
+        raise CaseError(name, f"expected a case file of at most {MAX_FILE_BYTES} bytes; found more")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        hint = " (a UTF-16 byte-order mark)" if data[:2] in (b"\xff\xfe", b"\xfe\xff") else ""
+        raise CaseError(name, f"expected UTF-8 text; found the byte 0x{data[exc.start]:02x} at offset {exc.start}{hint}") from None
 
 
 def read_spec(path: str | Path) -> dict[str, Any]:
@@ -251,14 +393,28 @@ def read_spec(path: str | Path) -> dict[str, Any]:
     Raises
     ------
     CaseError
-        If the file is missing or not valid TOML/JSON.
+        If the file is missing, not a regular UTF-8 file within the size limit, or not
+        valid TOML/JSON (see :func:`read_text` and :func:`parse_spec`).
     """
     path = Path(path)
+    return parse_spec(read_text(path), str(path), "json" if path.suffix.lower() == ".json" else "toml")
+
+
+def validate_spec(spec: dict[str, Any], source: str) -> Case:
+    """:meth:`Case.from_dict` for input read from ``source``: every failure is a CaseError.
+
+    A numeric or structural failure that the field checks did not name (numpy's or
+    scipy's ``ValueError``, ``LinAlgError``, an ``ArithmeticError``, a ``TypeError`` on an
+    unexpected value, a ``RecursionError``) is still bad input, reported against ``source``.
+    """
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CaseError(str(path), f"cannot be read ({exc.strerror or exc})") from None
-    return parse_spec(text, str(path), "json" if path.suffix.lower() == ".json" else "toml")
+        return Case.from_dict(spec)
+    except CaseError:
+        raise
+    except (ArithmeticError, ValueError, TypeError, RecursionError) as exc:
+        detail = _one_line(f"{type(exc).__name__}: {exc}")
+        detail = detail if len(detail) <= 200 else detail[:197] + "..."
+        raise CaseError(source, f"expected a case whose values can be checked; found one that fails validation ({detail})") from None
 
 
 def load_case(path: str | Path) -> Case:
@@ -269,4 +425,4 @@ def load_case(path: str | Path) -> Case:
     CaseError
         If the file is missing, not valid TOML/JSON, or any field is invalid.
     """
-    return Case.from_dict(read_spec(path))
+    return validate_spec(read_spec(path), str(path))

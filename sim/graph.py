@@ -40,6 +40,13 @@ SPARSE_THRESHOLD = 400
 
 NAMED_GRAPHS = ("example-1", "path:N", "cycle:N", "star:N", "complete:N", "random:N[:SEED]")
 
+#: Most agents of a named graph (checked on the name, before anything is allocated).
+MAX_NAMED_AGENTS = 10**6
+#: Most edges of a named graph (``complete:N`` has N (N - 1)).
+MAX_NAMED_EDGES = 10**7
+#: Most digits of the SEED of ``random:N:SEED``.
+MAX_SEED_DIGITS = 30
+
 
 @dataclass(frozen=True, eq=False)
 class Digraph:
@@ -203,13 +210,22 @@ class Digraph:
         kind, _, rest = name.partition(":")
         parts = rest.split(":") if rest else []
         expected = f"expected one of {', '.join(NAMED_GRAPHS)} with N >= 2"
+        shown = repr(name) if len(name) <= 60 else repr(name[:57]) + "..."
         if kind not in ("path", "cycle", "star", "complete", "random") or not parts or not all(
-            p.isdigit() for p in parts
+            p.isascii() and p.isdigit() for p in parts  # ASCII: "²".isdigit() is true, int("²") fails
         ):
-            raise CaseError(field, f"{expected}; found {name!r}")
+            raise CaseError(field, f"{expected}; found {shown}")
+        if (len(parts) > 1 and kind != "random") or len(parts) > 2:
+            raise CaseError(field, f"{expected}; found {shown}")
+        if len(parts[0]) > len(str(MAX_NAMED_AGENTS)) or int(parts[0]) > MAX_NAMED_AGENTS:
+            raise CaseError(field, f"expected at most {MAX_NAMED_AGENTS} agents in a named graph; found {shown}")
+        if len(parts) > 1 and len(parts[1]) > MAX_SEED_DIGITS:
+            raise CaseError(field, f"expected a SEED of at most {MAX_SEED_DIGITS} digits; found {shown}")
         n = int(parts[0])
-        if n < 2 or (len(parts) > 1 and kind != "random") or len(parts) > 2:
-            raise CaseError(field, f"{expected}; found {name!r}")
+        if n < 2:
+            raise CaseError(field, f"{expected}; found {shown}")
+        if kind == "complete" and n * (n - 1) > MAX_NAMED_EDGES:
+            raise CaseError(field, f"expected at most {MAX_NAMED_EDGES} edges in a named graph; found {shown} with {n * (n - 1)}")
         idx = np.arange(n)
         if kind == "path":
             rows, cols = idx[1:], idx[:-1]

@@ -183,3 +183,185 @@ def test_save_keeps_one_search_counterexample_per_new_kind(tmp_path: Path, monke
     saved = _save_counterexamples([verdict])
     assert [corpus.entries("theorem-5")[0].case] == [{"n": 3}] and len(saved) == 1
     assert _save_counterexamples([verdict]) == []  # stored already
+
+
+# ----------------------------------------------------------------- issue 9: hostile input
+_BASE = '[agents]\nmodel = "oscillator"\n[graph]\nname = "path:3"\n[gain]\nK = [[1, 0]]\n'
+_LEADER = '[agents]\nmodel = "auv-diving"\n[graph]\nname = "path:3"\n[gain]\nQ = "identity"\nR = "identity"\nc = 1\n'
+
+
+def _one_error_line(err: str) -> str:
+    assert err.count("\n") == 1 and err.startswith("dmas-verify: error: "), err
+    assert "Traceback" not in err
+    return err
+
+
+@pytest.mark.parametrize(
+    ("name", "data", "names"),
+    [
+        ("c400.toml", (_BASE + "c = 1e400\n").encode(), "gain.c: expected a magnitude"),
+        ("ctiny.toml", (_BASE + "c = 1e-999999999\n").encode(), "gain.c: expected a magnitude"),
+        ("chuge.toml", (_BASE + "c = 1e999999999\n").encode(), "gain.c: expected a magnitude"),
+        ("weight.toml", (_BASE.replace('name = "path:3"', "edges = [[1, 2, 1" + "0" * 400 + "], [2, 3]]") + "c = 1\n").encode(),
+         "graph.edges[1][3]: expected an integer of at most 300 digits"),
+        ("ff.toml", b"\xff[agents]\n", "ff.toml: expected UTF-8 text"),
+        ("latin1.toml", b"# caf\xe9\n" + (_BASE + "c = 1\n").encode(), "latin1.toml: expected UTF-8 text"),
+        ("utf16.toml", (_BASE + "c = 1\n").encode("utf-16"), "utf16.toml: expected UTF-8 text"),
+        ("model-list.toml", (_BASE.replace('"oscillator"', "[]") + "c = 1\n").encode(), "agents.model: expected one of"),
+        ("model-table.toml", (_BASE.replace('"oscillator"', "{}") + "c = 1\n").encode(), "agents.model: expected one of"),
+        ("deep.toml", b"x = " + b"[" * 5000 + b"]" * 5000 + b"\n", "deep.toml: expected tables and lists nested"),
+        ("sup2.toml", (_BASE.replace("path:3", "path:\u00b2") + "c = 1\n").encode(), "graph.name: expected one of"),
+        ("r1e22.toml", (_BASE.replace("path:3", "random:1e22") + "c = 1\n").encode(), "graph.name: expected one of"),
+        ("digits.toml", (_BASE + "c = " + "9" * 5000 + "\n").encode(), "digits.toml: expected integers of at most 300 digits"),
+        ("top.json", b"[1, 2, 3]", "top.json: expected a table at the top level"),
+        ("nan-seed.json", b'{"agents": {"model": "oscillator"}, "graph": {"name": "path:3", "seed": NaN}, '
+         b'"gain": {"K": [[1, 0]], "c": 1}}', "graph.seed: expected only beside"),
+        ("seed-edges.toml", (_BASE.replace('name = "path:3"', "edges = [[1, 2], [2, 3]]\nseed = 3") + "c = 1\n").encode(),
+         "graph.seed: expected only beside"),
+        ("agents-name.toml", (_BASE.replace('name = "path:3"', 'name = "path:3"\nagents = 3') + "c = 1\n").encode(),
+         "graph.agents: expected only beside edges"),
+        ("listeners.toml", (_LEADER + "[leader]\nlisteners = [1, 1]\n").encode(), "leader.listeners: expected each follower once"),
+        ("sign.toml", (_LEADER + "[leader]\nlisteners = [1]\nsign = true\n").encode(), "leader.sign: expected 1"),
+    ],
+)
+@pytest.mark.parametrize("command", ["simulate", "certify"])
+def test_hostile_files_are_one_line_exit_2_and_nothing_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str, data: bytes, names: str, command: str
+) -> None:
+    case = tmp_path / name
+    case.write_bytes(data)
+    out = tmp_path / ("out.png" if command == "simulate" else "out.md")
+    option = "--plot" if command == "simulate" else "--out"
+    assert main([command, str(case), option, str(out)]) == 2
+    err = _one_error_line(capsys.readouterr().err)
+    assert f"dmas-verify: error: {names}" in err or names in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == [name]
+
+
+@pytest.mark.parametrize("path", ["/dev/zero", "FIFO", "FOLDER"])
+def test_only_regular_files_are_read_no_hang(tmp_path: Path, capsys: pytest.CaptureFixture[str], path: str) -> None:
+    import os
+
+    if path == "FIFO":
+        path = str(tmp_path / "case.toml")
+        os.mkfifo(path)
+    elif path == "FOLDER":
+        path = str(tmp_path / "case.toml")
+        os.mkdir(path)
+    assert main(["simulate", path]) == 2
+    err = _one_error_line(capsys.readouterr().err)
+    assert f"error: {path}: expected a regular file; found " in err
+
+
+@pytest.mark.parametrize("command", ["certify", "simulate"])
+def test_an_output_path_that_is_a_folder_is_refused_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], command: str
+) -> None:
+    folder = tmp_path / "X"
+    folder.mkdir()
+    option = "--out" if command == "certify" else "--plot"
+    assert main([command, str(EXAMPLES / "example-1.toml"), option, str(folder)]) == 2
+    err = _one_error_line(capsys.readouterr().err)
+    assert f"{option}: expected a file path; found the folder" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["X"] and not any(folder.iterdir())
+
+
+def test_certify_refuses_a_figure_path_that_is_a_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "cert-region.png").mkdir()
+    assert main(["certify", str(EXAMPLES / "example-1.toml"), "--out", str(tmp_path / "cert.md")]) == 2
+    assert "--out (its figure): expected a file path" in _one_error_line(capsys.readouterr().err)
+    assert not (tmp_path / "cert.md").exists()
+
+
+def test_plot_without_recorded_states_names_run_record(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    case = tmp_path / "gamma.toml"
+    case.write_text(_BASE + 'c = 1\n[run]\nsteps = 5\nrecord = ["Gamma"]\n')
+    out = tmp_path / "o.png"
+    assert main(["simulate", str(case), "--plot", str(out)]) == 2
+    err = _one_error_line(capsys.readouterr().err)
+    assert err.startswith('dmas-verify: error: run.record: expected "x" among the recorded fields')
+    assert not out.exists()
+
+
+def test_help_says_existing_files_are_replaced(capsys: pytest.CaptureFixture[str]) -> None:
+    for command in ("simulate", "certify"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        assert "replaced" in " ".join(capsys.readouterr().out.split())
+
+
+def test_an_unexpected_exception_is_one_internal_error_line(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import reports.cli as cli
+
+    def broken(case: object) -> None:
+        raise RuntimeError("kaput\nsecond line")
+
+    monkeypatch.setattr(cli, "simulate", broken)
+    assert main(["simulate", str(EXAMPLES / "example-1.toml")]) == cli.EXIT_INTERNAL == 3
+    err = _one_error_line(capsys.readouterr().err)
+    assert err.startswith("dmas-verify: error: internal error (RuntimeError: kaput second line); this is a bug")
+    assert "report it" in err
+
+
+def test_keyboard_interrupt_stays_130(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    import reports.cli as cli
+
+    def interrupted(case: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "simulate", interrupted)
+    assert main(["simulate", str(EXAMPLES / "example-1.toml")]) == 130
+    assert capsys.readouterr().err == "dmas-verify: interrupted\n"
+
+
+_MUTATIONS = ["1e400", "1e-999999999", "-1", "0", "[]", "{}", "true", '"x"', "nan", "inf", "[[1, 2], [3]]", "9" * 400,
+              '"path:\u00b2"', '"random:1e22"', "[1, 1]", "1e300", '"identity"', "[[[[[1]]]]]", "{ a = 1 }"]
+_INSERTS = ["seed = 3", "agents = 4", "frequency = 2", "phase = 1", "vector = [1]", "sign = true", "listeners = [1, 1]",
+            "weights = [1e30]", 'record = ["Gamma"]', "colour = 1", "[extra]", "\u00e9 = 1", "x = " + "[" * 3000]
+
+
+def test_mutated_case_files_never_give_a_traceback(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Mutated examples through the CLI entry point: exit 0, or exit 2 with one line and no file."""
+    import contextlib
+    import io
+
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    examples = sorted(EXAMPLES.glob("*.toml"))
+
+    @st.composite
+    def mutated(draw: st.DrawFn) -> str:
+        lines = draw(st.sampled_from(examples)).read_text().splitlines()
+        for _ in range(draw(st.integers(1, 3))):
+            k = draw(st.integers(0, len(lines) - 1))
+            op = draw(st.sampled_from(["value", "delete", "insert", "bytes"]))
+            if op == "value" and "=" in lines[k]:
+                lines[k] = lines[k].split("=")[0] + "= " + draw(st.sampled_from(_MUTATIONS))
+            elif op == "delete":
+                del lines[k]
+                lines = lines or [""]
+            elif op == "insert":
+                lines.insert(k, draw(st.sampled_from(_INSERTS)))
+            else:
+                lines[k] = draw(st.text(max_size=20))
+        return "\n".join(line.replace("steps = ", "steps = 3 # ") for line in lines)
+
+    @settings(max_examples=60, deadline=None, database=None)
+    @given(mutated())
+    def run(text: str) -> None:
+        folder = tmp_path_factory.mktemp("m")
+        case = folder / "case.toml"
+        case.write_text(text, encoding="utf-8", errors="surrogateescape")
+        out = folder / "out.png"
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            rc = main(["simulate", str(case), "--plot", str(out)])
+        assert rc in (0, 2), err.getvalue()
+        if rc == 2:
+            _one_error_line(err.getvalue())
+            assert not out.exists()
+
+    run()

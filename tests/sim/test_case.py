@@ -130,3 +130,129 @@ def test_bad_files(tmp_path: Path, text: str, message: str) -> None:
 def test_missing_file(tmp_path: Path) -> None:
     with pytest.raises(CaseError, match="cannot be read"):
         load_case(tmp_path / "nope.toml")
+
+
+# ----------------------------------------------------------------- issue 9: hostile input
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        (_with("graph.seed", 3), 'graph.seed: expected only beside name = "random:N" (it seeds that graph); found it beside edges'),
+        (_with("graph", {"name": "path:5", "agents": 5}), "graph.agents: expected only beside edges (it sets the number of agents); found it beside name"),
+        (_with("graph", {"name": "path:5", "seed": 1}), 'graph.seed: expected only beside name = "random:N"'),
+        (_with("graph", {"name": "random:5:2", "seed": 1}), "graph.seed: expected the seed in graph.name or in graph.seed, not both"),
+        (_with("leader", {"K0": [[1, 1]], "listeners": [2, 2]}), "leader.listeners: expected each follower once; found 2 twice"),
+        (_with("leader", {"K0": [[1, 1]], "listeners": [2], "sign": True}), "leader.sign: expected 1 (u0 = K0 x0 + r, as printed) or -1"),
+        (_with("leader", {"K0": [[1, 1]], "listeners": [2], "reference": {"signal": "const", "frequency": 2}}),
+         "leader.reference.frequency: expected only amplitude, vector, start beside signal = 'const'"),
+        (_with("attack.0.seed", 4), "attack[1].seed: expected only amplitude, frequency, phase, vector, start beside signal = 'sin'"),
+        (_with("attack", [{"agent": 1, "signal": "random", "vector": [1]}]), "attack[1].vector: expected only amplitude, start, seed"),
+        (_with("attack", [{"agent": 1, "signal": "const", "W": [[1]]}]), "attack[1].W: expected only amplitude, vector, start"),
+        (_with("agents.model", []), "agents.model: expected one of auv-diving, oscillator, single-integrator; found []"),
+        (_with("agents.model", {}), "agents.model: expected one of auv-diving, oscillator, single-integrator; found {}"),
+        (_with("graph", {"name": "path:\u00b2"}), "graph.name: expected one of example-1"),
+        (_with("graph", {"name": "random:1e22"}), "graph.name: expected one of example-1"),
+        (_with("graph", {"name": "random:" + "9" * 30}), "graph.name: expected at most 1000000 agents in a named graph"),
+        (_with("graph", {"name": "complete:5000"}), "graph.name: expected at most 10000000 edges in a named graph"),
+        (_with("gain.c", 10**5000), "gain.c: expected an integer of at most 300 digits"),
+    ],
+)
+def test_ignored_contradictory_and_hostile_fields_are_named(spec: dict[str, Any], message: str) -> None:
+    with pytest.raises(CaseError) as err:
+        Case.from_dict(spec)
+    assert str(err.value).startswith(message), str(err.value)
+
+
+def test_every_signal_kind_accepts_the_keys_it_uses() -> None:
+    from sim.case import SIGNAL_USES
+
+    tables = {
+        "const": {"amplitude": 1, "vector": [1], "start": 2},
+        "sin": {"amplitude": 1, "frequency": 0.5, "phase": 1, "vector": [1], "start": 2},
+        "imp": {"amplitude": 1, "start": 2, "W": [[1]], "f0": [1], "C": [[1]]},
+        "random": {"amplitude": 1, "start": 2, "seed": 7},
+    }
+    assert set(tables) == set(SIGNAL_USES)
+    for kind, extra in tables.items():
+        Case.from_dict(_with("attack", [{"agent": 1, "signal": kind, **extra}]))
+
+
+_TOML_BASE = '[agents]\nmodel = "oscillator"\n[graph]\nname = "path:3"\n[gain]\nK = [[1, 0]]\n'
+
+
+@pytest.mark.parametrize(
+    ("name", "data", "message"),
+    [
+        ("ff.toml", b"\xff[agents]\n", "expected UTF-8 text; found the byte 0xff at offset 0"),
+        ("latin1.toml", b"# caf\xe9\n" + _TOML_BASE.encode() + b"c = 1\n", "expected UTF-8 text; found the byte 0xe9"),
+        ("utf16.toml", (_TOML_BASE + "c = 1\n").encode("utf-16"), "(a UTF-16 byte-order mark)"),
+        ("deep.toml", b"x = " + b"[" * 5000 + b"]" * 5000 + b"\n", "expected tables and lists nested at most 32 deep"),
+        ("deep.json", b'{"a": ' + b"[" * 5000 + b"]" * 5000 + b"}", "expected tables and lists nested at most 32 deep"),
+        ("int.toml", (_TOML_BASE + "c = " + "9" * 5000 + "\n").encode(), "expected integers of at most 300 digits"),
+        ("int.json", b'{"c": ' + b"9" * 5000 + b"}", "expected integers of at most 300 digits; found one of 5000"),
+        ("top.json", b"[1, 2]", "expected a table at the top level; found list"),
+        ("dup.json", b'{"graph": {}, "graph": {}}', "expected each key once in a JSON object; found 'graph' twice"),
+    ],
+)
+def test_unreadable_files_name_the_file(tmp_path: Path, name: str, data: bytes, message: str) -> None:
+    f = tmp_path / name
+    f.write_bytes(data)
+    with pytest.raises(CaseError) as err:
+        load_case(f)
+    assert err.value.field == str(f)
+    assert message in str(err.value)
+
+
+def test_values_past_the_limits_name_their_field_fast(tmp_path: Path) -> None:
+    import time
+
+    for value, field in (("1e400", "gain.c"), ("1e-999999999", "gain.c"), ("1e999999999", "gain.c")):
+        f = tmp_path / "c.toml"
+        f.write_text(_TOML_BASE + f"c = {value}\n")
+        t0 = time.perf_counter()
+        with pytest.raises(CaseError, match=f"^{field}: expected a magnitude between"):
+            load_case(f)
+        assert time.perf_counter() - t0 < 2
+    j = tmp_path / "c.json"
+    j.write_text('{"agents": {"model": "oscillator"}, "graph": {"name": "path:3"}, "gain": {"K": [[1, 0]], "c": 1e400}}')
+    with pytest.raises(CaseError, match=r"^gain.c: expected a magnitude"):
+        load_case(j)
+
+
+def test_only_regular_files_are_read(tmp_path: Path) -> None:
+    import os
+
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(CaseError, match=r"fifo.toml: expected a regular file; found a FIFO"):
+        load_case(fifo)  # no writer: must not block
+    with pytest.raises(CaseError, match=r"^/dev/zero: expected a regular file; found a character device"):
+        load_case("/dev/zero")
+    folder = tmp_path / "folder.toml"
+    folder.mkdir()
+    with pytest.raises(CaseError, match=r"folder.toml: expected a regular file; found a folder"):
+        load_case(folder)
+
+
+def test_files_past_the_size_limit_are_not_read(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import sim.case
+
+    assert sim.case.MAX_FILE_BYTES == 10 * 2**20
+    monkeypatch.setattr(sim.case, "MAX_FILE_BYTES", 100)
+    f = tmp_path / "big.toml"
+    f.write_text("# " + "x" * 200 + "\n")
+    with pytest.raises(CaseError, match=r"big.toml: expected a case file of at most 100 bytes; found 203"):
+        load_case(f)
+
+
+def test_numeric_failures_inside_validation_name_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import sim.case
+
+    def boom(spec: Any) -> Any:
+        raise OverflowError("math range error")
+
+    monkeypatch.setattr(sim.case.Case, "from_dict", staticmethod(boom))
+    f = tmp_path / "c.toml"
+    f.write_text(_TOML_BASE + "c = 1\n")
+    with pytest.raises(CaseError) as err:
+        load_case(f)
+    assert err.value.field == str(f) and "OverflowError: math range error" in str(err.value)
