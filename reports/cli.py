@@ -135,16 +135,18 @@ def _cmd_certify(args: argparse.Namespace) -> int:
 
 def _write_certificate(case: Any, checks: list[Any], source: str, out: Path) -> None:
     from .certificate import figure_path, render_certificate
-    from .figures import region_figure, save_figure
-    from .files import write_text_atomic
+    from .figures import figure_writer, region_figure
+    from .files import publish_together
 
     region = next(v for v in checks if v.id == "sync-region")
     points = [complex(p["re"], p["im"]) for p in region.evidence["c_lambda"]]
     fig_path = figure_path(out)
     title = f"{source}: Schur region of A - sBK and the modes c lambda_i"
     design = case.design
-    save_figure(region_figure(design.model.A, design.BK, points, region.evidence.get("disk_radius"), title), fig_path)
-    write_text_atomic(out, render_certificate(source, checks, fig_path.name))
+    markdown = render_certificate(source, checks, fig_path.name).encode("utf-8")
+    fig = region_figure(design.model.A, design.BK, points, region.evidence.get("disk_radius"), title)
+    # the figure and the Markdown are published together or not at all
+    publish_together([(fig_path, figure_writer(fig)), (out, lambda handle: handle.write(markdown))])
 
 
 def _cmd_claims(args: argparse.Namespace) -> int:

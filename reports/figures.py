@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import IO
 
 import matplotlib
 
@@ -89,6 +91,18 @@ def trajectory_figure(traj: Trajectory, title: str, state_names: list[str] | Non
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
     return fig
+
+
+def figure_writer(fig: plt.Figure) -> Callable[[IO[bytes]], None]:
+    """A writer (for :func:`reports.files.publish_together`) that saves ``fig`` as PNG and closes it."""
+
+    def write(handle: IO[bytes]) -> None:
+        try:
+            fig.savefig(handle, format="png", dpi=110)
+        finally:
+            plt.close(fig)
+
+    return write
 
 
 def save_figure(fig: plt.Figure, path: str | Path) -> None:

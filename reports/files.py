@@ -37,6 +37,40 @@ def write_atomic(path: str | Path, write: Callable[[IO[bytes]], None]) -> None:
         raise
 
 
+def publish_together(items: list[tuple[str | Path, Callable[[IO[bytes]], None]]]) -> None:
+    """Write every ``(path, write)`` to a temporary file beside its path, then rename them all.
+
+    Nothing is renamed until every file is written; if a write fails, the temporary files are
+    removed and no destination is touched. If a later rename fails, the files already renamed
+    are removed again, so the set is published together or not at all.
+    """
+    staged: list[tuple[Path, str]] = []
+    try:
+        for path, write in items:
+            path = Path(path)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            staged.append((path, tmp))
+            with os.fdopen(fd, "wb") as handle:
+                write(handle)
+                handle.flush()
+                os.fsync(handle.fileno())
+    except BaseException:
+        for _, tmp in staged:
+            Path(tmp).unlink(missing_ok=True)
+        raise
+    done: list[Path] = []
+    try:
+        for path, tmp in staged:
+            os.replace(tmp, path)
+            done.append(path)
+    except BaseException:
+        for path in done:
+            path.unlink(missing_ok=True)
+        for _, tmp in staged:
+            Path(tmp).unlink(missing_ok=True)
+        raise
+
+
 def write_text_atomic(path: str | Path, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
     write_atomic(path, lambda handle: handle.write(text.encode("utf-8")))

@@ -40,6 +40,13 @@ from .values import (
 TOP_KEYS = ("agents", "graph", "gain", "compensator", "attack", "leader", "run")
 RECORDABLE = ("x", "xc", "eps", "epsbar", "epshat", "xhat", "d", "Gamma")
 
+#: Most bytes a simulation may record (2 GiB): recorded steps (``steps / record_every + 1``)
+#: x agents x components (n, or m for ``d``) x 8 bytes, summed over ``run.record`` (plus the
+#: leader's state and ``Gamma``). Checked when the case is validated, before any allocation.
+MEMORY_BUDGET_BYTES = 2 * 2**30
+#: Most agent-steps a simulation may run (``run.steps`` x agents, leader included).
+MAX_AGENT_STEPS = 2 * 10**9
+
 #: The keys each signal kind reads (``Signal.stream``); any other signal key would be ignored,
 #: so a case that gives one is rejected.
 SIGNAL_USES = {
@@ -139,7 +146,7 @@ class Case:
                               default_seed=seed + i + 1)
             for i, a in enumerate(attacks_spec)
         )
-        run = _run(run_spec, graph.n, model.n, seed)
+        run = _run(run_spec, graph.n, model.n, seed)  # its resources are checked by simulate(), which uses them
         return cls(design, attacks, leader, run, _plain(spec))
 
 
@@ -257,6 +264,34 @@ def _run(spec: dict[str, Any], n_agents: int, n: int, seed: int) -> RunSettings:
         raise CaseError("run.record", f"expected a non-empty list of {', '.join(RECORDABLE)}; found {record!r}")
     fields = tuple(choice(r, "run.record", RECORDABLE) for r in record)
     return RunSettings(steps, seed, states.get("x0"), states.get("xhat0"), every, fields)
+
+
+def recorded_bytes(run: RunSettings, n_agents: int, n: int, m: int, leader: bool = False) -> int:
+    """The bytes :func:`sim.simulate` allocates to record ``run`` (see :data:`MEMORY_BUDGET_BYTES`)."""
+    slots = run.steps // run.record_every + 2  # every record_every-th step from 0, and the last one
+    per_slot = sum(1 if f == "Gamma" else n_agents * (m if f == "d" else n) for f in set(run.record))
+    if leader:
+        per_slot += n
+    return slots * per_slot * 8
+
+
+def check_resources(run: RunSettings, n_agents: int, n: int, m: int, leader: bool = False) -> None:
+    """Refuse a run past :data:`MAX_AGENT_STEPS` or :data:`MEMORY_BUDGET_BYTES`, before any allocation.
+
+    Raises
+    ------
+    CaseError
+        Naming ``run.steps``.
+    """
+    agents = n_agents + (1 if leader else 0)
+    if run.steps * agents > MAX_AGENT_STEPS:
+        raise CaseError("run.steps", f"expected run.steps x agents of at most {MAX_AGENT_STEPS:.0e} (MAX_AGENT_STEPS); "
+                        f"found {run.steps} x {agents} = {run.steps * agents:.3g}")
+    need = recorded_bytes(run, n_agents, n, m, leader)
+    if need > MEMORY_BUDGET_BYTES:
+        raise CaseError("run.steps", f"expected a run that records at most {MEMORY_BUDGET_BYTES / 2**30:g} GiB "
+                        f"(MEMORY_BUDGET_BYTES); found {run.steps} steps recording {need / 2**30:.3g} GiB "
+                        "(a larger run.record_every or a shorter run.record reduces it)")
 
 
 def _plain(value: Any) -> Any:

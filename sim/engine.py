@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from .case import Case, augmented_graph
+from .case import Case, augmented_graph, check_resources
 
 
 @dataclass(frozen=True)
@@ -113,8 +113,15 @@ def simulate(case: Case) -> Trajectory:
     ----------
     case : Case
         A validated case (see :func:`sim.load_case` and :meth:`sim.Case.from_dict`).
+
+    Raises
+    ------
+    CaseError
+        Naming ``run.steps`` when the run is past :data:`sim.case.MAX_AGENT_STEPS` or would
+        record more than :data:`sim.case.MEMORY_BUDGET_BYTES` (checked before allocating).
     """
     design, run, leader = case.design, case.run, case.leader
+    check_resources(run, case.graph.n, design.model.n, design.model.m, leader is not None)  # also for a hand-made Case
     A, B, K, c = design.model.A, design.model.B, design.K, design.c
     n, m = A.shape[0], B.shape[1]
     graph = augmented_graph(case.graph, leader) if leader is not None else case.graph

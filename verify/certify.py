@@ -33,6 +33,15 @@ from .spectrum import laplacian_modes
 from .theorem5 import theorem5_verdict
 from .verdict import Status, Verdict
 
+#: Most agents (leader included) for the checks whose cost grows as a dense N x N problem
+#: (``hinf``: a frequency sweep or LMI over the whole loop; ``theorem-5-conditions``: the
+#: dense eigenvalues of ``Lhat``); past it they end ``inconclusive`` at once, while ``dare``,
+#: ``consensus``, ``sync-region`` and ``compensator`` (which has its own limit) still run.
+MAX_DENSE_CHECK_AGENTS = 100
+#: Most agents for the spectrum enclosure that ``consensus`` and ``sync-region`` need
+#: (about a second at 10,000 agents, superlinear beyond); past it they end ``inconclusive``.
+MAX_SPECTRUM_AGENTS = 20_000
+
 CHECK_IDS = ("dare", "consensus", "sync-region", "compensator", "theorem-5-conditions", "hinf")
 
 
@@ -88,8 +97,21 @@ def compensator_verdict(case: Case) -> Verdict:
     return Verdict(status, "compensator", "check", summary, evidence, cases=1, tolerance=tolerance)
 
 
+def too_large(check: str, agents: int, limit: str = "MAX_DENSE_CHECK_AGENTS") -> Verdict:
+    """The ``inconclusive`` verdict of a check skipped past its agent limit (a constant of this module)."""
+    value = globals()[limit]
+    return Verdict(Status.INCONCLUSIVE, check, "check",
+                   f"too large for this check ({agents} agents; limit {limit} = {value}): not decided.",
+                   {"agents": agents}, cases=0, tolerance={limit.lower(): value})
+
+
 def certify(case: Case) -> list[Verdict]:
-    """Run every check that applies to the case's design."""
+    """Run every check that applies to the case's design.
+
+    On a network of more than :data:`MAX_DENSE_CHECK_AGENTS` agents the checks that do
+    not scale (``hinf``, ``theorem-5-conditions``) are ``inconclusive`` without running;
+    past :data:`MAX_SPECTRUM_AGENTS`, so are ``consensus`` and ``sync-region``.
+    """
     design = case.design
     graph = augmented_graph(case.graph, case.leader) if case.leader is not None else case.graph
     design = dataclasses.replace(design, graph=graph)
@@ -98,12 +120,17 @@ def certify(case: Case) -> list[Verdict]:
     if design.dare is not None:
         sol = design_riccati(design)
         verdicts.append(dare_verdict(sol))
-    spectrum, checks = check_modes(design, laplacian_modes(graph))
-    verdicts.append(consensus_verdict_from(design, spectrum, checks, leader=case.leader is not None))
-    verdicts.append(sync_region_verdict(design, spectrum, sol))
+    if graph.n > MAX_SPECTRUM_AGENTS:
+        verdicts += [too_large(c, graph.n, "MAX_SPECTRUM_AGENTS") for c in ("consensus", "sync-region")]
+    else:
+        spectrum, checks = check_modes(design, laplacian_modes(graph))
+        verdicts.append(consensus_verdict_from(design, spectrum, checks, leader=case.leader is not None))
+        verdicts.append(sync_region_verdict(design, spectrum, sol))
     if design.compensator is not None:
         verdicts.append(compensator_verdict(case))
-        if design.dare is not None:
+        if design.dare is not None and graph.n > MAX_DENSE_CHECK_AGENTS:
+            verdicts.append(too_large("theorem-5-conditions", graph.n))
+        elif design.dare is not None:
             lhat = loop_laplacian(case)
             eig = np.linalg.eigvals(lhat)
             eig = eig[np.abs(eig) > 1e-12]
@@ -112,5 +139,5 @@ def certify(case: Case) -> list[Verdict]:
             verdicts.append(Verdict(Status.VACUOUS, "theorem-5-conditions", "check",
                                     "Theorem 5 assumes K from (d7)-(d8); this design gives K directly, so its ranges say nothing here.",
                                     {}, cases=0))
-    verdicts.append(hinf_verdict(case))
+    verdicts.append(hinf_verdict(case) if graph.n <= MAX_DENSE_CHECK_AGENTS else too_large("hinf", graph.n))
     return verdicts

@@ -365,3 +365,41 @@ def test_mutated_case_files_never_give_a_traceback(tmp_path_factory: pytest.Temp
             assert not out.exists()
 
     run()
+
+
+def test_certify_publishes_figure_and_markdown_together_or_not_at_all(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from reports import figures
+
+    def broken(fig: object) -> object:
+        def write(handle: object) -> None:
+            raise OSError(28, "No space left on device")
+        return write
+
+    monkeypatch.setattr(figures, "figure_writer", broken)
+    out = tmp_path / "cert.md"
+    assert main(["certify", str(EXAMPLES / "example-1.toml"), "--out", str(out)]) != 0
+    assert not out.exists() and not (tmp_path / "cert-region.png").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # no temporary file left either
+    capsys.readouterr()
+
+
+def test_publish_together_undoes_the_first_rename_when_the_second_fails(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import os
+
+    from reports import files
+
+    real = os.replace
+    calls = []
+
+    def second_fails(src: str, dst: object) -> None:
+        calls.append(dst)
+        if len(calls) == 2:
+            raise OSError(5, "Input/output error")
+        real(src, dst)
+
+    monkeypatch.setattr(files.os, "replace", second_fails)
+    with pytest.raises(OSError):
+        files.publish_together([(tmp_path / "a.png", lambda h: h.write(b"png")), (tmp_path / "a.md", lambda h: h.write(b"md"))])
+    assert list(tmp_path.iterdir()) == []

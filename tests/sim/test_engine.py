@@ -254,3 +254,31 @@ def test_hundred_thousand_agents_run_with_sparse_laplacian() -> None:
     traj = simulate(Case.from_dict(spec))
     assert traj.x.shape == (3, 100_000, 2)
     assert np.all(np.isfinite(traj.x))
+
+
+def _five_agents(steps: int) -> dict[str, Any]:
+    return {"agents": {"model": "single-integrator"}, "graph": {"name": "path:5"},
+            "gain": {"K": [[1.0]], "c": 0.5}, "run": {"steps": steps}}
+
+
+def test_huge_runs_are_refused_before_any_allocation(monkeypatch: Any) -> None:
+    """simulate() checks the run's work and memory first; certify, which never simulates, is not blocked."""
+    import pytest
+
+    from sim import CaseError
+    from sim.case import MAX_AGENT_STEPS, MEMORY_BUDGET_BYTES
+
+    made = []
+    real_empty = np.empty
+    monkeypatch.setattr(np, "empty", lambda shape, *a, **k: made.append(shape) or real_empty(shape, *a, **k))
+    with pytest.raises(CaseError, match=r"^run\.steps: .*MAX_AGENT_STEPS") as work:
+        simulate(Case.from_dict(_five_agents(10**9)))
+    with pytest.raises(CaseError, match=r"^run\.steps: .*MEMORY_BUDGET_BYTES.*run\.record_every.*run\.record") as memory:
+        simulate(Case.from_dict(_five_agents(10_000_000)))
+    assert all(np.prod(shape) < 10**4 for shape in made)  # refused before any large array was made
+    assert "\n" not in str(work.value) and "\n" not in str(memory.value)
+    assert MAX_AGENT_STEPS == 2 * 10**9 and MEMORY_BUDGET_BYTES == 2 * 2**30
+    from sim.case import recorded_bytes
+
+    small = Case.from_dict({**_five_agents(10_000_000), "run": {"steps": 10_000_000, "record_every": 10_000}})
+    assert recorded_bytes(small.run, 5, 1, 1) <= MEMORY_BUDGET_BYTES  # the same run fits when it records less

@@ -153,3 +153,21 @@ def test_a_stable_leader_design_is_proved_on_its_exact_loop(tmp_path: Path) -> N
     assert v.status is Status.PROVED
     assert v.evidence["loop"]["radius_upper"] < 1
     assert all(np.isfinite(g["dc_gain_to_x_minus_xhat"]) for g in v.evidence["gains"])
+
+
+def test_large_networks_get_the_checks_that_scale_and_inconclusive_for_the_others(monkeypatch: pytest.MonkeyPatch) -> None:
+    import verify.certify as certify_module
+    from sim import Case
+    from verify.certify import certify
+
+    monkeypatch.setattr(certify_module, "MAX_SPECTRUM_AGENTS", 150)  # shows both guards on a quick size
+    case = Case.from_dict({"agents": {"model": "single-integrator"}, "graph": {"name": "random:200"},
+                           "gain": {"Q": [[1.0]], "R": [[1.0]], "c": 0.5}, "compensator": {"theta": 0.5},
+                           "run": {"record": ["Gamma"]}})
+    checks = {v.id: v for v in certify(case)}
+    for cid, limit in (("hinf", "MAX_DENSE_CHECK_AGENTS"), ("theorem-5-conditions", "MAX_DENSE_CHECK_AGENTS"),
+                       ("consensus", "MAX_SPECTRUM_AGENTS"), ("sync-region", "MAX_SPECTRUM_AGENTS")):
+        assert checks[cid].status is Status.INCONCLUSIVE
+        assert checks[cid].summary.startswith(f"too large for this check (200 agents; limit {limit} = ")
+    assert checks["dare"].status is not Status.INCONCLUSIVE  # a check that scales still runs
+    assert checks["compensator"].status is Status.INCONCLUSIVE  # its own exact-size limit
