@@ -31,7 +31,7 @@ from .predicates import (
     READINGS_NOTE,
     compromised_by_reading,
     every_listed_agent_compromised,
-    marginally_stable,
+    model_marginally_stable,
     reading_kind,
     reading_kinds,
     s_nonzero,
@@ -43,8 +43,7 @@ def _case(spec: dict[str, Any]) -> Case:
 
 
 def _marginal(spec: dict[str, Any]) -> bool:
-    model = _case(spec).model
-    return marginally_stable(model.A_exact if model.A_exact is not None else model.A)
+    return model_marginally_stable(_case(spec))
 
 
 def _imp(spec: dict[str, Any]) -> bool:

@@ -161,9 +161,10 @@ def search(claim: Claim, examples: int, rng_seed: int) -> SearchReport:
     return SearchReport(tried, vacuous, tuple(kept.values()), tuple(confirmed))
 
 
-def _decide(claim: Claim, data: Any) -> Outcome:
-    """Hypotheses first; the conclusion on an instance that meets them (refutations confirmed)."""
-    failed = claim.failed_hypotheses(data)
+def _decide(claim: Claim, data: Any, failed: list[str] | None = None) -> Outcome:
+    """Hypotheses first (``failed``: already evaluated); the conclusion on an instance that meets them
+    (refutations confirmed)."""
+    failed = claim.failed_hypotheses(data) if failed is None else failed
     if failed:
         anyway = claim.check(data) if claim.check is not None else None
         return Outcome(Status.VACUOUS, f"hypotheses fail: {', '.join(failed)}",
@@ -196,7 +197,7 @@ def check_case(claim: Claim, case: dict[str, Any], source: str) -> Verdict:
         table.append({"hypothesis": h.name, "holds": holds})
         if not holds:
             failed = h.name
-    outcome = _decide(claim, data)
+    outcome = _decide(claim, data, [] if failed is None else [failed])
     if failed is not None:
         summary = f"The hypothesis '{failed}' fails on this case: the claim says nothing here."
     else:

@@ -170,8 +170,9 @@ def _eps_and_gamma(spec: dict[str, Any]) -> tuple[dict[str, Decision], Decision,
     eps = error_outputs(case)
     none = Decision("none", None, False, CONVERGES)
     eps_by: dict[str, Decision] = {}
-    for r, intact in _intact(case, spec).items():
-        same = next((d for q, d in eps_by.items() if _intact(case, spec)[q] == intact), None)
+    intact_by = _intact(case, spec)
+    for r, intact in intact_by.items():
+        same = next((d for q, d in eps_by.items() if intact_by[q] == intact), None)
         eps_by[r] = same or (decide(case, select_rows(eps, _eps_rows(case, intact)), False,
                                     f"eps of the intact agents ({r})") if intact else none)
     gamma_b = decide(case, edge_differences(case), False, "edge differences (Gamma)") if case.graph.adjacency.nnz else none

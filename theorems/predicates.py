@@ -389,6 +389,12 @@ def marginally_stable(A: Any) -> bool:
     return True
 
 
+def model_marginally_stable(case: Case) -> bool:
+    """:func:`marginally_stable` on the agents' ``A`` as written."""
+    model = case.model
+    return marginally_stable(model.A_exact if model.A_exact is not None else model.A)
+
+
 def single_integrators_unit_gain(spec: dict[str, Any]) -> bool:
     """``A = B = [1]`` and ``c K = 1`` exactly: the dynamics (si_1)-(si_2), ``u = -Lhat x + f``."""
     case = Case.from_dict(spec)

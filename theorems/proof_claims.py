@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from sim import Case
 from verify import Status
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED, response
+from verify import to_fmpq_mat
 from verify.kernel import eigenvalue_enclosures, schur_certificate
 from verify.theorem5 import lyapunov_d16
 
@@ -20,7 +21,7 @@ from .attack_claims import COMPROMISED, PROTOCOL, SINGLE_ATTACK, _example_1_case
 from .claim import Claim, Hypothesis, Instance, Outcome
 from .effect_claims import _attacked
 from .linear import _eye, closed_loop, decide
-from .predicates import compromised_agents, exact_left_null_vector, marginally_stable, s_nonzero
+from .predicates import compromised_agents, exact_left_null_vector, model_marginally_stable, s_nonzero
 from .resilient_claims import _in_range_designs, _paper, _ranges_hold
 
 
@@ -46,15 +47,14 @@ def _injections(case: Case, k: int) -> list[fmpq_mat]:
     """``(I kron B) f(p)`` for ``p = 0..k``, exactly from the attack's values (floats as their values)."""
     atk = case.attacks[0]
     N, n = case.graph.n, case.model.n
-    B = case.model.B_exact if case.model.B_exact is not None else case.model.B.tolist()
-    Bq = fmpq_mat([[fmpq(Fraction(v).numerator, Fraction(v).denominator) for v in row] for row in B])
+    Bq = to_fmpq_mat(case.model.B_exact if case.model.B_exact is not None else case.model.B, "B")
     values = atk.signal.values(k, rows=len(atk.agents))
     out = []
     for p in range(k + 1):
         col = fmpq_mat(N * n, 1)
         for r, a in enumerate(atk.agents):
             u = values[p][r] if values[p].ndim == 2 else values[p]
-            Bu = Bq * fmpq_mat([[fmpq(Fraction(float(x)).numerator, Fraction(float(x)).denominator)] for x in u])
+            Bu = Bq * to_fmpq_mat(np.asarray(u, dtype=float).reshape(-1, 1), "f")
             for i in range(n):
                 col[a * n + i, 0] += Bu[i, 0]
         out.append(col)
@@ -239,11 +239,7 @@ def _schur_agent(case: Case) -> bool:
 
 def _steady_exists(spec: dict[str, Any]) -> bool:
     case = Case.from_dict(spec)
-    return _schur_agent(case) or (_marginal_agent(case) and not s_nonzero(spec))
-
-
-def _marginal_agent(case: Case) -> bool:
-    return marginally_stable(case.model.A_exact if case.model.A_exact is not None else case.model.A)
+    return _schur_agent(case) or (model_marginally_stable(case) and not s_nonzero(spec))
 
 
 def check_remark3(spec: dict[str, Any]) -> Outcome:

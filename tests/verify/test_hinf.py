@@ -17,17 +17,7 @@ from verify import Status
 from verify.hinf import MAX_BRL_STATES, gain_systems, hinf_verdict
 from verify.lmi import hinf_norm_brl, is_brl_certificate
 
-REPRO = """[agents]
-A = [[1000.9, 1.0], [-1000599.93, -999.7]]
-B = [[1, 0], [0, 1]]
-[graph]
-name = "path:2"
-[gain]
-K = [[1000.4, 1.0], [-1000599.93, -1000.2]]
-c = 2
-[compensator]
-theta = 0.3
-"""
+from test_certify import REPRO  # tests/verify is on sys.path (rootdir-less test folders)
 
 LEADER = """[agents]
 A = [[0.65, 0.54], [0.21, 0.48]]
