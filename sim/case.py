@@ -44,8 +44,12 @@ RECORDABLE = ("x", "xc", "eps", "epsbar", "epshat", "xhat", "d", "Gamma")
 #: x agents x components (n, or m for ``d``) x 8 bytes, summed over ``run.record`` (plus the
 #: leader's state and ``Gamma``). Checked when the case is validated, before any allocation.
 MEMORY_BUDGET_BYTES = 2 * 2**30
-#: Most agent-steps a simulation may run (``run.steps`` x agents, leader included).
+#: Most work a simulation may do, in agent-steps: ``run.steps`` x (agents, leader included,
+#: + :data:`STEP_OVERHEAD_AGENTS`), about two minutes on one core.
 MAX_AGENT_STEPS = 2 * 10**9
+#: The fixed cost of one step, in agent-steps (measured: about 25 us a step on a few agents,
+#: 76 ns an agent-step at 100,000 agents), so that long runs of small networks are bounded too.
+STEP_OVERHEAD_AGENTS = 400
 
 #: The keys each signal kind reads (``Signal.stream``); any other signal key would be ignored,
 #: so a case that gives one is rejected.
@@ -283,10 +287,11 @@ def check_resources(run: RunSettings, n_agents: int, n: int, m: int, leader: boo
     CaseError
         Naming ``run.steps``.
     """
-    agents = n_agents + (1 if leader else 0)
-    if run.steps * agents > MAX_AGENT_STEPS:
-        raise CaseError("run.steps", f"expected run.steps x agents of at most {MAX_AGENT_STEPS:.0e} (MAX_AGENT_STEPS); "
-                        f"found {run.steps} x {agents} = {run.steps * agents:.3g}")
+    work = run.steps * (n_agents + (1 if leader else 0) + STEP_OVERHEAD_AGENTS)
+    if work > MAX_AGENT_STEPS:
+        raise CaseError("run.steps", f"expected run.steps x (agents + {STEP_OVERHEAD_AGENTS}) of at most "
+                        f"{MAX_AGENT_STEPS:.0e} agent-steps (MAX_AGENT_STEPS, about two minutes); found {run.steps} steps, "
+                        f"{work:.3g} agent-steps")
     need = recorded_bytes(run, n_agents, n, m, leader)
     if need > MEMORY_BUDGET_BYTES:
         raise CaseError("run.steps", f"expected a run that records at most {MEMORY_BUDGET_BYTES / 2**30:g} GiB "

@@ -266,7 +266,7 @@ def test_huge_runs_are_refused_before_any_allocation(monkeypatch: Any) -> None:
     import pytest
 
     from sim import CaseError
-    from sim.case import MAX_AGENT_STEPS, MEMORY_BUDGET_BYTES
+    from sim.case import MAX_AGENT_STEPS, MEMORY_BUDGET_BYTES, STEP_OVERHEAD_AGENTS
 
     made = []
     real_empty = np.empty
@@ -274,10 +274,12 @@ def test_huge_runs_are_refused_before_any_allocation(monkeypatch: Any) -> None:
     with pytest.raises(CaseError, match=r"^run\.steps: .*MAX_AGENT_STEPS") as work:
         simulate(Case.from_dict(_five_agents(10**9)))
     with pytest.raises(CaseError, match=r"^run\.steps: .*MEMORY_BUDGET_BYTES.*run\.record_every.*run\.record") as memory:
-        simulate(Case.from_dict(_five_agents(10_000_000)))
+        simulate(Case.from_dict({**_five_agents(10**6), "graph": {"name": "path:50"}}))
+    with pytest.raises(CaseError, match=r"^run\.steps: .*MAX_AGENT_STEPS"):  # a long run of one small network
+        simulate(Case.from_dict({**_five_agents(6 * 10**6), "graph": {"name": "path:2"}}))
     assert all(np.prod(shape) < 10**4 for shape in made)  # refused before any large array was made
     assert "\n" not in str(work.value) and "\n" not in str(memory.value)
-    assert MAX_AGENT_STEPS == 2 * 10**9 and MEMORY_BUDGET_BYTES == 2 * 2**30
+    assert MAX_AGENT_STEPS == 2 * 10**9 and MEMORY_BUDGET_BYTES == 2 * 2**30 and STEP_OVERHEAD_AGENTS == 400
     from sim.case import recorded_bytes
 
     small = Case.from_dict({**_five_agents(10_000_000), "run": {"steps": 10_000_000, "record_every": 10_000}})
