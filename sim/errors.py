@@ -22,6 +22,10 @@ class CaseError(ValueError):
         self.message = message
         super().__init__(f"{field}: {message}" if field else message)
 
+    def __reduce__(self) -> tuple[type[CaseError], tuple[str, str]]:
+        """Pickle (and copy) by the two arguments, so the error crosses process boundaries."""
+        return (type(self), (self.field, self.message))
+
     def within(self, prefix: str) -> CaseError:
         """Return the same error with ``prefix`` prepended to its field path."""
         if not prefix:

@@ -24,16 +24,22 @@ def _value(v: Any) -> str:
     if isinstance(v, Decimal):
         if not v.is_finite():
             raise ValueError(f"cannot write the non-finite number {v} as a case value")
-        text = format(v, "f")  # the exact decimal, without an exponent TOML would misread
+        if v and abs(v.adjusted()) > 15:  # an exponent keeps 1E+300 short (and within the digit limit)
+            digits = v.as_tuple().digits
+            mantissa = str(digits[0]) + ("." + "".join(map(str, digits[1:])) if len(digits) > 1 else "")
+            return f"{'-' if v.is_signed() else ''}{mantissa}e{v.adjusted()}"
+        text = format(v, "f")  # the exact decimal
         return text if "." in text else text + ".0"
     if isinstance(v, np.floating):
         v = float(v)
     if isinstance(v, float):
         if math.isnan(v) or math.isinf(v):
-            return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+            raise ValueError(f"cannot write the non-finite number {v} as a case value")
         return repr(v)
     if isinstance(v, str):
-        return json.dumps(v)  # a JSON string is a valid TOML basic string
+        # a JSON string with non-ASCII characters kept as they are (not as surrogate pairs) is a
+        # valid TOML basic string: JSON escapes the control characters TOML forbids
+        return json.dumps(v, ensure_ascii=False)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_value(x) for x in v) + "]"
     if isinstance(v, dict):

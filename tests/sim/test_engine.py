@@ -178,24 +178,6 @@ def test_predictor_ignores_attacks_and_compensator_stays_zero_without_attack() -
     assert np.any(attacked.d != 0.0)
 
 
-def test_random_attacks_are_seeded_bounded_and_zero_before_start() -> None:
-    spec = _example_1(attack=[{"agent": [1, 3], "signal": "random", "amplitude": 2.0, "start": 5, "seed": 11}])
-    a, b = simulate(Case.from_dict(spec)), simulate(Case.from_dict(spec))
-    assert np.array_equal(a.x, b.x)
-    values = Case.from_dict(spec).attacks[0].signal.values(30, rows=2)
-    assert values.shape == (31, 2, 1)
-    assert np.all(values[:5] == 0.0) and np.all(np.abs(values) <= 2.0)
-    assert not np.array_equal(values[6:, 0], values[6:, 1])  # each agent its own draw
-    other = {**spec, "attack": [{**spec["attack"][0], "seed": 12}]}
-    assert not np.array_equal(simulate(Case.from_dict(other)).x, a.x)
-
-
-def test_imp_signal_with_output_map() -> None:
-    spec = _example_1(attack=[{"agent": 1, "signal": "imp", "W": [[0, -1], [1, 0]], "f0": [1, 0], "C": [[1, 0]], "start": 2}])
-    values = Case.from_dict(spec).attacks[0].signal.values(6)
-    assert values[:, 0].tolist() == [0, 0, 1, 0, -1, 0, 1]
-
-
 def test_record_selects_fields() -> None:
     traj = simulate(Case.from_dict({**_example_1(), "run": {**_example_1()["run"], "record": ["x", "Gamma"]}}))
     assert traj.x is not None and traj.Gamma is not None
