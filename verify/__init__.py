@@ -1,4 +1,33 @@
-"""Checkers: matrices in, Verdicts out; the small trusted kernel of exact and rigorous checks."""
+"""Checkers: matrices in, Verdicts out; the small trusted kernel of exact and rigorous checks.
+
+The trusted base
+----------------
+A ``proved`` (and a ``refuted``) rests only on exact rational arithmetic (flint
+``fmpq_mat``, Python ``Fraction``) and on ball arithmetic whose balls enclose every rounding
+error (flint ``arb``, ``acb``), in these modules:
+
+* :mod:`verify.kernel`: the exact conversion of every input (:func:`to_fmpq_mat`), exact
+  definiteness, the exact check of a Lyapunov certificate, rigorous eigenvalue enclosures
+  and Schur certificates. It imports no solver.
+* :mod:`verify.exact`: exact matrix assembly (Kronecker products, blocks, stacks) on the
+  kernel's conversion.
+* :mod:`verify.systems`: the paper's loops, Laplacians, attack injections and outputs, each
+  built once, exactly, from the design's values as written.
+* :mod:`verify.spectrum` (exact Laplacian rows, exact deflation, ball enclosures of the
+  modes), :mod:`verify.modes` (ball arithmetic on ``A - [s] BK``, kernel-checked vertex
+  certificates) and :mod:`verify.longrun` (exact minimal polynomials, roots located by balls).
+
+The checks (:mod:`verify.consensus`, :mod:`verify.dare`, :mod:`verify.region`,
+:mod:`verify.theorem5`, :mod:`verify.hinf`, :mod:`verify.certify`) decide through those
+modules; where one assembles a matrix of its own for the kernel to decide (the bounded real
+lemma's in :func:`verify.hinf_norm.is_brl_certificate`, the DARE bracket's in
+:mod:`verify.region`, the form V of (d16) in :mod:`verify.theorem5`), it does so in exact
+arithmetic with :mod:`verify.exact`. Everything else only proposes: cvxpy with Clarabel
+(:mod:`verify.solver`, driven by :mod:`verify.lyapunov` and :mod:`verify.hinf_norm`)
+proposes certificates that the kernel re-checks exactly, and numpy/scipy floats propose
+candidates (a DARE solution, a Lyapunov matrix, a bracket) or give estimates reported as
+such (sweeps, DC gains, scans). The solver proposes, the kernel decides.
+"""
 
 from verify.kernel import (
     SCHUR_MARGIN,

@@ -11,25 +11,16 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-import numpy as np
-
 from sim import Case, augmented_graph
 
 from .consensus import check_modes, consensus_verdict_from
 from .dare import dare_verdict, design_riccati
 from .hinf import hinf_verdict
-from .kernel import SCHUR_MARGIN, schur_certificate, to_fmpq_mat
-from .loop import (
-    MAX_EXACT_LOOP_STATES,
-    attack_columns,
-    dc_gain,
-    exact_loop_laplacian,
-    exact_resilient_loop,
-    loop_laplacian,
-    loop_states,
-)
+from .kernel import SCHUR_MARGIN, schur_certificate
+from .loop import MAX_EXACT_LOOP_STATES, dc_gain, loop_states
 from .region import admissible_c, sync_region_verdict
-from .spectrum import laplacian_modes
+from .spectrum import laplacian_modes, nonzero_eigenvalues
+from .systems import attack_inputs, loop_laplacian, resilient_loop
 from .theorem5 import theorem5_verdict
 from .verdict import Status, Verdict
 
@@ -49,7 +40,7 @@ def compensator_verdict(case: Case) -> Verdict:
     """The ``compensator`` check: the resilient loop on ``(x - xhat, d)`` is Schur.
 
     The loop matrix is built exactly from ``A``, ``B``, ``K``, ``c``, ``theta`` as the
-    user wrote them and the exact ``Lhat`` (:func:`verify.loop.exact_resilient_loop`),
+    user wrote them and the exact ``Lhat`` (:func:`verify.systems.resilient_loop`),
     and the kernel decides on it; the DC gains in the evidence are float estimates.
 
     ``proved``: certified Schur, so ``x - xhat -> 0`` without attack and stays bounded
@@ -72,15 +63,13 @@ def compensator_verdict(case: Case) -> Verdict:
                        f"The resilient loop has {states} states, too large for the exact check "
                        f"(at most {MAX_EXACT_LOOP_STATES}): its stability is not decided.",
                        evidence, cases=0, tolerance=tolerance)
-    loop = exact_resilient_loop(design, exact_loop_laplacian(case))
-    schur = schur_certificate(to_fmpq_mat(loop.M, "M"), name="M")
-    attacks = [(a.channel, a.agents) for a in case.attacks] or [("actuator", tuple(range(case.graph.n)))]
+    loop = resilient_loop(design, loop_laplacian(case))
+    schur = schur_certificate(loop.M, name="M")
     gains = []
-    for channel, agents in attacks:
-        dim = design.model.m if channel == "actuator" else design.model.n
-        E = attack_columns(loop, channel, agents, dim)
+    for channel, agents in attack_inputs(case):
+        E = loop.attack_input(channel, agents)
         gains.append({"attack": f"{channel} on {', '.join(str(a + 1) for a in agents)}",
-                      "dc_gain_to_x_minus_xhat": dc_gain(loop.M, E, loop.C_error),
+                      "dc_gain_to_x_minus_xhat": dc_gain(loop.M, E, loop.C_state),
                       "dc_gain_to_eps": dc_gain(loop.M, E, loop.C_eps)})
     if schur.certified:
         status = Status.PROVED
@@ -131,10 +120,9 @@ def certify(case: Case) -> list[Verdict]:
         if design.dare is not None and graph.n > MAX_DENSE_CHECK_AGENTS:
             verdicts.append(too_large("theorem-5-conditions", graph.n))
         elif design.dare is not None:
-            lhat = loop_laplacian(case)
-            eig = np.linalg.eigvals(lhat)
-            eig = eig[np.abs(eig) > 1e-12]
-            verdicts.append(theorem5_verdict(design, eig, admissible_c(design.model.A, design.BK, list(eig)), lhat))
+            eig = nonzero_eigenvalues(graph)  # of the pinned Laplacian, with a leader
+            verdicts.append(theorem5_verdict(design, eig, admissible_c(design.model.A, design.BK, list(eig)),
+                                             loop_laplacian(case)))
         else:
             verdicts.append(Verdict(Status.VACUOUS, "theorem-5-conditions", "check",
                                     "Theorem 5 assumes K from (d7)-(d8); this design gives K directly, so its ranges say nothing here.",

@@ -5,16 +5,19 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Any
 
+from flint import fmpq_mat
+
 from sim import Design
 
-from .kernel import SCHUR_MARGIN, to_fmpq_mat
+from .kernel import SCHUR_MARGIN
 from .modes import ModeCheck, mode_schur
 from .spectrum import LaplacianModes, Mode, laplacian_modes
+from .systems import design_values
 from .verdict import Status, Verdict
 
 
-def exact_design_matrices(design: Design) -> tuple[Any, Any, Fraction]:
-    """The exact ``A``, ``B K`` and ``c`` of a design.
+def exact_design_matrices(design: Design) -> tuple[fmpq_mat, fmpq_mat, Fraction]:
+    """The exact ``A``, ``B K`` and ``c`` of a design (:func:`verify.systems.design_values`).
 
     ``A``, ``B``, ``K`` and ``c`` are the exact values the user wrote (decimals as
     decimals: ``"0.65"`` is 13/20), kept by :class:`sim.AgentModel` and
@@ -26,11 +29,8 @@ def exact_design_matrices(design: Design) -> tuple[Any, Any, Fraction]:
     (fmpq_mat, fmpq_mat, Fraction)
         ``A`` (n x n), the product ``B K`` (n x n, exact) and ``c``.
     """
-    model = design.model
-    A = to_fmpq_mat(model.A_exact if model.A_exact is not None else model.A, "A")
-    B = to_fmpq_mat(model.B_exact if model.B_exact is not None else model.B, "B")
-    K = to_fmpq_mat(design.K_exact if design.K_exact is not None else design.K, "K")
-    return A, B * K, design.c_exact if design.c_exact is not None else Fraction(design.c)
+    values = design_values(design)
+    return values.A, values.BK, values.c
 
 
 def agent_labels(agents: tuple[int, ...], leader: bool) -> list[int]:

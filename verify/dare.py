@@ -13,7 +13,6 @@ the proposed ``P1`` and ``K`` are checked as the binary values of their floats.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -21,7 +20,9 @@ from flint import fmpq_mat
 
 from sim import DareGain, Design, riccati_gain
 
+from .exact import fraction, to_float
 from .kernel import SCHUR_MARGIN, SchurCertificate, is_positive_definite_exact, schur_certificate, to_fmpq_mat
+from .systems import design_values
 from .verdict import Status, Tolerance, Verdict
 
 #: Residual tolerance of the DARE, relative to the size of its terms.
@@ -69,18 +70,9 @@ class RiccatiSolution:
         return self.residual <= DARE_TOLERANCE.bound(self.scale)
 
 
-def _fraction(x: Any) -> Fraction:
-    return Fraction(int(x.p), int(x.q))
-
-
-def _floats(X: fmpq_mat) -> np.ndarray:
-    """The entries rounded to the nearest floats."""
-    return np.array([[float(_fraction(X[i, j])) for j in range(X.ncols())] for i in range(X.nrows())], dtype=float)
-
-
 def _norm1(X: fmpq_mat) -> float:
     """The 1-norm (largest column sum of moduli), exactly and then rounded."""
-    return float(max(sum(abs(_fraction(X[i, j])) for i in range(X.nrows())) for j in range(X.ncols())))
+    return float(max(sum(abs(fraction(X[i, j])) for i in range(X.nrows())) for j in range(X.ncols())))
 
 
 def _symmetric_pd(X: fmpq_mat, name: str) -> bool:
@@ -106,7 +98,7 @@ def solve_riccati(A: Any, B: Any, Q: Any, R: Any) -> RiccatiSolution:
         When a matrix is not a finite real matrix.
     """
     Ax, Bx, Qx, Rx = (to_fmpq_mat(X, name) for X, name in ((A, "A"), (B, "B"), (Q, "Q"), (R, "R")))
-    gain: DareGain = riccati_gain(_floats(Ax), _floats(Bx), _floats(Qx), _floats(Rx))
+    gain: DareGain = riccati_gain(to_float(Ax), to_float(Bx), to_float(Qx), to_float(Rx))
     P, K = gain.P, gain.K
     Pq, Kq = to_fmpq_mat(P, "P1"), to_fmpq_mat(K, "K")
     AtPA = Ax.transpose() * Pq * Ax
@@ -138,10 +130,8 @@ def design_riccati(design: Design) -> RiccatiSolution:
     """
     if design.dare is None:
         raise ValueError("design.dare is None; expected a DARE design (Q, R given)")
-    model, dare = design.model, design.dare
-    pick = [(exact if exact is not None else value) for exact, value in (
-        (model.A_exact, model.A), (model.B_exact, model.B), (dare.Q_exact, dare.Q), (dare.R_exact, dare.R))]
-    return solve_riccati(*pick)
+    values = design_values(design)
+    return solve_riccati(values.A, values.B, values.Q, values.R)
 
 
 def dare_verdict(sol: RiccatiSolution) -> Verdict:

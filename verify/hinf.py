@@ -1,39 +1,32 @@
 """The ``hinf`` check: l2 gains from an attack to the local error eps and to x - xhat.
 
 For the standard protocol (3) the error ``e = x - xhat`` obeys ``e+ = A_c e + (I kron B) f``;
-for the resilient protocol it is the loop of :mod:`verify.loop`. ``eps`` does not see the
+for the resilient protocol it is the loop on ``(x - xhat, d)``; both are built by
+:mod:`verify.systems`. ``eps`` does not see the
 consensus direction, and without a leader that direction carries A's eigenvalues, on the
 unit circle for a marginally stable A; the exact similarity ``T = [1 | e_2 .. e_N]``
 (``T^-1 Lhat T = [[0, l^T], [0, Ltilde]]``) splits the disagreement part off, and the
 gain to eps is computed on it (exactly the same transfer function, now from a Schur
 matrix). The gain to ``x - xhat`` uses the whole loop.
 
-Every system small enough for the bounded real lemma is built exactly from ``A``, ``B``,
-``K``, ``c``, ``theta`` as written and the exact ``Lhat`` (the similarity too); the solver
-and the sweep see its rounded floats, and the kernel checks each certificate on the exact
-system, so a ``proved`` gain is about the design as written.
+Every system is built exactly from ``A``, ``B``, ``K``, ``c``, ``theta`` as written and the
+exact ``Lhat`` (the similarity too); the solver and the sweep see its rounded floats, and
+the kernel checks each certificate of a system small enough for the bounded real lemma on
+the exact system, so a ``proved`` gain is about the design as written.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from flint import fmpq_mat
 
 from sim import Case
 
-from .kernel import to_fmpq_mat
-from .lmi import HinfResult, hinf_norm_brl, hinf_norm_sweep
-from .loop import (
-    eye_like,
-    exact_loop_laplacian,
-    exact_loop_values,
-    fraction_array,
-    loop_laplacian,
-    zeros_like,
-)
+from .exact import to_float
+from .hinf_norm import HinfResult, hinf_norm_brl, hinf_norm_sweep
+from .systems import Loop, attack_inputs, case_loop, disagreement_loop, loop_laplacian
 from .verdict import Status, Verdict, combine_statuses
 
 #: Systems with more states than this get the frequency sweep only (no LMI certificate).
@@ -44,10 +37,10 @@ MAX_BRL_STATES = 40
 class GainSystem:
     """One input-output pair as a state space ``(A, B, C)`` (no feedthrough).
 
-    ``A``, ``B``, ``C`` are floats (the sweep's and the solver's data); ``A_exact``,
-    ``B_exact``, ``C_exact`` the same system built exactly from the design's values as
-    written, which the kernel's checks are about, or None for a system of more than
-    :data:`MAX_BRL_STATES` states (then only the sweep runs).
+    ``A``, ``B``, ``C`` are floats (the sweep's and the solver's data), the rounded entries of
+    ``A_exact``, ``B_exact``, ``C_exact``: the same system built exactly from the design's
+    values as written, which the kernel's checks are about; those are None for a system of
+    more than :data:`MAX_BRL_STATES` states (then only the sweep runs).
     """
 
     name: str
@@ -59,81 +52,29 @@ class GainSystem:
     C_exact: fmpq_mat | None = None
 
 
-def _deflation(lhat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(T^-1, Ltilde)`` with ``T = [1 | e_2 .. e_N]`` (exact for an object array)."""
-    N = lhat.shape[0]
-    Tinv = eye_like(N, lhat)
-    Tinv[1:, 0] = -1
-    T = eye_like(N, lhat)
-    T[:, 0] = 1
-    return Tinv, (Tinv @ lhat @ T)[1:, 1:]
-
-
-def _assemble(case: Case, A: np.ndarray, B: np.ndarray, K: np.ndarray, c: Any, theta: Any,
-              lhat: np.ndarray) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]:
-    """``(name, A, B, C)`` of every gain system, from float arrays or exactly from object
-    arrays of Fraction (``theta`` None for the standard protocol)."""
-    n, m = A.shape[0], B.shape[1]
-    N = lhat.shape[0]
-    BK = B @ K
-    attacks = [(a.channel, a.agents) for a in case.attacks] or [("actuator", tuple(range(N)))]
-    pinned = case.leader is not None
-    Tinv, ltilde = _deflation(lhat)
-    # eps: whole system with a leader (pinned Lhat is nonsingular), disagreement part without
-    lh, rows = (lhat, eye_like(N, lhat)) if pinned else (ltilde, Tinv[1:, :])
-    Nr = lh.shape[0]
-    Ac = np.kron(eye_like(N, A), A) - c * np.kron(lhat, BK)
-    core = np.kron(eye_like(Nr, A), A) - c * np.kron(lh, BK)
-    out = -np.kron(lhat if pinned else lhat[:, 1:], eye_like(n, A))
-    systems = []
-    for channel, agents in attacks:
-        dim = m if channel == "actuator" else n
-        label = f"{channel} attack on agent{'s' if len(agents) > 1 else ''} {', '.join(str(a + 1) for a in agents)}"
-        cols = [a * dim + j for a in agents for j in range(dim)]
-        if channel == "actuator":
-            full_in, d_full = np.kron(eye_like(N, A), B), zeros_like(N * m, N * m, A)
-            core_in, d_core = np.kron(rows, B), zeros_like(Nr * m, N * m, A)
-        else:
-            full_in = -c * np.kron(lhat, BK)
-            core_in = -c * np.kron(rows @ lhat, BK)
-            if theta is not None:
-                d_full, d_core = theta * c * np.kron(lhat, K), theta * c * np.kron(rows @ lhat, K)
-        if theta is None:
-            systems.append((f"{label} -> x - xhat", Ac, full_in[:, cols], eye_like(N * n, A)))
-            systems.append((f"{label} -> eps", core, core_in[:, cols], out))
-            continue
-        full = np.block([[Ac, -np.kron(eye_like(N, A), B)], [theta * c * np.kron(lhat, K), theta * eye_like(N * m, A)]])
-        C_err = np.hstack([eye_like(N * n, A), zeros_like(N * n, N * m, A)])
-        systems.append((f"{label} -> x - xhat", full, np.vstack([full_in, d_full])[:, cols], C_err))
-        Ms = np.block([[core, -np.kron(eye_like(Nr, A), B)], [theta * c * np.kron(lh, K), theta * eye_like(Nr * m, A)]])
-        Cs = np.hstack([out, zeros_like(N * n, Nr * m, A)])
-        systems.append((f"{label} -> eps", Ms, np.vstack([core_in, d_core])[:, cols], Cs))
-    return systems
+def _gain_system(name: str, A: fmpq_mat, B: fmpq_mat, C: fmpq_mat) -> GainSystem:
+    exact = (A, B, C) if A.nrows() <= MAX_BRL_STATES else (None, None, None)
+    return GainSystem(name, to_float(A), to_float(B), to_float(C), *exact)
 
 
 def gain_systems(case: Case) -> list[GainSystem]:
     """The systems whose l2 gains the ``hinf`` check bounds, one pair per attack and output.
 
-    Without ``[[attack]]`` tables, an actuator attack on every agent is taken. When some
-    system has at most :data:`MAX_BRL_STATES` states, all are built exactly from the
-    design's values as written (:func:`verify.loop.exact_loop_values`) and the exact
-    ``Lhat``, and their floats are the rounded exact entries; otherwise in floats only.
+    Without ``[[attack]]`` tables, an actuator attack on every agent is taken. Every system is
+    built exactly (:mod:`verify.systems`) from the design's values as written and the exact
+    ``Lhat``: to ``x - xhat`` the case's loop (:func:`verify.systems.case_loop`), to ``eps``
+    the same loop with a leader (the pinned ``Lhat`` is nonsingular), else its disagreement
+    part (:func:`verify.systems.disagreement_loop`). Its floats are the rounded exact entries.
     """
-    design = case.design
-    n, m, N = design.model.n, design.model.m, case.graph.n
-    per_agent = n + m if design.compensator is not None else n
-    if (N - 1 if case.leader is None else N) * per_agent <= MAX_BRL_STATES:
-        A, B, K, c, theta = exact_loop_values(design)
-        built = _assemble(case, A, B, K, c, theta, fraction_array(exact_loop_laplacian(case), "lhat"))
-        return [
-            GainSystem(name, *(X.astype(float) for X in (Ms, Es, Cs)),
-                       *((to_fmpq_mat(Ms, "A"), to_fmpq_mat(Es, "B"), to_fmpq_mat(Cs, "C"))
-                         if Ms.shape[0] <= MAX_BRL_STATES else (None, None, None)))
-            for name, Ms, Es, Cs in built
-        ]
-    theta = None if design.compensator is None else design.compensator.theta
-    built = _assemble(case, design.model.A, design.model.B, design.K, design.c, theta, loop_laplacian(case))
-    return [GainSystem(name, Ms, Es, Cs) for name, Ms, Es, Cs in built]
+    loop = case_loop(case)
+    resilient = case.design.compensator is not None
+    core: Loop = loop if case.leader is not None else disagreement_loop(case.design, loop_laplacian(case), resilient)
+    systems = []
+    for channel, agents in attack_inputs(case):
+        label = f"{channel} attack on agent{'s' if len(agents) > 1 else ''} {', '.join(str(a + 1) for a in agents)}"
+        systems.append(_gain_system(f"{label} -> x - xhat", loop.M, loop.attack_input(channel, agents), loop.C_state))
+        systems.append(_gain_system(f"{label} -> eps", core.M, core.attack_input(channel, agents), core.C_eps))
+    return systems
 
 
 def _evaluate(sys: GainSystem) -> tuple[Status, dict]:

@@ -31,12 +31,14 @@ __all__ = [
     "EigenvalueEnclosure",
     "KernelError",
     "SchurCertificate",
+    "ball_endpoints",
     "eigenvalue_enclosures",
     "is_lyapunov_certificate",
     "is_positive_definite_exact",
     "is_positive_definite_hermitian_exact",
     "is_positive_semidefinite_exact",
     "schur_certificate",
+    "to_fmpq",
     "to_fmpq_mat",
 ]
 
@@ -52,7 +54,27 @@ class KernelError(ValueError):
 # --- exact conversion ---------------------------------------------------------------
 
 
-def _to_fmpq(x: Any, where: str) -> fmpq:
+def to_fmpq(x: Any, where: str = "x") -> fmpq:
+    """Convert a real number to an exact rational, as :func:`to_fmpq_mat` converts entries.
+
+    Parameters
+    ----------
+    x : int, float, Fraction, Decimal, str, fmpq or fmpz
+        Floats are taken as their exact binary value, strings and Decimals as the exact
+        decimal rational they spell (``"0.65"`` is 13/20, ``"3/4"`` is 3/4).
+    where : str
+        Name of the value in error messages.
+
+    Returns
+    -------
+    fmpq
+        The exact rational.
+
+    Raises
+    ------
+    KernelError
+        If `x` is a bool, non-finite, complex or not a number.
+    """
     if isinstance(x, (bool, np.bool_)):
         raise KernelError(f"{where} is {x!r}; expected a real number, not a bool")
     if isinstance(x, (fmpq, fmpz)):
@@ -117,7 +139,7 @@ def to_fmpq_mat(M: Any, name: str = "M") -> fmpq_mat:
         widths = {len(r) for r in rows}
         if len(widths) > 1:
             raise KernelError(f"{name} has rows of lengths {sorted(widths)}; expected equal lengths")
-        Q = fmpq_mat([[_to_fmpq(x, f"{name}[{i}, {j}]") for j, x in enumerate(r)] for i, r in enumerate(rows)])
+        Q = fmpq_mat([[to_fmpq(x, f"{name}[{i}, {j}]") for j, x in enumerate(r)] for i, r in enumerate(rows)])
     if Q.nrows() == 0 or Q.ncols() == 0:
         raise KernelError(f"{name} has shape ({Q.nrows()}, {Q.ncols()}); expected at least one entry")
     return Q
@@ -285,7 +307,7 @@ def is_lyapunov_certificate(M: Any, P: Any, margin: float = 0.0) -> bool:
     if S.nrows() != Q.nrows():
         raise KernelError(f"P has shape ({S.nrows()}, {S.ncols()}); expected ({Q.nrows()}, {Q.nrows()}) like M")
     r = (1 - _check_margin(margin)) ** 2
-    decrease = fmpq(r.numerator, r.denominator) * S - Q.transpose() * S * Q
+    decrease = to_fmpq(r) * S - Q.transpose() * S * Q
     return _is_psd(S, strict=True) and _is_psd(decrease, strict=True)
 
 
@@ -415,8 +437,19 @@ def _float_down(q: Fraction) -> float:
     return f if Fraction(f) <= q else math.nextafter(f, -math.inf)
 
 
-def _arb_endpoints(x: arb) -> tuple[Fraction, Fraction]:
-    """The exact endpoints ``mid -/+ rad`` of a finite ball."""
+def ball_endpoints(x: arb) -> tuple[Fraction, Fraction]:
+    """The exact endpoints ``mid -/+ rad`` of a finite real ball.
+
+    Parameters
+    ----------
+    x : arb
+        A finite real ball.
+
+    Returns
+    -------
+    (Fraction, Fraction)
+        Exact rational lower and upper bounds of every number the ball contains.
+    """
     (m, e), (r, f) = x.mid().man_exp(), x.rad().man_exp()
     mid, rad = Fraction(int(m)) * Fraction(2) ** int(e), Fraction(int(r)) * Fraction(2) ** int(f)
     return mid - rad, mid + rad
@@ -469,7 +502,7 @@ def schur_certificate(
     while True:
         enc = eigenvalue_enclosures(Q, prec=p, name=name)
         with ctx.workprec(p):
-            ends = [_arb_endpoints(abs(e)) for e in enc.eigenvalues]
+            ends = [ball_endpoints(abs(e)) for e in enc.eigenvalues]
         lows, highs = [max(lo, Fraction(0)) for lo, _ in ends], [hi for _, hi in ends]
         certified = all(hi < 1 - m for hi in highs)
         refuted = any(lo > 1 + m for lo in lows)

@@ -23,15 +23,37 @@ and arbitrary bounded inputs term by term (roots keyed exactly by their irreduci
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from flint import acb, acb_mat, arb, ctx, fmpq, fmpq_mat, fmpq_poly
+from flint import acb, acb_mat, arb, ctx, fmpq_mat, fmpq_poly
 
+from .exact import block, column, eye, hstack, submatrix, to_float, to_fmpq, vstack, zeros
 from .kernel import to_fmpq_mat
 
-CONVERGES, BOUNDED, UNBOUNDED, UNDECIDED = "converges to 0", "bounded", "unbounded", "undecided"
+
+class Behaviour(StrEnum):
+    """The long-run behaviour of an output; the values are the strings the JSON carries."""
+
+    CONVERGES = "converges to 0"
+    BOUNDED = "bounded"
+    UNBOUNDED = "unbounded"
+    UNDECIDED = "undecided"
+
+
+#: The behaviours under the names theorems/ imports.
+CONVERGES, BOUNDED, UNBOUNDED, UNDECIDED = Behaviour.CONVERGES, Behaviour.BOUNDED, Behaviour.UNBOUNDED, Behaviour.UNDECIDED
+
+
+class Location(StrEnum):
+    """Where a root lies with respect to the unit circle, as rigorous balls decide it."""
+
+    INSIDE = "inside"
+    ON = "on"
+    OUTSIDE = "outside"
+    UNDECIDED = "undecided"
 
 
 @dataclass(frozen=True)
@@ -42,14 +64,14 @@ class Root:
     modulus_lower: float
     modulus_upper: float
     multiplicity: int
-    location: str  # "inside", "on", "outside", "undecided"
+    location: Location
 
 
 @dataclass(frozen=True)
 class LongRun:
     """The decided behaviour of the output and the roots that decided it."""
 
-    behaviour: str
+    behaviour: Behaviour
     roots: tuple[Root, ...]
     dimension: int
     detail: str
@@ -60,17 +82,13 @@ def _column_basis(cols: fmpq_mat) -> fmpq_mat:
     if cols.ncols() == 0:
         return cols
     rref, rank = cols.transpose().rref()
-    return fmpq_mat([[rref[i, j] for j in range(rref.ncols())] for i in range(rank)]).transpose() if rank else fmpq_mat(cols.nrows(), 0)
-
-
-def _hstack(a: fmpq_mat, b: fmpq_mat) -> fmpq_mat:
-    return fmpq_mat([[a[i, j] for j in range(a.ncols())] + [b[i, j] for j in range(b.ncols())] for i in range(a.nrows())])
+    return submatrix(rref, rows=range(rank)).transpose() if rank else fmpq_mat(cols.nrows(), 0)
 
 
 def _krylov(M: fmpq_mat, start: fmpq_mat) -> fmpq_mat:
     basis = _column_basis(start)
     while True:
-        grown = _column_basis(_hstack(basis, M * basis))
+        grown = _column_basis(hstack([basis, M * basis]))
         if grown.ncols() == basis.ncols():
             return basis
         basis = grown
@@ -82,23 +100,23 @@ def _restrict(M: fmpq_mat, basis: fmpq_mat) -> fmpq_mat:
     return (bt * basis).solve(bt * (M * basis))
 
 
-def _modulus_location(z: acb, factor: fmpq_poly, others: list[acb]) -> tuple[str, float, float]:
+def _modulus_location(z: acb, factor: fmpq_poly, others: list[acb]) -> tuple[Location, float, float]:
     mod = abs(z)
     lo, hi = float(mod.lower()), float(mod.upper())
     if mod < 1:
-        return "inside", lo, hi
+        return Location.INSIDE, lo, hi
     if mod > 1:
-        return "outside", lo, hi
+        return Location.OUTSIDE, lo, hi
     coeffs = factor.coeffs()
     if factor.degree() == 1 and abs(coeffs[0]) == abs(coeffs[1]):
-        return "on", 1.0, 1.0
+        return Location.ON, 1.0, 1.0
     rev = coeffs[::-1]
     self_reciprocal = all(a == b for a, b in zip(coeffs, rev)) or all(a == -b for a, b in zip(coeffs, rev))
     if self_reciprocal:
         mirror = 1 / z.conjugate()
         if not any(mirror.overlaps(w) for w in others):
-            return "on", 1.0, 1.0  # 1/conj(z) is a root in z's own isolating ball: |z| = 1
-    return "undecided", lo, hi
+            return Location.ON, 1.0, 1.0  # 1/conj(z) is a root in z's own isolating ball: |z| = 1
+    return Location.UNDECIDED, lo, hi
 
 
 @dataclass(frozen=True)
@@ -146,13 +164,13 @@ def minimal_roots(Ma: fmpq_mat, Z0: fmpq_mat, Ca: fmpq_mat, prec: int = 200) -> 
     return tuple(m.root for m in modes), dim
 
 
-def classify(roots: tuple[Root, ...]) -> str:
+def classify(roots: tuple[Root, ...]) -> Behaviour:
     """The behaviour the roots imply (see the module docstring)."""
-    if any(r.location == "outside" or (r.location == "on" and r.multiplicity > 1) for r in roots):
+    if any(r.location is Location.OUTSIDE or (r.location is Location.ON and r.multiplicity > 1) for r in roots):
         return UNBOUNDED
-    if any(r.location == "undecided" for r in roots):
+    if any(r.location is Location.UNDECIDED for r in roots):
         return UNDECIDED
-    if any(r.location == "on" for r in roots):
+    if any(r.location is Location.ON for r in roots):
         return BOUNDED
     return CONVERGES
 
@@ -161,42 +179,17 @@ def _exact(X: Any, name: str) -> fmpq_mat:
     return to_fmpq_mat(np.atleast_2d(np.asarray(X, dtype=float)) if not isinstance(X, fmpq_mat) else X, name)
 
 
-def _column(v: Any, name: str) -> fmpq_mat:
-    """A column vector, exact: an ``fmpq_mat`` as it is, anything else through its floats' values."""
-    if isinstance(v, fmpq_mat):
-        return v if v.ncols() == 1 else fmpq_mat([[v[i, j]] for i in range(v.nrows()) for j in range(v.ncols())])
-    return to_fmpq_mat(np.asarray(v, dtype=float).reshape(-1, 1), name)
-
-
 def _augmented(Mx: fmpq_mat, E: Any, W: Any, w0: Any, Cx: fmpq_mat, x0: Any | None) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat]:
     """``[[M, E], [0, W]]``, the initial columns (every ``x(0)`` or the given one, and ``w(0)``), ``[C, 0]``."""
     n = Mx.nrows()
     Wx = None if W is None else _exact(W, "W")
     q = 0 if Wx is None else Wx.nrows()
-    Ma = fmpq_mat(n + q, n + q)
-    for i in range(n):
-        for j in range(n):
-            Ma[i, j] = Mx[i, j]
+    Ma = Mx if not q else block([[Mx, _exact(E, "E")], [zeros(q, n), Wx]])
+    columns = [vstack([eye(n) if x0 is None else column(x0, "x0"), zeros(q, n if x0 is None else 1)])]
     if q:
-        Ex = _exact(E, "E")
-        for i in range(n):
-            for j in range(q):
-                Ma[i, n + j] = Ex[i, j]
-        for i in range(q):
-            for j in range(q):
-                Ma[n + i, n + j] = Wx[i, j]
-    columns = []
-    if x0 is None:
-        columns += [[1 if i == k else 0 for i in range(n)] + [0] * q for k in range(n)]
-    else:
-        xx = _column(x0, "x0")
-        columns.append([xx[i, 0] for i in range(n)] + [0] * q)
-    if q:
-        w = _column(w0, "w0")
-        columns.append([0] * n + [w[i, 0] for i in range(q)])
-    Z0 = fmpq_mat(columns).transpose()
-    Ca = _hstack(Cx, fmpq_mat(Cx.nrows(), q)) if q else Cx
-    return Ma, Z0, Ca
+        columns.append(vstack([zeros(n, 1), column(w0, "w0")]))
+    Ca = hstack([Cx, zeros(Cx.nrows(), q)]) if q else Cx
+    return Ma, hstack(columns), Ca
 
 
 def _describe(roots: tuple[Root, ...]) -> str:
@@ -232,7 +225,7 @@ def sinusoid_response(M: Any, E: Any, C: Any, frequency: float, x0: Any | None =
     """
     Mx, Ex, Cx = _exact(M, "M"), _exact(E, "E"), _exact(C, "C")
     n = Mx.nrows()
-    start = _hstack(fmpq_mat([[1 if i == j else 0 for j in range(n)] for i in range(n)]), Ex) if x0 is None else Ex
+    start = hstack([eye(n), Ex]) if x0 is None else Ex
     roots, dim = minimal_roots(Mx, start, Cx)
     if dim == 0:
         return LongRun(CONVERGES, roots, 0, "the output sees nothing the input or the initial states reach: y = 0")
@@ -240,11 +233,10 @@ def sinusoid_response(M: Any, E: Any, C: Any, frequency: float, x0: Any | None =
     if loop in (UNBOUNDED, UNDECIDED):
         return LongRun(loop, roots, dim, f"the loop's minimal part is {loop}")
     z = np.exp(1j * frequency)
-    Mf, Ef, Cf = (np.array([[float(X[i, j]) for j in range(X.ncols())] for i in range(X.nrows())]) for X in (Mx, Ex, Cx))
+    Mf, Ef, Cf = (to_float(X) for X in (Mx, Ex, Cx))
     gain = float(np.linalg.norm(Cf @ np.linalg.solve(z * np.eye(n) - Mf, Ef), 2))
     behaviour = BOUNDED if gain > 1e-12 * max(1.0, float(np.linalg.norm(Cf, 2) * np.linalg.norm(Ef, 2))) else UNDECIDED
     return LongRun(behaviour, roots, dim, f"loop {loop}; gain at exp(i {frequency:g}) is {gain:.4g} (no resonance)")
-
 
 
 def bibo_response(M: Any, E: Any, C: Any, x0: Any | None = None) -> LongRun:
@@ -257,11 +249,11 @@ def bibo_response(M: Any, E: Any, C: Any, x0: Any | None = None) -> LongRun:
     """
     Mx, Ex, Cx = _exact(M, "M"), _exact(E, "E"), _exact(C, "C")
     n = Mx.nrows()
-    start = _hstack(fmpq_mat([[1 if i == j else 0 for j in range(n)] for i in range(n)]), Ex) if x0 is None else Ex
+    start = hstack([eye(n), Ex]) if x0 is None else Ex
     roots, dim = minimal_roots(Mx, start, Cx)
-    if any(r.location in ("on", "outside") for r in roots):
+    if any(r.location in (Location.ON, Location.OUTSIDE) for r in roots):
         behaviour = UNBOUNDED
-    elif any(r.location == "undecided" for r in roots):
+    elif any(r.location is Location.UNDECIDED for r in roots):
         behaviour = UNDECIDED
     else:
         behaviour = BOUNDED if dim else CONVERGES
@@ -287,13 +279,13 @@ class Sinusoid:
     start: int = 0
 
 
-def _term_ranks(location: str, multiplicity: int) -> tuple[int, int]:
+def _term_ranks(location: Location, multiplicity: int) -> tuple[int, int]:
     """Lowest and highest rank (in :data:`_ORDER`) of ``p(k) mu^k`` with ``deg p = multiplicity - 1``."""
-    if multiplicity == 0 or location == "inside":
+    if multiplicity == 0 or location is Location.INSIDE:
         return 0, 0
-    if location == "outside":
+    if location is Location.OUTSIDE:
         return 2, 2
-    if location == "on":
+    if location is Location.ON:
         return (1, 1) if multiplicity == 1 else (2, 2)
     return 0, 2  # modulus undecided
 
@@ -314,17 +306,13 @@ def _seen(Mx: fmpq_mat, column: fmpq_mat, Cx: fmpq_mat) -> bool:
     return False
 
 
-def _hstack_all(columns: list[fmpq_mat]) -> fmpq_mat:
-    return fmpq_mat([[c[i, 0] for c in columns] for i in range(columns[0].nrows())])
-
-
 def _merged(Mx: fmpq_mat, Cx: fmpq_mat, sinusoids: Any) -> dict[tuple[Fraction, Fraction, int], fmpq_mat]:
     """Sinusoids by (frequency > 0, phase, start), columns summed exactly; those ``y`` never sees dropped."""
     merged: dict[tuple[Fraction, Fraction, int], fmpq_mat] = {}
     for s in sinusoids:
         if s.frequency == 0:
             raise ValueError("a Sinusoid has frequency 0; expected a nonzero frequency (a constant input is an exosystem)")
-        col, w, phi = _column(s.column, "sinusoid column"), Fraction(s.frequency), Fraction(s.phase)
+        col, w, phi = column(s.column, "sinusoid column"), Fraction(s.frequency), Fraction(s.phase)
         if w < 0:  # sin(-w k + phi) = -sin(w k - phi)
             w, phi, col = -w, -phi, -col
         key = (w, phi, int(s.start))
@@ -333,7 +321,7 @@ def _merged(Mx: fmpq_mat, Cx: fmpq_mat, sinusoids: Any) -> dict[tuple[Fraction, 
 
 
 def _unit(angle: Fraction) -> acb:
-    return acb(0, arb(fmpq(angle.numerator, angle.denominator))).exp()
+    return acb(0, arb(to_fmpq(angle))).exp()
 
 
 def _steady_ranks(Mx: fmpq_mat, Cx: fmpq_mat, omega: Fraction, classes: list[tuple[Fraction, fmpq_mat]],
@@ -440,7 +428,7 @@ def superposed_response(
     lo = hi = 0
     merged = _merged(Mx, Cx, sinusoids)
     if merged:
-        free, fdim = _modes(Mx, _hstack_all(list(merged.values())), Cx)
+        free, fdim = _modes(Mx, hstack(list(merged.values())), Cx)
         dim += fdim
         single = next(iter(merged)) if len(merged) == 1 else None
         corner = single is not None and 2 * (single[0] * single[2] + single[1]) == single[0]  # theta = w / 2
@@ -471,14 +459,14 @@ def superposed_response(
         found, ndim = _modes(Mx, _exact(noise, "noise"), Cx)
         dim += ndim
         roots += [m.root for m in found]
-        if any(m.root.location in ("on", "outside") for m in found):
+        if any(m.root.location in (Location.ON, Location.OUTSIDE) for m in found):
             lo, hi = 2, 2  # a growing variance
         elif ndim:
-            undecided = any(m.root.location == "undecided" for m in found)
+            undecided = any(m.root.location is Location.UNDECIDED for m in found)
             lo, hi = max(lo, 1), max(hi, 2 if undecided else 1)
         parts.append(f"bounded input (dimension {ndim}): {_describe(tuple(m.root for m in found)) or 'none'}")
     if every:
-        found, idim = _modes(Mx, fmpq_mat([[1 if i == j else 0 for j in range(n)] for i in range(n)]), Cx)
+        found, idim = _modes(Mx, eye(n), Cx)
         dim += idim
         roots += [m.root for m in found]
         f_lo, f_hi = _ranks(found)

@@ -24,16 +24,13 @@ import numpy as np
 import scipy.linalg as sla
 from flint import acb, acb_mat, arb, ctx, fmpq, fmpq_mat
 
-from .kernel import SCHUR_MARGIN, is_lyapunov_certificate, schur_certificate
-from .spectrum import Mode, interval
-
-
-def _q(x: Fraction) -> fmpq:
-    return fmpq(x.numerator, x.denominator)
+from .exact import block, symmetric_part, to_float, to_fmpq
+from .kernel import SCHUR_MARGIN, ball_endpoints, is_lyapunov_certificate, schur_certificate
+from .spectrum import Mode
 
 
 def _ball(lo: Fraction, hi: Fraction) -> arb:
-    return arb(_q(lo)).union(arb(_q(hi)))
+    return arb(to_fmpq(lo)).union(arb(to_fmpq(hi)))
 
 
 @dataclass(frozen=True)
@@ -61,32 +58,27 @@ class ModeCheck:
 
 
 def _real_form(re: fmpq_mat, im: fmpq_mat) -> fmpq_mat:
-    n = re.nrows()
-    return fmpq_mat(
-        [[re[i, j] for j in range(n)] + [-im[i, j] for j in range(n)] for i in range(n)]
-        + [[im[i, j] for j in range(n)] + [re[i, j] for j in range(n)] for i in range(n)]
-    )
+    """``[[re, -im], [im, re]]``: the real matrix acting as ``re + 1j im`` on ``(x, y)``."""
+    return block([[re, -im], [im, re]])
 
 
 def _rational(M: np.ndarray, bits: int = 40) -> fmpq_mat:
-    return fmpq_mat([[_q(Fraction(float(x)).limit_denominator(2**bits)) for x in row] for row in M])
+    return fmpq_mat([[to_fmpq(Fraction(float(x)).limit_denominator(2**bits)) for x in row] for row in M])
 
 
 def _vertex_lyapunov(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, margin: float) -> bool:
     centre = complex(mode.center) * float(c)
-    Af = np.array([[float(A[i, j]) for j in range(A.ncols())] for i in range(A.nrows())])
-    BKf = np.array([[float(BK[i, j]) for j in range(BK.ncols())] for i in range(BK.nrows())])
-    M = Af - centre * BKf
+    M = to_float(A) - centre * to_float(BK)
     if np.max(np.abs(np.linalg.eigvals(M))) >= 1 - margin:
         return False
     P = sla.solve_discrete_lyapunov(M.conj().T, np.eye(M.shape[0]))  # P - M^H P M = I
     P = (P + P.conj().T) / 2
     Pr, Pi = _rational(P.real), _rational(P.imag)
-    Pr = (Pr + Pr.transpose()) * fmpq(1, 2)
+    Pr = symmetric_part(Pr)
     Pi = (Pi - Pi.transpose()) * fmpq(1, 2)
     RP = _real_form(Pr, Pi)
     for re, im in mode.vertices():
-        sr, si = _q(c * re), _q(c * im)
+        sr, si = to_fmpq(c * re), to_fmpq(c * im)
         RM = _real_form(A - sr * BK, -si * BK)
         if not is_lyapunov_certificate(RM, RP, margin):
             return False
@@ -108,13 +100,13 @@ def mode_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, margin: float
         A radius within ``margin`` of 1 is neither certified nor refuted.
     """
     if mode.exact is not None:
-        cert = schur_certificate(A - _q(c * mode.exact) * BK, margin=margin)
+        cert = schur_certificate(A - to_fmpq(c * mode.exact) * BK, margin=margin)
         return ModeCheck(mode, cert.certified, cert.refuted, cert.radius_lower, cert.radius_upper,
                          f"exact mode, {cert.method}")
     m = Fraction(margin)
     for prec in (53, 106, 212):
         with ctx.workprec(prec):
-            s = acb(_ball(mode.re_lo, mode.re_hi), _ball(mode.im_lo, mode.im_hi)) * arb(_q(c))
+            s = acb(_ball(mode.re_lo, mode.re_hi), _ball(mode.im_lo, mode.im_hi)) * arb(to_fmpq(c))
             M = acb_mat(A) - s * acb_mat(BK)
             try:
                 eig = M.eig()  # simple eigenvalues only: flint's multiple mode is unreliable
@@ -122,7 +114,7 @@ def mode_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, margin: float
                 break  # repeated eigenvalues: no precision helps; use the vertex certificate
             if not all(e.is_finite() for e in eig):
                 continue
-            bounds = [interval(abs(e)) for e in eig]
+            bounds = [ball_endpoints(abs(e)) for e in eig]
             lower = max(lo for lo, _ in bounds)
             upper = max(hi for _, hi in bounds)
             certified, refuted = upper < 1 - m, lower > 1 + m

@@ -32,11 +32,12 @@ from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
-from flint import fmpq, fmpq_mat
+from flint import fmpq_mat
 
 from sim import Design
 
 from .dare import RiccatiSolution
+from .exact import eye, fraction, symmetric_part, to_float, to_fmpq
 from .kernel import (
     KernelError,
     is_positive_definite_exact,
@@ -45,33 +46,13 @@ from .kernel import (
     to_fmpq_mat,
 )
 from .spectrum import LaplacianModes, Mode
+from .systems import design_values
 from .verdict import Status, Verdict
 
 #: Largest relative widening of a rigorous bracket around a float estimate before giving up.
 MAX_BRACKET_WIDTH = 1e3
 #: Multiples of the residual of ``P`` tried as the half-width ``t`` of the DARE bracket.
 BRACKET_FACTORS = (2, 8, 64, 1024)
-
-
-def _q(x: Fraction | int) -> fmpq:
-    x = Fraction(x)
-    return fmpq(x.numerator, x.denominator)
-
-
-def _frac(x: Any) -> Fraction:
-    return Fraction(int(x.p), int(x.q))
-
-
-def _floats(X: fmpq_mat) -> np.ndarray:
-    return np.array([[float(_frac(X[i, j])) for j in range(X.ncols())] for i in range(X.nrows())], dtype=float)
-
-
-def _sym(X: fmpq_mat) -> fmpq_mat:
-    return (X + X.transpose()) * fmpq(1, 2)
-
-
-def _eye(n: int) -> fmpq_mat:
-    return fmpq_mat([[int(i == j) for j in range(n)] for i in range(n)])
 
 
 def _sqrt_up(x: Fraction) -> Fraction:
@@ -84,7 +65,7 @@ def _sqrt_up(x: Fraction) -> Fraction:
 
 def _frobenius_up(X: fmpq_mat) -> Fraction:
     """An exact rational upper bound of the Frobenius norm (hence of the spectral norm)."""
-    return _sqrt_up(sum((_frac(X[i, j]) ** 2 for i in range(X.nrows()) for j in range(X.ncols())), Fraction(0)))
+    return _sqrt_up(sum((fraction(X[i, j]) ** 2 for i in range(X.nrows()) for j in range(X.ncols())), Fraction(0)))
 
 
 def _pd(X: fmpq_mat, name: str) -> bool:
@@ -101,7 +82,7 @@ def _psd(X: fmpq_mat, name: str) -> bool:
 def _pencil_estimate(M: fmpq_mat, W: fmpq_mat) -> float | None:
     """Float estimate of ``lambda_max(W^-1 M)`` for symmetric ``M`` and ``W > 0``."""
     try:
-        vals = sla.eigh(_floats(M), _floats(W), eigvals_only=True)
+        vals = sla.eigh(to_float(M), to_float(W), eigvals_only=True)
     except (np.linalg.LinAlgError, ValueError):
         return None
     return float(np.max(vals)) if np.all(np.isfinite(vals)) else None
@@ -110,18 +91,18 @@ def _pencil_estimate(M: fmpq_mat, W: fmpq_mat) -> float | None:
 def _upper_bound(M: fmpq_mat, W: fmpq_mat, estimate: float, name: str) -> Fraction | None:
     """A rational ``hi`` with ``hi W - M > 0`` exactly (so ``lambda_max(W^-1 M) < hi`` when
     ``W > 0``), moved outward from the float estimate; None if none is found."""
-    Wf = _floats(W)
+    Wf = to_float(W)
     try:
         w_min = float(np.min(np.linalg.eigvalsh((Wf + Wf.T) / 2)))
     except np.linalg.LinAlgError:
         return None
     if not w_min > 0:
         return None
-    scale = max(abs(estimate), float(np.linalg.norm(_floats(M))) / w_min, 1e-300)
+    scale = max(abs(estimate), float(np.linalg.norm(to_float(M))) / w_min, 1e-300)
     width = 1e-12
     while width <= MAX_BRACKET_WIDTH:
         hi = Fraction(estimate + width * scale)
-        if _pd(_q(hi) * W - M, name):
+        if _pd(to_fmpq(hi) * W - M, name):
             return hi
         width *= 10
     return None
@@ -135,7 +116,7 @@ def _lower_bound(M: fmpq_mat, W: fmpq_mat, estimate: float, name: str) -> Fracti
         lo = Fraction(max(estimate - width * abs(estimate), 0.0))
         if lo == 0:
             return Fraction(0)
-        if not _psd(_q(lo) * W - M, name):
+        if not _psd(to_fmpq(lo) * W - M, name):
             return lo
         width *= 10
     return Fraction(0)
@@ -176,7 +157,7 @@ def _riccati_parts(A: fmpq_mat, B: fmpq_mat, Q: fmpq_mat, R: fmpq_mat, X: fmpq_m
         return None
     BtXA = B.transpose() * X * A
     K = rbar.solve(BtXA)
-    res = _sym(A.transpose() * X * A - X - BtXA.transpose() * K + Q)
+    res = symmetric_part(A.transpose() * X * A - X - BtXA.transpose() * K + Q)
     return res, A - B * K
 
 
@@ -189,7 +170,7 @@ def riccati_bracket(A: Any, B: Any, Q: Any, R: Any, P: Any) -> RiccatiBracket | 
     ``P*`` exists once some ``A - BK`` is Schur and is the unique stabilizing solution.
     """
     Ax, Bx, Qx, Rx = (to_fmpq_mat(X, name) for X, name in ((A, "A"), (B, "B"), (Q, "Q1"), (R, "R1")))
-    Px = _sym(to_fmpq_mat(P, "P1"))
+    Px = symmetric_part(to_fmpq_mat(P, "P1"))
     if not (Qx.transpose() == Qx and Rx.transpose() == Rx and _pd(Qx, "Q1") and _pd(Rx, "R1")):
         return None
     parts = _riccati_parts(Ax, Bx, Qx, Rx, Px)
@@ -198,19 +179,19 @@ def riccati_bracket(A: Any, B: Any, Q: Any, R: Any, P: Any) -> RiccatiBracket | 
     res, Ac = parts
     n = Ax.nrows()
     try:
-        acf = _floats(Ac)
+        acf = to_float(Ac)
         Hf = sla.solve_discrete_lyapunov(acf.T, np.eye(n))
     except (np.linalg.LinAlgError, ValueError):
         return None
     if not np.all(np.isfinite(Hf)):
         return None
-    Hx = _sym(to_fmpq_mat((Hf + Hf.T) / 2, "H"))
-    rho = float(np.max(np.abs(np.linalg.eigvalsh(_floats(res)))))
+    Hx = symmetric_part(to_fmpq_mat((Hf + Hf.T) / 2, "H"))
+    rho = float(np.max(np.abs(np.linalg.eigvalsh(to_float(res)))))
     candidates = [Fraction(0)] if all(res[i, j] == 0 for i in range(n) for j in range(n)) else []
     candidates += [Fraction(rho) * k for k in BRACKET_FACTORS if rho > 0]
     for t in candidates:
-        hi = _riccati_parts(Ax, Bx, Qx, Rx, Px + _q(t) * Hx)
-        lo = _riccati_parts(Ax, Bx, Qx, Rx, Px - _q(t) * Hx)
+        hi = _riccati_parts(Ax, Bx, Qx, Rx, Px + to_fmpq(t) * Hx)
+        lo = _riccati_parts(Ax, Bx, Qx, Rx, Px - to_fmpq(t) * Hx)
         if hi is None or lo is None:
             continue
         if (_psd(-hi[0], "-res(P + tH)") and _psd(lo[0], "res(P - tH)")
@@ -288,7 +269,7 @@ def guaranteed_disk(sol: RiccatiSolution, Q: Any, R: Any, B: Any, A: Any = None,
     """
     Bx, Qx, Rx = to_fmpq_mat(B, "B"), to_fmpq_mat(Q, "Q1"), to_fmpq_mat(R, "R1")
     Pf, Kf = np.asarray(sol.P, dtype=float), np.asarray(sol.K, dtype=float)
-    Qf, Rf, Bf = _floats(Qx), _floats(Rx), _floats(Bx)
+    Qf, Rf, Bf = to_float(Qx), to_float(Rx), to_float(Bx)
     Mf = Kf.T @ (Rf + Bf.T @ Pf @ Bf) @ Kf
     try:
         mu = float(np.max(sla.eigh((Mf + Mf.T) / 2, Qf, eigvals_only=True)))
@@ -305,9 +286,9 @@ def guaranteed_disk(sol: RiccatiSolution, Q: Any, R: Any, B: Any, A: Any = None,
         notes.append("the exact DARE solution could not be bracketed around scipy's P (or Q1, R1 are not exactly "
                      "symmetric positive definite)")
     else:
-        P, H, t = bracket.P, bracket.H, _q(bracket.t)
-        MP = _sym(Ax.transpose() * P * Ax - P + Qx)
-        G = t * _sym(Ax.transpose() * H * Ax + H)
+        P, H, t = bracket.P, bracket.H, to_fmpq(bracket.t)
+        MP = symmetric_part(Ax.transpose() * P * Ax - P + Qx)
+        G = t * symmetric_part(Ax.transpose() * H * Ax + H)
         est = _pencil_estimate(MP, Qx)
         if est is not None:
             mu_hi = _upper_bound(MP + G, Qx, est, "mu Q1 - (A^T P A - P + Q1 + G)")
@@ -320,13 +301,13 @@ def guaranteed_disk(sol: RiccatiSolution, Q: Any, R: Any, B: Any, A: Any = None,
                          f"[{float(mu_lo):.12g}, {float(mu_hi):.12g}]")
     design_hi = e = None
     Kx = to_fmpq_mat(sol.K if K is None else K, "K")
-    Px = _sym(to_fmpq_mat(sol.P, "P1"))
+    Px = symmetric_part(to_fmpq_mat(sol.P, "P1"))
     rbar = Rx + Bx.transpose() * Px * Bx
-    MK = _sym(Kx.transpose() * rbar * Kx)
-    D = _sym(Ax.transpose() * Px * Ax - Px + Qx - MK)
+    MK = symmetric_part(Kx.transpose() * rbar * Kx)
+    D = symmetric_part(Ax.transpose() * Px * Ax - Px + Qx - MK)
     G = Bx.transpose() * Px * Ax - rbar * Kx
     e = _frobenius_up(D) + 2 * Fraction(s_max) * _frobenius_up(Kx.transpose() * G)
-    W = Qx - _q(e) * _eye(Qx.nrows())
+    W = Qx - to_fmpq(e) * eye(Qx.nrows())
     if _pd(Px, "P1") and _pd(W, "Q1 - e I"):
         est = _pencil_estimate(MK, W)
         if est is not None:
@@ -423,7 +404,8 @@ def sync_region_verdict(design: Design, spectrum: LaplacianModes, sol: RiccatiSo
     The exact region's admissible ``c`` intervals are numerical evidence either way.
     """
     A, BK = design.model.A, design.BK
-    c = design.c_exact if design.c_exact is not None else Fraction(design.c)
+    values = design_values(design)
+    c = values.c
     lambdas = [m.center for m in spectrum.modes]
     intervals = admissible_c(A, BK, lambdas)
     evidence: dict[str, Any] = {
@@ -440,15 +422,8 @@ def sync_region_verdict(design: Design, spectrum: LaplacianModes, sol: RiccatiSo
             "the exact region's admissible c intervals are in the evidence.",
             evidence, cases=len(lambdas),
         )
-    model, dare = design.model, design.dare
-    exact = {
-        "A": model.A_exact if model.A_exact is not None else model.A,
-        "B": model.B_exact if model.B_exact is not None else model.B,
-        "Q": dare.Q_exact if dare.Q_exact is not None else dare.Q,
-        "R": dare.R_exact if dare.R_exact is not None else dare.R,
-    }
     s_max = max((_box_modulus_bound(m, c) for m in spectrum.modes), default=Fraction(0))
-    disk = guaranteed_disk(sol, exact["Q"], exact["R"], exact["B"], exact["A"], K=design.K, s_max=s_max)
+    disk = guaranteed_disk(sol, values.Q, values.R, values.B, values.A, K=design.K, s_max=s_max)
     inside, outside = [], []
     for mode in spectrum.modes:
         near, far = _box_distance_bounds(mode, c)

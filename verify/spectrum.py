@@ -12,37 +12,30 @@ entries (weights as written: a decimal weight is the rational it spells, kept by
 :attr:`sim.Digraph.exact_weights`; any other weight is the binary value of its float); a block larger than
 :data:`MAX_BALL_BLOCK` agents by one box over its Gershgorin discs. The zero eigenvalue is proved simple when no enclosure of a
 remaining eigenvalue contains 0.
+
+:func:`nonzero_eigenvalues` gives the same eigenvalues as floats, for floating-point uses:
+the zero is removed by the exact deflation, never by a threshold.
 """
 
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterator
 from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from flint import arb, fmpq, fmpq_mat
+from flint import fmpq_mat
 
 from sim import Digraph
 
-from .kernel import eigenvalue_enclosures
+from .exact import to_float
+from .kernel import ball_endpoints, eigenvalue_enclosures, to_fmpq
 
 #: Blocks larger than this are enclosed by scaled Gershgorin discs instead of balls.
 MAX_BALL_BLOCK = 60
-
-
-def _exact(x: arb) -> Fraction:
-    man, exp = x.man_exp()
-    man, exp = int(man), int(exp)
-    return Fraction(man * 2**exp) if exp >= 0 else Fraction(man, 2**-exp)
-
-
-def interval(x: arb) -> tuple[Fraction, Fraction]:
-    """Exact rational lower and upper bounds of a real ball: ``mid -+ rad`` exactly."""
-    mid, rad = _exact(x.mid()), _exact(x.rad())
-    return mid - rad, mid + rad
 
 
 @dataclass(frozen=True)
@@ -141,11 +134,19 @@ def exact_normalized_laplacian(graph: Digraph) -> fmpq_mat:
 
 
 def _dense(rows: list[dict[int, Fraction]]) -> fmpq_mat:
-    r = len(rows)
-    return fmpq_mat([[fmpq(row[j].numerator, row[j].denominator) if j in row else fmpq(0) for j in range(r)] for row in rows])
+    out = fmpq_mat(len(rows), len(rows))
+    for i, row in enumerate(rows):
+        for j, x in row.items():
+            out[i, j] = to_fmpq(x)
+    return out
 
 
-def _deflate(block: fmpq_mat) -> fmpq_mat:
+def deflated(block: fmpq_mat) -> fmpq_mat:
+    """``Ltilde = L[1:, 1:] - 1 L[0, 1:]`` for a square ``L`` with ``L 1 = 0``, exactly.
+
+    With ``T = [1 | e_2 .. e_r]``, ``T^-1 L T = [[0, l^T], [0, Ltilde]]``: the eigenvalues of
+    ``Ltilde`` are those of ``L`` with one zero removed.
+    """
     r = block.nrows()
     return fmpq_mat([[block[i, j] - block[0, j] for j in range(1, r)] for i in range(1, r)])
 
@@ -181,10 +182,22 @@ def _ball_modes(block: fmpq_mat, agents: tuple[int, ...]) -> tuple[list[Mode], s
     enc = eigenvalue_enclosures(block)
     boxes: Counter[tuple[Fraction, ...]] = Counter()
     for e in enc.eigenvalues:
-        re_lo, re_hi = interval(e.real)
-        im_lo, im_hi = interval(e.imag)
+        re_lo, re_hi = ball_endpoints(e.real)
+        im_lo, im_hi = ball_endpoints(e.imag)
         boxes[(re_lo, re_hi, im_lo, im_hi)] += 1
     return [Mode(*box, count, None, agents) for box, count in boxes.items()], enc.method
+
+
+def _blocks(graph: Digraph) -> Iterator[tuple[tuple[int, ...], list[dict[int, Fraction]], bool]]:
+    """``(agents, exact rows, is_root)`` of every strongly connected component, the root's
+    one-agent block (the zero eigenvalue alone) left out."""
+    count, labels = graph.components
+    root = graph.source_components[0]
+    for comp in range(count):
+        agents = np.flatnonzero(labels == comp)
+        if agents.size == 1 and comp == root:
+            continue  # the zero eigenvalue
+        yield tuple(int(a) for a in agents), exact_rows(graph, agents), comp == root
 
 
 def laplacian_modes(graph: Digraph) -> LaplacianModes:
@@ -196,32 +209,62 @@ def laplacian_modes(graph: Digraph) -> LaplacianModes:
         A graph with a spanning tree (Assumption 1).
     """
     graph.require_spanning_tree()
-    count, labels = graph.components
-    root = graph.source_components[0]
     exact_values: Counter[Fraction] = Counter()
     exact_agents: dict[Fraction, list[int]] = {}
     modes: list[Mode] = []
     methods = set()
-    for comp in range(count):
-        agents = np.flatnonzero(labels == comp)
-        if agents.size == 1:
-            if comp == root:
-                continue  # the zero eigenvalue
-            value = exact_rows(graph, agents)[0][0]
+    for who, rows, root in _blocks(graph):
+        if len(who) == 1:
+            value = rows[0][0]
             exact_values[value] += 1
-            exact_agents.setdefault(value, []).append(int(agents[0]))
+            exact_agents.setdefault(value, []).append(who[0])
             methods.add("exact one-agent blocks")
             continue
-        rows = exact_rows(graph, agents)
-        who = tuple(int(a) for a in agents)
         if len(rows) <= MAX_BALL_BLOCK:
             block = _dense(rows)
-            found, method = _ball_modes(_deflate(block) if comp == root else block, who)
+            found, method = _ball_modes(deflated(block) if root else block, who)
         else:
-            found, method = _scaled_gershgorin(rows, who, comp == root), "scaled Gershgorin discs"
+            found, method = _scaled_gershgorin(rows, who, root), "scaled Gershgorin discs"
         methods.add(method)
         modes.extend(found)
     for value, k in sorted(exact_values.items()):
         modes.append(Mode(value, value, Fraction(0), Fraction(0), k, value, tuple(exact_agents[value])))
     zero_simple = not any(m.contains_zero() for m in modes)
-    return LaplacianModes(tuple(modes), zero_simple, " + ".join(sorted(methods)) or "none (one agent)", count)
+    return LaplacianModes(tuple(modes), zero_simple, " + ".join(sorted(methods)) or "none (one agent)",
+                          graph.components[0])
+
+
+def nonzero_eigenvalues(graph: Digraph) -> np.ndarray:
+    """The ``N - 1`` eigenvalues of ``Lhat`` other than its simple zero, as complex floats.
+
+    Which eigenvalue is the zero is decided exactly, never by a threshold on a float: it is
+    the root block's, removed by the exact deflation of the module docstring. The others
+    are, block by block, the exact value of a one-agent block, the midpoints of the rigorous
+    balls of :func:`verify.kernel.eigenvalue_enclosures` on the block's exact entries, or,
+    for a block of more than :data:`MAX_BALL_BLOCK` agents, floating-point eigenvalues of
+    its exact entries. These are estimates for floating-point uses (printed values,
+    numerical scans); :func:`laplacian_modes` encloses the same eigenvalues rigorously.
+
+    Parameters
+    ----------
+    graph : Digraph
+        A graph with a spanning tree (Assumption 1).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``N - 1`` complex values, counted with multiplicity, block by block.
+    """
+    graph.require_spanning_tree()
+    values: list[complex] = []
+    for who, rows, root in _blocks(graph):
+        if len(who) == 1:
+            values.append(complex(rows[0][0]))
+            continue
+        block = _dense(rows)
+        block = deflated(block) if root else block
+        if len(rows) <= MAX_BALL_BLOCK:
+            values += [complex(e) for e in eigenvalue_enclosures(block).eigenvalues]
+        else:
+            values += list(np.linalg.eigvals(to_float(block)))
+    return np.array(values, dtype=complex)

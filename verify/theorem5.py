@@ -38,14 +38,15 @@ from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
-from flint import fmpq, fmpq_mat
+from flint import fmpq_mat
 
 from sim import CaseError, Design
 
+from .exact import block_diagonal, eye, kron, submatrix, symmetric_part, to_float, to_fmpq
 from .kernel import is_positive_definite_exact, is_positive_semidefinite_exact, to_fmpq_mat
-from .loop import eye_like, exact_loop_values, exact_resilient_loop, fraction_array, zeros_like
 from .region import Interval
 from .spectrum import LaplacianModes, exact_normalized_laplacian, laplacian_modes
+from .systems import design_values, resilient_loop
 from .verdict import Status, Verdict
 
 Bounds = tuple[Fraction, Fraction]
@@ -87,19 +88,6 @@ def _and(a: bool | None, b: bool | None) -> bool | None:
     return None
 
 
-def _q(x: Fraction) -> fmpq:
-    return fmpq(x.numerator, x.denominator)
-
-
-def _floats(X: fmpq_mat) -> np.ndarray:
-    return np.array([[float(Fraction(int(X[i, j].p), int(X[i, j].q))) for j in range(X.ncols())]
-                     for i in range(X.nrows())], dtype=float)
-
-
-def _sym(X: fmpq_mat) -> fmpq_mat:
-    return (X + X.transpose()) * fmpq(1, 2)
-
-
 def lambda_min_bounds(T: fmpq_mat, W: fmpq_mat, name: str = "T") -> Bounds | None:
     """Proved ``lo <= lambda_min(W^-1 T) <= hi`` for symmetric ``T`` and ``W > 0`` (exact).
 
@@ -112,7 +100,7 @@ def lambda_min_bounds(T: fmpq_mat, W: fmpq_mat, name: str = "T") -> Bounds | Non
         return None
     if T.det() == 0 and is_positive_semidefinite_exact(T, name):
         return (Fraction(0), Fraction(0))
-    Tf, Wf = _floats(T), _floats(W)
+    Tf, Wf = to_float(T), to_float(W)
     try:
         est = float(np.min(sla.eigh(Tf, Wf, eigvals_only=True)))
         w_min = float(np.min(np.linalg.eigvalsh(Wf)))
@@ -124,11 +112,11 @@ def lambda_min_bounds(T: fmpq_mat, W: fmpq_mat, name: str = "T") -> Bounds | Non
     while width <= 1e3 and (lo is None or hi is None):
         if lo is None:
             cand = Fraction(est - width * scale)
-            if is_positive_semidefinite_exact(T - _q(cand) * W, f"{name} - t W"):
+            if is_positive_semidefinite_exact(T - to_fmpq(cand) * W, f"{name} - t W"):
                 lo = cand
         if hi is None:
             cand = Fraction(est + width * scale)
-            if not is_positive_semidefinite_exact(T - _q(cand) * W, f"{name} - t W"):
+            if not is_positive_semidefinite_exact(T - to_fmpq(cand) * W, f"{name} - t W"):
                 hi = cand
         width *= 10
     return None if lo is None or hi is None else (lo, hi)
@@ -170,18 +158,13 @@ class _Exact:
 
 def _exact_terms(design: Design, n_eigenvalues: int) -> _Exact:
     """The rigorous ingredients of every reading (see the module docstring)."""
-    model, dare, comp = design.model, design.dare, design.compensator
-    c = design.c_exact if design.c_exact is not None else Fraction(design.c)
-    theta = comp.theta_exact if comp.theta_exact is not None else Fraction(comp.theta)
-    B = to_fmpq_mat(model.B_exact if model.B_exact is not None else model.B, "B")
-    Q = to_fmpq_mat(dare.Q_exact if dare.Q_exact is not None else dare.Q, "Q1")
-    R = to_fmpq_mat(dare.R_exact if dare.R_exact is not None else dare.R, "R1")
-    P = _sym(to_fmpq_mat(dare.P, "P1"))
-    K = to_fmpq_mat(design.K_exact if design.K_exact is not None else design.K, "K")
+    values = design_values(design)
+    B, K, Q, R, c, theta = values.B, values.K, values.Q, values.R, values.c, values.theta
+    P = symmetric_part(to_fmpq_mat(design.dare.P, "P1"))
     notes = []
-    S = _sym(B.transpose() * P * B)
-    BK = B * K
-    T = _sym(BK.transpose() * P * BK)
+    S = symmetric_part(B.transpose() * P * B)
+    BK = values.BK
+    T = symmetric_part(BK.transpose() * P * BK)
     sym = Q.transpose() == Q and R.transpose() == R
     lam_t = lambda_min_bounds(T, Q, "T") if sym else None
     lam_b = lambda_min_bounds(S, R + S, "B^T P1 B") if sym else None
@@ -234,7 +217,8 @@ def theorem5_readings(design: Design, lhat_eigenvalues: np.ndarray, admissible: 
         eigenvalues are ``lhat_eigenvalues`` (a leader's augmented graph for the pinned
         Laplacian); otherwise the rigorous decisions stay None.
     lhat_eigenvalues : numpy.ndarray
-        The nonzero eigenvalues of the (pinned) Laplacian (floats, for the printed values).
+        The nonzero eigenvalues of the (pinned) Laplacian, floats for the printed values:
+        :func:`verify.spectrum.nonzero_eigenvalues` of the graph (the zero removed exactly).
     admissible : tuple of Interval
         The ``c`` for which every ``A - c lambda_i BK`` is Schur (Lemma 3's condition).
     """
@@ -299,58 +283,52 @@ class LyapunovD16:
     lhat_source: str = ""
 
 
-def _exact_lhat(design: Design, lhat: Any) -> tuple[np.ndarray, str]:
-    """``lhat`` exactly: as given when exact, else from the graph's weights when it is the
-    graph's Lhat (or, on a leader's augmented graph, its followers' block) to within
-    rounding, else the binary values of the floats given."""
-    if isinstance(lhat, fmpq_mat) or (isinstance(lhat, np.ndarray) and lhat.dtype == object):
-        return fraction_array(lhat, "lhat"), "exact, as given"
-    lf = np.asarray(lhat, dtype=float)
+def _exact_lhat(design: Design, lhat: Any) -> tuple[fmpq_mat, str]:
+    """``lhat`` exactly, and where it came from: the graph's Lhat from its weights as written
+    (or, on a leader's augmented graph, its followers' block) when ``lhat`` is that matrix
+    (exactly, for an exact ``lhat``; to within rounding, for a float one), else ``lhat`` as
+    given (exact), else the binary values of the floats given."""
+    exact = isinstance(lhat, fmpq_mat) or (isinstance(lhat, np.ndarray) and lhat.dtype == object)
+    given = to_fmpq_mat(lhat, "lhat") if exact else None
+    lf = to_float(given) if exact else np.asarray(lhat, dtype=float)
     N, g = lf.shape[0], design.graph
-    if g.n in (N, N + 1):
-        full = exact_normalized_laplacian(g)
+    if g.n in (N, N + 1) and lf.shape == (N, N):
         off = g.n - N
-        cand = fmpq_mat([[full[i, j] for j in range(off, g.n)] for i in range(off, g.n)])
-        cf = _floats(cand)
-        if cf.shape == lf.shape and np.allclose(cf, lf, rtol=0, atol=1e-12 * max(1.0, float(np.abs(lf).max()))):
+        cand = submatrix(exact_normalized_laplacian(g), range(off, g.n), range(off, g.n))
+        if (cand == given if exact else
+                np.allclose(to_float(cand), lf, rtol=0, atol=1e-12 * max(1.0, float(np.abs(lf).max())))):
             what = "the graph's" if off == 0 else "the followers' block of the augmented graph's"
-            return fraction_array(cand, "lhat"), f"exact: {what} Lhat from the edge weights as written"
-    return fraction_array(lf, "lhat"), "the binary values of the float Lhat given"
+            return cand, f"exact: {what} Lhat from the edge weights as written"
+    if exact:
+        return given, "exact, as given"
+    return to_fmpq_mat(lf, "lhat"), "the binary values of the float Lhat given"
 
 
 def lyapunov_d16(design: Design, lhat: Any) -> LyapunovD16:
-    """Evaluate (d16) exactly on the loop ``z+ = M z`` of :func:`verify.loop.exact_resilient_loop`.
+    """Evaluate (d16) exactly on the attack-free loop ``z+ = M z`` of :func:`verify.systems.resilient_loop`.
 
-    ``lhat`` is a float Lhat (then its exact counterpart is taken from the design's graph
-    when they match, see :class:`LyapunovD16`) or an exact one.
+    ``lhat`` is the loop's Laplacian, exact or in floats (then its exact counterpart is
+    taken from the design's graph when they match, see :class:`LyapunovD16`).
     """
     if design.dare is None or design.compensator is None:
         raise ValueError("(d16) needs a DARE design (Q, R) and a compensator")
     Lx, source = _exact_lhat(design, lhat)
-    A, B, K, c, theta = exact_loop_values(design)
-    dare = design.dare
-    P = fraction_array(dare.P, "P1")
-    P = (P + P.T) / 2
-    R = fraction_array(dare.R_exact if dare.R_exact is not None else dare.R, "R1")
-    N, n, m = Lx.shape[0], P.shape[0], R.shape[0]
-    q2 = c * Lx
-    q2_sym = (q2 + q2.T) / 2
-    rbar = R + B.T @ P @ B
-    rbar = (rbar + rbar.T) / 2
-    W = np.block([
-        [np.kron(q2_sym, P), zeros_like(N * n, N * m, A)],
-        [zeros_like(N * m, N * n, A), np.kron(eye_like(N, A), rbar) / theta**2],
-    ])
-    M = exact_resilient_loop(design, Lx).M
-    drop = W - M.T @ W @ M
-    Wq, Dq, Q2 = to_fmpq_mat(W, "V"), to_fmpq_mat(drop, "V - V(M .)"), to_fmpq_mat(q2, "Q2")
-    symmetric = Q2.transpose() == Q2
+    values = design_values(design)
+    P = symmetric_part(to_fmpq_mat(design.dare.P, "P1"))
+    N = Lx.nrows()
+    q2 = to_fmpq(values.c) * Lx
+    rbar = symmetric_part(values.R + values.B.transpose() * P * values.B)
+    theta = to_fmpq(values.theta)
+    W = block_diagonal([kron(symmetric_part(q2), P), kron(eye(N), rbar) / (theta * theta)])
+    M = resilient_loop(design, Lx).M
+    drop = W - M.transpose() * W * M
+    symmetric = q2.transpose() == q2
     return LyapunovD16(
         q2_symmetric=symmetric,
-        q2_positive_definite=symmetric and is_positive_definite_exact(Q2, "Q2"),
-        v_positive_definite=is_positive_definite_exact(Wq, "V"),
-        v_nonincreasing=is_positive_semidefinite_exact(Dq, "V - V(M .)"),
-        v_decreasing=is_positive_definite_exact(Dq, "V - V(M .)"),
+        q2_positive_definite=symmetric and is_positive_definite_exact(q2, "Q2"),
+        v_positive_definite=is_positive_definite_exact(W, "V"),
+        v_nonincreasing=is_positive_semidefinite_exact(drop, "V - V(M .)"),
+        v_decreasing=is_positive_definite_exact(drop, "V - V(M .)"),
         lhat_source=source,
     )
 
@@ -360,7 +338,7 @@ def _word(x: bool | None) -> str | None:
 
 
 def theorem5_verdict(
-    design: Design, lhat_eigenvalues: np.ndarray, admissible: tuple[Interval, ...], lhat: np.ndarray | None = None
+    design: Design, lhat_eigenvalues: np.ndarray, admissible: tuple[Interval, ...], lhat: Any = None
 ) -> Verdict:
     """The ``theorem-5-conditions`` check.
 
@@ -371,7 +349,7 @@ def theorem5_verdict(
     ``theta`` meet the ranges under every reading, ``refuted`` when under none. When the
     rigorous decisions leave a reading open: ``holds`` if the floats say every reading is
     met (not a proof), ``inconclusive`` otherwise, also when the readings disagree.
-    With ``lhat`` (the loop's Laplacian), the evidence also says whether the Lyapunov
+    With ``lhat`` (the loop's Laplacian, exact or in floats), the evidence also says whether the Lyapunov
     function (d16) is positive definite and decreasing on this design (:func:`lyapunov_d16`).
     """
     readings = theorem5_readings(design, lhat_eigenvalues, admissible)

@@ -5,6 +5,10 @@ is one of five values (DESIGN.md, "Verdicts"), together with the evidence that
 decided it, the number of cases tried, a counterexample when one was found, and
 the tolerance the decision used. :func:`combine_statuses` folds per-case
 statuses into one.
+
+Named groups of statuses, in cvxpy's ``SOLUTION_PRESENT`` style, say what a test of a
+status means (:data:`RIGOROUS`, :data:`PASSED`, :data:`DECIDED`, :data:`NOT_PASSED`,
+:data:`PROVED_OR_VACUOUS`), and :class:`DecidedBy` names the trust base a decision rests on.
 """
 
 from __future__ import annotations
@@ -21,7 +25,19 @@ from typing import Any
 import numpy as np
 from flint import fmpq, fmpz
 
-__all__ = ["Status", "Tolerance", "Verdict", "combine_statuses", "to_jsonable"]
+__all__ = [
+    "DECIDED",
+    "NOT_PASSED",
+    "PASSED",
+    "PROVED_OR_VACUOUS",
+    "RIGOROUS",
+    "DecidedBy",
+    "Status",
+    "Tolerance",
+    "Verdict",
+    "combine_statuses",
+    "to_jsonable",
+]
 
 
 class Status(enum.Enum):
@@ -32,6 +48,52 @@ class Status(enum.Enum):
     REFUTED = "refuted"
     VACUOUS = "vacuous"
     INCONCLUSIVE = "inconclusive"
+
+
+RIGOROUS = frozenset({Status.PROVED, Status.REFUTED})
+"""The statuses only a rigorous certificate gives (exact or ball arithmetic, checked by the
+kernel): a solver, a float computation or a search that found nothing never does."""
+
+PASSED = frozenset({Status.PROVED, Status.HOLDS})
+"""The conclusion passed: rigorously (``proved``) or on every case tried (``holds``)."""
+
+NOT_PASSED = frozenset(Status) - PASSED
+"""Not shown to pass: refuted, vacuous (nothing to say here) or inconclusive."""
+
+DECIDED = frozenset(Status) - {Status.INCONCLUSIVE}
+"""Every status that settles the question on the cases tried (all but ``inconclusive``)."""
+
+PROVED_OR_VACUOUS = frozenset({Status.PROVED, Status.VACUOUS})
+"""The parts of one instance that together make it ``proved`` (:func:`combine_statuses`):
+each part proved, or vacuous (its hypotheses cannot hold, so it asks nothing)."""
+
+
+class DecidedBy(enum.StrEnum):
+    """The trust base of a decision: what a claim's or check's status rests on.
+
+    The values are the texts the reports print (``decided_by``). :attr:`rigorous` says
+    whether the base can carry ``proved`` or ``refuted`` (:data:`RIGOROUS`).
+    """
+
+    EXACT = "exact"
+    """Exact rational arithmetic (flint ``fmpq_mat``, Python ``Fraction``)."""
+    SYMBOLIC = "symbolic (sympy, exact)"
+    """Exact symbolic algebra over a family of instances (sympy)."""
+    BALL_ARITHMETIC = "ball arithmetic"
+    """Interval/ball arithmetic whose balls enclose every rounding error (flint ``arb``, ``acb``)."""
+    SOLVER_CERTIFICATE = "kernel-checked solver certificate"
+    """A solver's proposal (cvxpy + Clarabel, scipy) that the kernel re-checked exactly."""
+    LINEAR_STRUCTURE = "exact linear structure"
+    """The exact spectrum and Jordan structure of a linear system with its attack generator."""
+    SIMULATION = "simulation"
+    """The reference simulator (floating point): a cross-check, never a proof."""
+    NUMERIC = "numeric"
+    """Floating-point computation (numpy, scipy) with tolerances: never a proof."""
+
+    @property
+    def rigorous(self) -> bool:
+        """Whether a decision on this base may be ``proved`` or ``refuted``."""
+        return self not in (DecidedBy.SIMULATION, DecidedBy.NUMERIC)
 
 
 @dataclass(frozen=True)
@@ -289,6 +351,6 @@ def combine_statuses(statuses: Iterable[Status], *, single_instance: bool = Fals
         return Status.VACUOUS
     if Status.INCONCLUSIVE in seen:
         return Status.INCONCLUSIVE
-    if single_instance and all(s in (Status.PROVED, Status.VACUOUS) for s in seen):
+    if single_instance and all(s in PROVED_OR_VACUOUS for s in seen):
         return Status.PROVED
     return Status.HOLDS

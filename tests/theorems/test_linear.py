@@ -226,9 +226,8 @@ def test_resilient_sensor_columns_are_the_loops_own() -> None:
     table = {"agent": 1, "channel": "sensor", "signal": "const", "vector": [1.0, -2.0], "amplitude": 0.5}
     case = _case(ROTATION_RESILIENT, table)
     loop = exact_resilient_loop(case.design, exact_loop_laplacian(case))
-    raw = np.array([Fraction(1, 2), Fraction(-1), Fraction(0), Fraction(0)], dtype=object)  # x^a of agent 1, stacked
     column = resilient_inputs(case).exosystems[0][1].E
-    assert [Fraction(int(column[i, 0].p), int(column[i, 0].q)) for i in range(6)] == list(loop.E_sensor @ raw)
+    assert column == loop.E_sensor * to_fmpq_mat([[Fraction(1, 2)], [-1], [0], [0]])  # x^a of agent 1, stacked
     assert resilient_inputs(case).M == to_fmpq_mat(loop.M)
 
 

@@ -15,7 +15,7 @@ from flint import fmpq, fmpq_mat
 from sim import Case, load_case
 from verify import Status
 from verify.hinf import MAX_BRL_STATES, gain_systems, hinf_verdict
-from verify.lmi import hinf_norm_brl, is_brl_certificate
+from verify.hinf_norm import hinf_norm_brl, is_brl_certificate
 
 from test_certify import REPRO  # tests/verify is on sys.path (rootdir-less test folders)
 

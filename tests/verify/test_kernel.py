@@ -17,12 +17,14 @@ from hypothesis import strategies as st
 from verify.kernel import (
     SCHUR_MARGIN,
     KernelError,
+    ball_endpoints,
     eigenvalue_enclosures,
     is_lyapunov_certificate,
     is_positive_definite_exact,
     is_positive_definite_hermitian_exact,
     is_positive_semidefinite_exact,
     schur_certificate,
+    to_fmpq,
     to_fmpq_mat,
 )
 
@@ -386,3 +388,23 @@ def test_exact_rational_input() -> None:
     rot = [["3/5", "-4/5"], ["4/5", "3/5"]]
     assert not schur_certificate(rot, margin=0.0).certified
     assert schur_certificate([["0.65", "1"], ["0", "0.65"]]).certified
+
+
+def test_to_fmpq_reads_numbers_as_to_fmpq_mat_reads_entries() -> None:
+    for x in ("0.65", "3/4", Decimal("0.1"), 0.1, Fraction(-2, 3), 5, fmpq(7, 9)):
+        assert to_fmpq(x) == to_fmpq_mat([[x]])[0, 0]
+    assert to_fmpq("0.65") == fmpq(13, 20) and to_fmpq(0.1) != fmpq(1, 10)
+    with pytest.raises(KernelError, match="c is nan; expected a finite number"):
+        to_fmpq(float("nan"), "c")
+    with pytest.raises(KernelError, match="c is 1j of type complex"):
+        to_fmpq(1j, "c")
+
+
+@given(st.fractions(-100, 100, max_denominator=1000), st.integers(20, 200))
+def test_ball_endpoints_enclose_the_ball_exactly(q: Fraction, prec: int) -> None:
+    with ctx.workprec(prec):
+        x = arb(fmpq(q.numerator, q.denominator)) / 3
+        lo, hi = ball_endpoints(x)
+    assert lo <= q / 3 <= hi
+    assert lo < hi or x.rad() == 0
+    assert hi - lo <= Fraction(2) ** (8 - prec) * max(1, abs(q))  # about the working precision

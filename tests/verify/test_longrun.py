@@ -12,6 +12,8 @@ from verify.longrun import (
     CONVERGES,
     UNBOUNDED,
     UNDECIDED,
+    Behaviour,
+    Location,
     Sinusoid,
     response,
     sinusoid_response,
@@ -125,3 +127,18 @@ def test_several_phase_classes_are_compared_by_balls() -> None:
     assert run.behaviour == BOUNDED and "steady state at frequency 0.5: bounded" in run.detail
     with pytest.raises(ValueError, match="frequency 0"):
         superposed_response(HALF, ONE, [0], sinusoids=[Sinusoid([1.0], 0.0)])
+
+
+def test_behaviours_are_an_enum_with_the_json_strings() -> None:
+    assert [b.value for b in Behaviour] == ["converges to 0", "bounded", "unbounded", "undecided"]
+    assert (CONVERGES, BOUNDED, UNBOUNDED, UNDECIDED) == tuple(Behaviour)
+    assert UNBOUNDED == "unbounded" and f"x is {BOUNDED}" == "x is bounded"
+    run = response(np.eye(1), np.eye(1), np.eye(1), [1], np.eye(1))
+    assert run.behaviour is Behaviour.UNBOUNDED
+    assert [r.location for r in run.roots] == [Location.ON] and "(on, x2)" in run.detail
+
+
+def test_root_locations() -> None:
+    M = np.diag([0.5, 2.0, -1.0])
+    roots = {round(r.value.real, 6): r.location for r in response(M, np.zeros((3, 1)), np.eye(1), [0], np.eye(3)).roots}
+    assert roots == {0.5: Location.INSIDE, 2.0: Location.OUTSIDE, -1.0: Location.ON}

@@ -1,11 +1,15 @@
-"""The resilient loop as one linear system, checked against the simulator."""
+"""verify.loop: the resilient loop's DC gains against the simulator, and its size."""
 
 from __future__ import annotations
 
 import numpy as np
+from flint import fmpq_mat
 
 from sim import Case, simulate
-from verify.loop import attack_columns, loop_gains, loop_laplacian, resilient_loop
+from verify.exact import to_float
+from verify.kernel import schur_certificate
+from verify.loop import dc_gain, exact_loop_laplacian, exact_resilient_loop, loop_states
+from verify.systems import loop_laplacian, resilient_loop
 
 SPEC = {
     "agents": {"model": "auv-diving"},
@@ -18,44 +22,36 @@ SPEC = {
 }
 
 
-def test_loop_matrix_reproduces_the_simulated_error() -> None:
+def test_dc_gain_bounds_the_simulated_steady_error() -> None:
     case = Case.from_dict(SPEC)
     traj = simulate(case)
     loop = resilient_loop(case.design, loop_laplacian(case))
-    N, n, m = 5, 4, 2
-    z = np.concatenate([(traj.x[0] - traj.xhat[0]).ravel(), traj.d[0].ravel()])
-    E = attack_columns(loop, "actuator", (1,), m)
-    for k in range(60):
-        z = loop.M @ z + E @ (5.0 * np.ones(m))
-        assert np.allclose(z[: N * n], (traj.x[k + 1] - traj.xhat[k + 1]).ravel(), atol=1e-9 * max(1, np.abs(z).max()))
-        assert np.allclose(z[N * n :], traj.d[k + 1].ravel(), atol=1e-9 * max(1, np.abs(z).max()))
-
-
-def test_dc_gain_predicts_the_steady_error() -> None:
-    case = Case.from_dict(SPEC)
-    traj = simulate(case)
-    loop = resilient_loop(case.design, loop_laplacian(case))
-    E = attack_columns(loop, "actuator", (1,), 2)
-    gains = loop_gains(loop, E)
-    assert gains.schur.certified
-    steady = np.linalg.solve(np.eye(loop.M.shape[0]) - loop.M, E @ (5.0 * np.ones(2)))[:20]
+    E = loop.attack_input("actuator", (1,))
+    assert schur_certificate(loop.M).certified  # so the error settles to the DC response
+    Mf, Ef = to_float(loop.M), to_float(E)
+    steady = np.linalg.solve(np.eye(Mf.shape[0]) - Mf, Ef @ (5.0 * np.ones(2)))[:20]
     assert np.allclose(steady, (traj.x[-1] - traj.xhat[-1]).ravel(), atol=1e-8)
-    assert np.linalg.norm(steady) <= gains.dc_error * np.linalg.norm(5.0 * np.ones(2)) + 1e-9
+    gain = dc_gain(loop.M, E, loop.C_state)
+    assert np.linalg.norm(steady) <= gain * np.linalg.norm(5.0 * np.ones(2)) * (1 + 1e-12)
+    eps = -np.kron(to_float(loop.lhat), np.eye(4)) @ steady
+    assert np.linalg.norm(eps) <= dc_gain(loop.M, E, loop.C_eps) * np.linalg.norm(5.0 * np.ones(2)) * (1 + 1e-12)
 
 
-def test_exact_loop_holds_the_values_as_written() -> None:
-    from decimal import Decimal
-    from fractions import Fraction
+def test_dc_gain_of_a_loop_with_eigenvalue_one_is_infinite() -> None:
+    one = fmpq_mat([[1]])
+    assert dc_gain(one, one, one) == float("inf")
+    half = fmpq_mat([[1, 2]]) * 0  # 1 x 2 zero input, on a loop M = 1/2
+    assert dc_gain(fmpq_mat([[1]]) / 2, half, one) == 0.0
 
-    from verify.loop import exact_loop_laplacian, exact_resilient_loop
 
-    spec = {**SPEC, "compensator": {"theta": Decimal("0.3")}}  # as read from TOML
-    case = Case.from_dict(spec)
-    exact = exact_resilient_loop(case.design, exact_loop_laplacian(case))
-    floats = resilient_loop(case.design, loop_laplacian(case))
-    assert exact.exact and not floats.exact
-    N, n = 5, 4
-    assert exact.M[N * n, N * n] == Fraction(3, 10) != Fraction(0.3)  # theta as written
-    assert Case.from_dict(SPEC).design.compensator.theta_exact == Fraction(0.3)  # a Python float: its binary value
-    assert np.allclose(exact.M.astype(float), floats.M, rtol=0, atol=1e-12 * np.abs(floats.M).max())
-    assert np.array_equal(exact.lhat.astype(float), floats.lhat)
+def test_loop_states_counts_x_minus_xhat_and_d() -> None:
+    case = Case.from_dict(SPEC)
+    assert loop_states(case.design, case.graph.n) == 5 * (4 + 2) == resilient_loop(
+        case.design, loop_laplacian(case)).M.nrows()
+
+
+def test_names_theorems_imports_are_the_builders() -> None:
+    case = Case.from_dict(SPEC)
+    assert exact_loop_laplacian(case) == loop_laplacian(case)
+    assert exact_resilient_loop(case.design, exact_loop_laplacian(case)).M == resilient_loop(
+        case.design, loop_laplacian(case)).M

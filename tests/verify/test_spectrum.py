@@ -12,7 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from sim import Digraph
-from verify.spectrum import exact_normalized_laplacian, laplacian_modes
+from verify.spectrum import exact_normalized_laplacian, laplacian_modes, nonzero_eigenvalues
 
 
 def _mp(q: Fraction) -> mpmath.mpf:
@@ -88,3 +88,35 @@ def test_exact_laplacian_follows_eq_5_on_decimal_weights(edges: list) -> None:
         for j in range(5):
             expected = (h if i == j else -Fraction(adjacency[i][j])) / (1 + h)
             assert L[i, j] == fmpq(expected.numerator, expected.denominator)
+
+
+@given(st.integers(2, 12), st.integers(1, 4), st.integers(0, 10**6), st.booleans())
+def test_nonzero_eigenvalues_are_the_spectrum_without_one_zero(n: int, roots: int, seed: int, weighted: bool) -> None:
+    g = Digraph.random(n, seed, roots=min(roots, n), weighted=weighted)
+    values = nonzero_eigenvalues(g)
+    assert values.shape == (n - 1,) and values.dtype == complex
+    lm = laplacian_modes(g)
+    assert all(_covers(lm.modes, mpmath.mpc(z.real, z.imag), slack=1e-12) for z in values)
+    full = np.linalg.eigvals(g.normalized_laplacian(sparse=False))
+    # the float spectrum is these values plus one eigenvalue near 0 (matched by nearest neighbour)
+    rest = list(full)
+    for z in values:
+        rest.pop(int(np.argmin(np.abs(np.array(rest) - z))))
+    assert len(rest) == 1 and abs(rest[0]) < 1e-9
+
+
+def test_a_tiny_nonzero_eigenvalue_is_kept() -> None:
+    """1 -> 2 with weight 1e-13: Lhat has the eigenvalues 0 and w / (1 + w), which no float
+    threshold such as ``abs(lam) > 1e-12`` tells from the zero; the exact block structure does."""
+    g = Digraph.from_edges([[1, 2, 1e-13]], n_agents=2)
+    (value,) = nonzero_eigenvalues(g)
+    w = Fraction(1e-13)
+    assert value == float(w / (1 + w)) and abs(value) < 1e-12
+
+
+def test_large_blocks_get_float_eigenvalues_of_their_exact_entries() -> None:
+    g = Digraph.named("cycle:70")  # one strongly connected root block, past MAX_BALL_BLOCK
+    values = nonzero_eigenvalues(g)
+    assert values.shape == (69,)
+    expected = 0.5 * (1 - np.exp(2j * np.pi * np.arange(1, 70) / 70))  # Lhat = (I - P) / 2 on a directed cycle
+    assert np.allclose(np.sort_complex(values), np.sort_complex(expected), atol=1e-12)

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from sim import Case
 from verify import Status
 from verify.kernel import to_fmpq_mat
+from verify.spectrum import exact_normalized_laplacian
 from verify.region import admissible_c
 from verify.theorem5 import lambda_min_bounds, lyapunov_d16, theorem5_readings, theorem5_verdict
 
@@ -140,6 +141,10 @@ def test_d16_is_decided_on_the_exact_laplacian() -> None:
     other = lyapunov_d16(case.design, np.eye(3))  # not the graph's Lhat: its binary values count
     assert other.lhat_source == "the binary values of the float Lhat given"
     assert other.q2_symmetric is True and other.q2_positive_definite is True
+    exact = lyapunov_d16(case.design, exact_normalized_laplacian(case.graph))  # recognized exactly, same flags
+    assert exact == flags
+    given = lyapunov_d16(case.design, to_fmpq_mat(np.eye(3)))
+    assert given.lhat_source == "exact, as given" and given.q2_positive_definite is True
 
 
 @pytest.mark.parametrize("theta", ["0.2", "0.05"])

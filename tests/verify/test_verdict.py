@@ -14,7 +14,19 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from verify.kernel import schur_certificate
-from verify.verdict import Status, Tolerance, Verdict, combine_statuses, to_jsonable
+from verify.verdict import (
+    DECIDED,
+    NOT_PASSED,
+    PASSED,
+    PROVED_OR_VACUOUS,
+    RIGOROUS,
+    DecidedBy,
+    Status,
+    Tolerance,
+    Verdict,
+    combine_statuses,
+    to_jsonable,
+)
 
 json_leaf = st.one_of(
     st.none(),
@@ -194,3 +206,29 @@ def test_combine_properties(statuses: list[Status], single: bool) -> None:
 def test_combine_rejects_non_status() -> None:
     with pytest.raises(TypeError, match="'proved'"):
         combine_statuses(["proved"])
+
+
+def test_status_groups() -> None:
+    assert RIGOROUS == {S.PROVED, S.REFUTED} and PASSED == {S.PROVED, S.HOLDS}
+    assert PASSED | NOT_PASSED == set(Status) and not PASSED & NOT_PASSED
+    assert DECIDED == set(Status) - {S.INCONCLUSIVE} and PROVED_OR_VACUOUS <= DECIDED
+    assert RIGOROUS <= DECIDED and S.HOLDS not in RIGOROUS  # "no counterexample found" is never rigorous
+    for group in (RIGOROUS, PASSED, NOT_PASSED, DECIDED, PROVED_OR_VACUOUS):
+        assert isinstance(group, frozenset)
+
+
+@given(st.lists(st.sampled_from(sorted(PROVED_OR_VACUOUS, key=lambda s: s.value)), min_size=1, max_size=4))
+def test_proved_or_vacuous_parts_make_one_instance_proved(parts: list[Status]) -> None:
+    expected = S.VACUOUS if set(parts) == {S.VACUOUS} else S.PROVED
+    assert combine_statuses(parts, single_instance=True) is expected
+
+
+def test_decided_by_keeps_the_printed_texts() -> None:
+    texts = {"exact", "symbolic (sympy, exact)", "ball arithmetic", "kernel-checked solver certificate",
+             "exact linear structure", "simulation", "numeric"}
+    assert {d.value for d in DecidedBy} == texts
+    assert DecidedBy("exact linear structure") is DecidedBy.LINEAR_STRUCTURE
+    assert f"{DecidedBy.BALL_ARITHMETIC}" == "ball arithmetic" and DecidedBy.EXACT == "exact"
+    assert DecidedBy.LINEAR_STRUCTURE + ", simulation agrees" == "exact linear structure, simulation agrees"
+    assert [d for d in DecidedBy if not d.rigorous] == [DecidedBy.SIMULATION, DecidedBy.NUMERIC]
+    assert json.dumps(to_jsonable({"decided_by": DecidedBy.NUMERIC})) == '{"decided_by": "numeric"}'

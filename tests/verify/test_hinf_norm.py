@@ -1,8 +1,8 @@
-"""Tests of verify.lmi: only OPTIMAL reaches the kernel, and the kernel decides.
+"""Tests of verify.hinf_norm: the sweep's known answers, and every BRL bound re-checked exactly.
 
-Certificates are re-checked here independently of verify.lmi: the BRL matrix is rebuilt
-with Python ``Fraction`` object arrays and handed to the kernel's exact definiteness test.
-Known answers carry their source and tolerance.
+Certificates are re-checked here independently of verify.hinf_norm: the BRL matrix is
+rebuilt with Python ``Fraction`` object arrays and handed to the kernel's exact
+definiteness test. Known answers carry their source and tolerance.
 """
 
 from __future__ import annotations
@@ -17,37 +17,16 @@ import pytest
 from hypothesis import assume, event, given
 from hypothesis import strategies as st
 
-import verify.lmi as lmi
-from verify.kernel import is_lyapunov_certificate, is_positive_definite_exact, schur_certificate
-from verify.lmi import (
-    NOT_RUN,
-    SweepResult,
-    certificate_usable,
-    hinf_norm_brl,
-    hinf_norm_sweep,
-    is_brl_certificate,
-    lyapunov_lmi,
-    rationalize_symmetric,
-)
+import verify.hinf_norm as hinf_norm
+from lmi_helpers import matrices, with_radius  # tests/verify is on sys.path (rootdir-less test folders)
+from verify.hinf_norm import SweepResult, hinf_norm_brl, hinf_norm_sweep, is_brl_certificate
+from verify.kernel import is_positive_definite_exact
+from verify.solver import NOT_RUN
 from verify.verdict import Status, to_jsonable
-
-# --- helpers ---------------------------------------------------------------------------
-
-
-def matrices(rows: int, cols: int) -> st.SearchStrategy[np.ndarray]:
-    return st.lists(st.floats(-1, 1), min_size=rows * cols, max_size=rows * cols).map(
-        lambda v: np.array(v, dtype=float).reshape(rows, cols)
-    )
-
-
-def with_radius(M0: np.ndarray, rho: float) -> np.ndarray:
-    r0 = max(abs(np.linalg.eigvals(M0)))
-    assume(r0 > 1e-3)
-    return M0 * (rho / r0)
 
 
 def exact_brl_holds(A, B, C, D, P, gamma: float) -> bool:
-    """P > 0 and the BRL matrix with gamma^2 < 0, built from exact Fractions (not by verify.lmi)."""
+    """P > 0 and the BRL matrix with gamma^2 < 0, built from exact Fractions (not by verify.hinf_norm)."""
     F = np.vectorize(Fraction, otypes=[object])
     A, B, C, D, P = (F(np.asarray(X, dtype=float)) for X in (A, B, C, D, P))
     m = B.shape[1]
@@ -61,150 +40,8 @@ def rotation(r: float, theta: float) -> np.ndarray:
     return r * np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
 
 
-@pytest.fixture
-def reported_status(monkeypatch: pytest.MonkeyPatch):
-    """Make every cvxpy problem report a chosen status after a real solve (values stay set)."""
-
-    def force(status: str) -> None:
-        monkeypatch.setattr(cp.Problem, "status", property(lambda self: status))
-
-    return force
-
-
-# --- the status gate -------------------------------------------------------------------
-
-
-def test_only_optimal_is_usable() -> None:
-    statuses = [cp.OPTIMAL, cp.OPTIMAL_INACCURATE, cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE, cp.UNBOUNDED,
-                cp.UNBOUNDED_INACCURATE, cp.settings.INFEASIBLE_OR_UNBOUNDED, cp.USER_LIMIT, cp.SOLVER_ERROR]
-    assert [certificate_usable(s) for s in statuses] == [True] + [False] * (len(statuses) - 1)
-    for unknown in ("Solved", "OPTIMAL", "", "optimal "):
-        assert certificate_usable(unknown) is False
-
-
-def test_rationalize_symmetric_is_exact_and_close() -> None:
-    rng = np.random.default_rng(0)
-    P = rng.standard_normal((4, 4)) * 1e3
-    R = rationalize_symmetric(P)
-    assert np.array_equal(R, R.T)
-    e = math.frexp(float(np.max(np.abs((P + P.T) / 2))))[1]
-    steps = R * 2.0 ** (40 - e)
-    assert np.array_equal(steps, np.round(steps))  # on the 40-bit grid
-    assert np.max(np.abs(R - (P + P.T) / 2)) <= 2.0 ** (e - 41)
-
-
-# --- Lyapunov --------------------------------------------------------------------------
-
-
-@given(n=st.integers(1, 4), data=st.data(), rho=st.floats(0.1, 0.95))
-def test_schur_matrix_is_proved_and_p_rechecks(n: int, data: st.DataObject, rho: float) -> None:
-    M = with_radius(data.draw(matrices(n, n)), rho)
-    r = lyapunov_lmi(M)
-    assert r.status is Status.PROVED, r.detail
-    assert r.solver_status == cp.OPTIMAL
-    assert np.array_equal(r.P, r.P.T)
-    assert is_lyapunov_certificate(M, r.P)  # the kernel, called directly on the returned P
-    assert r.margin_found > 0
-    assert np.linalg.eigvalsh(r.P)[0] >= 1 - 1e-6  # the normalization P >= I
-
-
-@given(n=st.integers(1, 3), data=st.data(), rho=st.floats(1.001, 1.5))
-def test_unstable_matrix_is_refuted_by_the_kernel_not_by_the_solver(n: int, data: st.DataObject, rho: float) -> None:
-    M = with_radius(data.draw(matrices(n, n)), rho)
-    r = lyapunov_lmi(M)
-    assert r.status is Status.REFUTED
-    assert r.method.startswith("kernel.schur_certificate")
-
-
-@pytest.mark.parametrize(
-    "M",
-    [
-        [[1.0]],
-        [[-1.0]],
-        [[0.0, -1.0], [1.0, 0.0]],  # eigenvalues +-i
-        [[1.0, 1.0], [0.0, 1.0]],  # Jordan block at 1
-        [[-1.0, 0.0], [0.0, 0.3]],
-        [[1 - 2.0**-46]],  # Schur, but within the kernel's margin 1e-12 of the circle
-    ],
-)
-def test_spectral_radius_one_is_never_proved(M) -> None:
-    r = lyapunov_lmi(M)
-    assert r.status is Status.INCONCLUSIVE
-
-
-def test_infeasible_is_not_a_refutation() -> None:
-    """Radius 1 - 2**-36: Schur (the kernel certifies it), but P would need entries ~ 1e11."""
-    M = np.array([[1 - 2.0**-36, 1.0], [0.0, 0.5]])
-    assert schur_certificate(M).certified
-    r = lyapunov_lmi(M)
-    assert r.status is not Status.REFUTED
-    if r.solver_status != cp.OPTIMAL:  # Clarabel 0.11 reports infeasible here
-        assert r.status is Status.INCONCLUSIVE and r.P is None
-
-
-@pytest.mark.parametrize("status", [cp.OPTIMAL_INACCURATE, cp.USER_LIMIT, cp.INFEASIBLE, "a_future_status"])
-def test_non_optimal_status_is_inconclusive_even_with_a_good_solution(reported_status, status: str) -> None:
-    M = np.array([[0.5, 1.0], [0.0, 0.3]])
-    assert lyapunov_lmi(M).status is Status.PROVED
-    reported_status(status)
-    r = lyapunov_lmi(M)
-    assert (r.status, r.solver_status, r.P) == (Status.INCONCLUSIVE, status, None)
-
-
-def test_iteration_limit_is_inconclusive() -> None:
-    r = lyapunov_lmi(np.array([[0.5, 1.0], [0.0, 0.3]]), solver_settings={"max_iter": 1})
-    assert r.solver_status == cp.USER_LIMIT
-    assert r.status is Status.INCONCLUSIVE
-
-
-def test_solver_error_is_inconclusive(monkeypatch: pytest.MonkeyPatch) -> None:
-    def fail(self, *args, **kwargs):
-        raise cp.error.SolverError("Solver 'CLARABEL' failed.")
-
-    monkeypatch.setattr(cp.Problem, "solve", fail)
-    r = lyapunov_lmi([[0.5]])
-    assert (r.status, r.solver_status) == (Status.INCONCLUSIVE, cp.SOLVER_ERROR)
-
-
-def test_clarabel_panic_is_a_solver_error(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Clarabel's Rust panics surface as pyo3's PanicException, which derives from BaseException."""
-    PanicException = type("PanicException", (BaseException,), {})
-
-    def panic(self, *args, **kwargs):
-        raise PanicException("Eigval error: Eigen(1)")
-
-    monkeypatch.setattr(cp.Problem, "solve", panic)
-    assert lmi.solve_clarabel(cp.Problem(cp.Minimize(0))).solver_status == cp.SOLVER_ERROR
-    r = hinf_norm_brl([[0.5]], [[1.0]], [[1.0]], [[0.0]])
-    assert (r.status, r.solver_status) == (Status.INCONCLUSIVE, cp.SOLVER_ERROR)
-
-    def interrupt(self, *args, **kwargs):
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(cp.Problem, "solve", interrupt)
-    with pytest.raises(KeyboardInterrupt):
-        lyapunov_lmi([[0.5]])
-
-
-def test_failed_exact_check_is_inconclusive(monkeypatch: pytest.MonkeyPatch) -> None:
-    """An OPTIMAL solve whose candidate fails the kernel gives INCONCLUSIVE, never PROVED."""
-    M = np.array([[0.5, 2.0], [0.0, 0.5]])  # Schur, but P = I is no certificate (||M|| > 1)
-    monkeypatch.setattr(lmi, "rationalize_symmetric", lambda P: np.eye(2))
-    r = lyapunov_lmi(M)
-    assert (r.status, r.solver_status) == (Status.INCONCLUSIVE, cp.OPTIMAL)
-    assert not is_lyapunov_certificate(M, r.P)
-
-
-def test_lyapunov_rejects_bad_input() -> None:
-    with pytest.raises(ValueError, match=r"M has shape \(2, 3\); expected a square matrix"):
-        lyapunov_lmi(np.zeros((2, 3)))
-    with pytest.raises(ValueError, match="non-finite"):
-        lyapunov_lmi([[np.nan]])
-    with pytest.raises(ValueError, match="margin"):
-        lyapunov_lmi([[0.5]], margin=0.0)
-
-
-# --- H-infinity ------------------------------------------------------------------------
+def rotation(r: float, theta: float) -> np.ndarray:
+    return r * np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
 
 
 @pytest.mark.parametrize("a", [0.3, 0.9, 0.99, -0.5, -0.95])
@@ -325,14 +162,14 @@ def test_hinf_iteration_limit_is_inconclusive() -> None:
 
 def test_hinf_failed_exact_check_is_inconclusive(monkeypatch: pytest.MonkeyPatch) -> None:
     """Every proposal is OPTIMAL, but P = 0 is no certificate: no bound is reported."""
-    monkeypatch.setattr(lmi, "rationalize_symmetric", lambda P: np.zeros_like(P))
+    monkeypatch.setattr(hinf_norm, "rationalize_symmetric", lambda P: np.zeros_like(P))
     r = hinf_norm_brl([[0.5, 8.0], [0.0, -0.3]], [[1.0], [1.0]], [[1.0, 1.0]], [[0.0]])  # balancing moves it
     assert (r.status, r.solver_status, r.gamma_upper) == (Status.INCONCLUSIVE, cp.OPTIMAL, None)
     assert r.detail.count("failed the exact BRL check") == 4  # every proposal was tried and checked
 
 
 def test_bound_below_the_sweep_is_not_reported(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(lmi, "hinf_norm_sweep", lambda *args: SweepResult(4.0, 0.0, 1, "stub"))
+    monkeypatch.setattr(hinf_norm, "hinf_norm_sweep", lambda *args: SweepResult(4.0, 0.0, 1, "stub"))
     r = hinf_norm_brl([[0.5]], [[1.0]], [[1.0]], [[0.0]])  # true gain 2
     assert (r.status, r.gamma_upper) == (Status.INCONCLUSIVE, None)
     assert "contradiction" in r.detail
@@ -366,10 +203,9 @@ def test_hinf_rejects_bad_input() -> None:
         hinf_norm_sweep([[0.5]], [[1.0]], [[1.0]], [[0.0]], points=1)
 
 
-def test_results_are_json_evidence() -> None:
-    for r in (lyapunov_lmi([[0.5]]), hinf_norm_brl([[0.5]], [[1.0]], [[1.0]], [[0.0]])):
-        d = json.loads(json.dumps(to_jsonable(r.to_dict()), allow_nan=False))
-        assert d["status"] == "proved" and d["solver_status"] == "optimal"
+def test_result_is_json_evidence() -> None:
+    d = json.loads(json.dumps(to_jsonable(hinf_norm_brl([[0.5]], [[1.0]], [[1.0]], [[0.0]]).to_dict()), allow_nan=False))
+    assert d["status"] == "proved" and d["solver_status"] == "optimal"
 
 
 def test_brl_decides_on_the_exact_system_not_the_floats() -> None:
@@ -384,3 +220,12 @@ def test_brl_decides_on_the_exact_system_not_the_floats() -> None:
     assert Fraction(r.gamma_upper) > 1 / (1 - Fraction("0.5000000001"))
     with pytest.raises(ValueError, match=r"exact A has shape \(2, 2\); expected \(1, 1\) like A"):
         hinf_norm_brl(*floats, exact=(np.eye(2) / 2, [[1], [1]], [[1, 1]], [[0]]))
+
+
+def test_solver_error_gives_no_bound(monkeypatch: pytest.MonkeyPatch) -> None:
+    def fail(self, *args, **kwargs):
+        raise cp.error.SolverError("Solver 'CLARABEL' failed.")
+
+    monkeypatch.setattr(cp.Problem, "solve", fail)
+    r = hinf_norm_brl([[0.5]], [[1.0]], [[1.0]], [[0.0]])
+    assert (r.status, r.solver_status, r.gamma_upper) == (Status.INCONCLUSIVE, cp.SOLVER_ERROR, None)

@@ -1,22 +1,17 @@
-"""LMI certificates: cvxpy + Clarabel propose, the kernel decides.
+"""H-infinity (l2) gain bounds: a frequency sweep from below, the bounded real lemma from above.
 
-* :func:`lyapunov_lmi` looks for ``P = P^T >= I`` with ``M^T P M - P <= -margin I``
-  (discrete-time Lyapunov); a rationalized P that passes the kernel's exact check
-  proves M Schur.
-* :func:`hinf_norm_brl` bounds the l2 (H-infinity) gain of ``x+ = A x + B w``,
-  ``z = C x + D w`` from above by the bounded real lemma, re-checked exactly, and from
-  below by a frequency sweep (:func:`hinf_norm_sweep`).
-
-The rule (DESIGN.md, "Rigour"): only cvxpy status ``OPTIMAL`` lets a solver's solution
-reach the kernel (:func:`certificate_usable`); ``OPTIMAL_INACCURATE``, ``USER_LIMIT``,
-``INFEASIBLE`` and every other status are inconclusive. An infeasible LMI is never a
-refutation: only the kernel's :func:`~verify.kernel.schur_certificate` refutes.
+* :func:`hinf_norm_sweep` lower-bounds the gain of ``x+ = A x + B w``, ``z = C x + D w`` by
+  evaluating the frequency response (floating point, not rigorous);
+* :func:`hinf_norm_brl` proposes an upper bound with Clarabel (:mod:`verify.solver`) and has
+  :func:`is_brl_certificate` check it exactly: ``P > 0`` and the bounded real lemma's
+  matrix ``< 0``, decided by the kernel's exact definiteness test. Only that check makes a
+  bound ``proved``; a status other than ``OPTIMAL``, a failed check or a bound below the
+  sweep is ``inconclusive``.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
@@ -25,36 +20,13 @@ import cvxpy as cp
 import numpy as np
 from flint import fmpq_mat
 
-from verify.kernel import (
-    SCHUR_MARGIN,
-    SchurCertificate,
-    is_lyapunov_certificate,
-    is_positive_definite_exact,
-    schur_certificate,
-    to_fmpq_mat,
-)
-from verify.verdict import Status
+from .exact import block_diagonal, eye, hstack, to_fmpq, zeros
+from .kernel import SchurCertificate, is_positive_definite_exact, schur_certificate, to_fmpq_mat
+from .solver import NOT_RUN, RATIONAL_BITS, SolverOutcome, rationalize_symmetric, solve_clarabel, solver_matrix
+from .verdict import Status
 
-__all__ = [
-    "NOT_RUN",
-    "HinfResult",
-    "LyapunovLMIResult",
-    "SolverOutcome",
-    "SweepResult",
-    "certificate_usable",
-    "hinf_norm_brl",
-    "hinf_norm_sweep",
-    "is_brl_certificate",
-    "lyapunov_lmi",
-    "rationalize_symmetric",
-    "solve_clarabel",
-]
+__all__ = ["HinfResult", "SweepResult", "hinf_norm_brl", "hinf_norm_sweep", "is_brl_certificate"]
 
-NOT_RUN = "not_run"
-"""``solver_status`` of a result whose LMI was not solved (e.g. A not certified Schur)."""
-
-_USABLE = frozenset({cp.OPTIMAL})  # every status not listed here is unusable
-_RATIONAL_BITS = 40
 _GAMMA_ATOL = 1e-9  # absolute inflation of gamma, in the normalized units of the BRL
 _ZOOM_PEAKS = 8  # local maxima of the sweep grid that are refined
 _ZOOM_LEVELS = 5
@@ -63,229 +35,6 @@ _CHUNK = 2**20  # complex entries per batched solve of the sweep
 _BALANCE_SWEEPS = 100
 _MAX_SCALE_EXP = 100
 _TRACE_WEIGHT = 1e-6  # times the scaled gain^2, on trace(P)/n in the last BRL proposal
-
-
-# --- the solver -----------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class SolverOutcome:
-    """What cvxpy with Clarabel returned for one problem.
-
-    Attributes
-    ----------
-    solver_status : str
-        The cvxpy status (``cvxpy.OPTIMAL``, ``cvxpy.OPTIMAL_INACCURATE``, ...), or
-        ``cvxpy.SOLVER_ERROR`` when cvxpy raised ``SolverError``.
-    usable : bool
-        Whether the solution may be handed to the kernel (status OPTIMAL only).
-    iterations : int or None
-        Clarabel's iteration count, when cvxpy reports it.
-    solve_time : float or None
-        Clarabel's solve time in seconds, when cvxpy reports it.
-    """
-
-    solver_status: str
-    usable: bool
-    iterations: int | None
-    solve_time: float | None
-
-
-def certificate_usable(solver_status: str) -> bool:
-    """Return whether a cvxpy status lets a solution be re-checked as a certificate.
-
-    Parameters
-    ----------
-    solver_status : str
-        A cvxpy problem status.
-
-    Returns
-    -------
-    bool
-        True for ``cvxpy.OPTIMAL`` only; any other status, known or not, is False.
-    """
-    return solver_status in _USABLE
-
-
-def solve_clarabel(problem: cp.Problem, settings: Mapping[str, Any] | None = None) -> SolverOutcome:
-    """Solve a cvxpy problem with Clarabel and report the outcome.
-
-    A solver failure (cvxpy's ``SolverError``, a Rust panic inside Clarabel) is reported
-    as ``cvxpy.SOLVER_ERROR``, not raised; cvxpy's "Solution may be inaccurate" warning is
-    silenced, since the status carries it. Misuse, such as an unknown setting, raises.
-
-    Parameters
-    ----------
-    problem : cvxpy.Problem
-        The problem; its variables hold the solution afterwards, if any.
-    settings : mapping, optional
-        Clarabel settings (``max_iter``, ``tol_feas``, ...), passed through cvxpy.
-
-    Returns
-    -------
-    SolverOutcome
-        The status and whether the solution is usable.
-    """
-    try:
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            problem.solve(solver=cp.CLARABEL, **dict(settings or {}))
-    except cp.error.SolverError:
-        return SolverOutcome(cp.SOLVER_ERROR, False, None, None)
-    except BaseException as error:  # Clarabel's Rust panics arrive as pyo3 PanicException, a BaseException
-        if type(error).__name__ != "PanicException":
-            raise
-        return SolverOutcome(cp.SOLVER_ERROR, False, None, None)
-    status = str(problem.status)
-    stats = problem.solver_stats
-    return SolverOutcome(status, certificate_usable(status), stats.num_iters, stats.solve_time)
-
-
-def rationalize_symmetric(P: np.ndarray, bits: int = _RATIONAL_BITS) -> np.ndarray:
-    """Round a float matrix to an exactly symmetric one on a grid of `bits` bits.
-
-    Every entry becomes ``k * 2**(e - bits)`` with an integer k, where ``2**e`` bounds
-    the largest entry; these are floats, so the returned array *is* the exact rational
-    certificate that :func:`verify.kernel.to_fmpq_mat` reads.
-
-    Parameters
-    ----------
-    P : numpy.ndarray
-        A finite square matrix (a solver's proposal).
-    bits : int
-        Bits kept relative to the largest entry, at most 52.
-
-    Returns
-    -------
-    numpy.ndarray
-        The rounded, exactly symmetric matrix.
-    """
-    S = (P + P.T) / 2  # exactly symmetric: a + b == b + a in floating point
-    shift = bits - math.frexp(float(np.max(np.abs(S))))[1]
-    return np.ldexp(np.round(np.ldexp(S, shift)), -shift)  # power-of-two scalings and rounding are exact
-
-
-# --- Lyapunov -------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, eq=False)
-class LyapunovLMIResult:
-    """The outcome of :func:`lyapunov_lmi`.
-
-    Attributes
-    ----------
-    status : Status
-        ``PROVED`` when the rationalized P passed the kernel's exact Lyapunov check;
-        ``REFUTED`` when it did not and the kernel's ``schur_certificate`` refutes
-        Schur stability; ``INCONCLUSIVE`` otherwise (solver not OPTIMAL, including
-        INFEASIBLE, or the exact check failed).
-    solver_status : str
-        The cvxpy status.
-    P : numpy.ndarray or None
-        The rationalized candidate (exact binary floats) whenever the solver was
-        OPTIMAL, passed or not; None otherwise.
-    margin_found : float or None
-        Smallest eigenvalue of ``P - M^T P M`` in floats (informative, not rigorous).
-    margin : float
-        The LMI margin requested.
-    check_margin : float
-        The exact check proves every ``|lambda(M)| < 1 - check_margin``.
-    method : str
-        What decided the status.
-    detail : str
-        How, in one sentence.
-    """
-
-    status: Status
-    solver_status: str
-    P: np.ndarray | None
-    margin_found: float | None
-    margin: float
-    check_margin: float
-    method: str
-    detail: str
-
-    def to_dict(self) -> dict[str, Any]:
-        """Return the fields as a dict (arrays and the status stay as they are)."""
-        return asdict(self)
-
-
-def lyapunov_lmi(
-    M: Any,
-    margin: float = 1.0,
-    check_margin: float = SCHUR_MARGIN,
-    solver_settings: Mapping[str, Any] | None = None,
-) -> LyapunovLMIResult:
-    """Prove M Schur with an LMI Lyapunov certificate, re-checked exactly.
-
-    Solves ``minimize trace(P)`` subject to ``P = P^T >= I`` and
-    ``M^T P M - P <= -margin I`` with Clarabel. If and only if the status is OPTIMAL,
-    P is rounded to 40 bits (:func:`rationalize_symmetric`) and the kernel checks
-    exactly that ``P > 0`` and ``(1 - check_margin)**2 P - M^T P M > 0``.
-    The LMI is homogeneous in (P, margin), so `margin` only sets the scale of P
-    against the normalization ``P >= I``; it is the slack that solver error and
-    rounding must not eat.
-
-    Parameters
-    ----------
-    M : array_like
-        A real square matrix; its float entries are taken as exact binary values.
-    margin : float
-        Margin of the LMI, ``> 0``.
-    check_margin : float
-        Margin of the exact check, in ``[0, 1)`` (default: the kernel's
-        ``SCHUR_MARGIN``, so that this agrees with ``schur_certificate``).
-    solver_settings : mapping, optional
-        Clarabel settings, e.g. ``{"max_iter": 50}``.
-
-    Returns
-    -------
-    LyapunovLMIResult
-        ``PROVED`` only on a passed exact check; a failed or skipped check is
-        ``INCONCLUSIVE`` unless the kernel refutes Schur stability outright.
-
-    Raises
-    ------
-    ValueError
-        If M is not a finite real square matrix or `margin` is not positive.
-    """
-    Mf = _real_matrix(M, "M")
-    if Mf.shape[0] != Mf.shape[1]:
-        raise ValueError(f"M has shape {Mf.shape}; expected a square matrix")
-    if not (math.isfinite(margin) and margin > 0):
-        raise ValueError(f"margin is {margin!r}; expected a finite number > 0")
-    n = Mf.shape[0]
-    P = cp.Variable((n, n), symmetric=True)
-    decrease = Mf.T @ P @ Mf - P
-    problem = cp.Problem(cp.Minimize(cp.trace(P)), [P >> np.eye(n), (decrease + decrease.T) / 2 << -margin * np.eye(n)])
-    outcome = solve_clarabel(problem, solver_settings)
-    method = "LMI (cvxpy + Clarabel), exact rational re-check (kernel.is_lyapunov_certificate)"
-    candidate, margin_found = None, None
-    if not outcome.usable:
-        detail = f"solver status {outcome.solver_status} is not OPTIMAL, so no certificate was checked"
-    else:
-        candidate = rationalize_symmetric(P.value)
-        margin_found = float(np.linalg.eigvalsh(candidate - Mf.T @ candidate @ Mf)[0])
-        if is_lyapunov_certificate(Mf, candidate, check_margin):
-            return LyapunovLMIResult(
-                Status.PROVED, outcome.solver_status, candidate, margin_found, margin, check_margin, method,
-                f"the {_RATIONAL_BITS}-bit rational P passed the exact check P > 0, "
-                f"(1 - {check_margin:g})^2 P - M^T P M > 0",
-            )
-        detail = f"the {_RATIONAL_BITS}-bit rational P failed the exact check"
-    schur = schur_certificate(Mf, margin=check_margin)
-    if schur.refuted:
-        return LyapunovLMIResult(
-            Status.REFUTED, outcome.solver_status, candidate, margin_found, margin, check_margin,
-            f"kernel.schur_certificate ({schur.method})",
-            f"{detail}; the kernel refutes Schur stability: {schur.detail}",
-        )
-    return LyapunovLMIResult(
-        Status.INCONCLUSIVE, outcome.solver_status, candidate, margin_found, margin, check_margin, method, detail
-    )
-
-
-# --- H-infinity -----------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -321,7 +70,7 @@ class HinfResult:
         is not below the sweep; ``INCONCLUSIVE`` otherwise (A not certified Schur,
         solver not OPTIMAL, exact check failed, or bound contradicting the sweep).
     solver_status : str
-        The cvxpy status, or :data:`NOT_RUN`.
+        The cvxpy status, or :data:`verify.solver.NOT_RUN`.
     gamma_upper : float or None
         The proved upper bound (its exact binary value is what the kernel checked).
     gamma_sweep_lower : float
@@ -431,7 +180,7 @@ def is_brl_certificate(A: Any, B: Any, C: Any, D: Any, P: Any, gamma: float) -> 
         :func:`verify.kernel.to_fmpq_mat` reads: floats are taken as their exact binary
         values, ``Fraction``, ``fmpq_mat`` and decimal strings exactly.
     P : array_like
-        An exactly symmetric (n, n) matrix (see :func:`rationalize_symmetric`).
+        An exactly symmetric (n, n) matrix (see :func:`verify.solver.rationalize_symmetric`).
     gamma : float
         The bound, taken as an exact binary float.
 
@@ -446,18 +195,18 @@ def is_brl_certificate(A: Any, B: Any, C: Any, D: Any, P: Any, gamma: float) -> 
         On mismatched shapes, non-finite entries or a P that is not exactly symmetric.
     """
     A, B, C, D = _exact_system(A, B, C, D)
-    Pf = _real_matrix(P, "P")
+    Pf = solver_matrix(P, "P")
     n, m = B.nrows(), B.ncols()
     if Pf.shape != (n, n):
         raise ValueError(f"P has shape {Pf.shape}; expected ({n}, {n}) like A")
     if not math.isfinite(gamma):
         raise ValueError(f"gamma is {gamma!r}; expected a finite number")
-    E = _hstack_exact(A, B)
-    F = _hstack_exact(C, D)
+    E = hstack([A, B])
+    F = hstack([C, D])
     Pq = to_fmpq_mat(Pf, "P")
-    S = to_fmpq_mat(np.pad(Pf, ((0, m), (0, m))), "diag(P, 0)")
-    G = to_fmpq_mat(np.diag([0.0] * n + [float(gamma)] * m), "diag(0, gamma I)")
-    L = E.transpose() * Pq * E - S + F.transpose() * F - G * G
+    g = to_fmpq(float(gamma), "gamma")
+    L = (E.transpose() * Pq * E - block_diagonal([Pq, zeros(m, m)]) + F.transpose() * F
+         - block_diagonal([zeros(n, n), g * g * eye(m)]))
     return is_positive_definite_exact(Pq, "P") and is_positive_definite_exact(-L, "-(BRL matrix)")
 
 
@@ -571,7 +320,7 @@ def hinf_norm_brl(
             tried.append(f"{coordinates}: solver status {outcome.solver_status} is not OPTIMAL")
         elif not (math.isfinite(gamma) and np.all(np.isfinite(P_cert))
                   and is_brl_certificate(*checked, P_cert, gamma)):
-            tried.append(f"{coordinates}: the {_RATIONAL_BITS}-bit rational P with gamma = {gamma!r} "
+            tried.append(f"{coordinates}: the {RATIONAL_BITS}-bit rational P with gamma = {gamma!r} "
                          "failed the exact BRL check")
         elif gamma < sweep.gamma_lower:
             return result(Status.INCONCLUSIVE, outcome.solver_status,
@@ -580,7 +329,7 @@ def hinf_norm_brl(
         else:
             return result(Status.PROVED, outcome.solver_status,
                           f"the kernel proved the l2 gain < {gamma!r} (BRL in {coordinates}, "
-                          f"{_RATIONAL_BITS}-bit rational P); the sweep reaches {sweep.gamma_lower!r} "
+                          f"{RATIONAL_BITS}-bit rational P); the sweep reaches {sweep.gamma_lower!r} "
                           f"at w = {sweep.peak_frequency:.6g}", gamma, P_cert)
     return result(Status.INCONCLUSIVE, outcome.solver_status, "; ".join(tried))
 
@@ -588,20 +337,8 @@ def hinf_norm_brl(
 # --- helpers --------------------------------------------------------------------------
 
 
-def _real_matrix(X: Any, name: str) -> np.ndarray:
-    try:
-        Y = np.asarray(X, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} is {X!r}; expected a real matrix") from None
-    if Y.ndim != 2 or Y.size == 0:
-        raise ValueError(f"{name} has shape {Y.shape}; expected a non-empty 2-D matrix")
-    if not np.all(np.isfinite(Y)):
-        raise ValueError(f"{name} has non-finite entries; expected finite real numbers")
-    return Y
-
-
 def _system(A: Any, B: Any, C: Any, D: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    A, B, C, D = (_real_matrix(X, name) for X, name in ((A, "A"), (B, "B"), (C, "C"), (D, "D")))
+    A, B, C, D = (solver_matrix(X, name) for X, name in ((A, "A"), (B, "B"), (C, "C"), (D, "D")))
     n = A.shape[0]
     if A.shape != (n, n):
         raise ValueError(f"A has shape {A.shape}; expected a square matrix")
@@ -628,12 +365,6 @@ def _exact_system(A: Any, B: Any, C: Any, D: Any) -> tuple[fmpq_mat, fmpq_mat, f
         raise ValueError(f"D has shape ({D.nrows()}, {D.ncols()}); expected ({C.nrows()}, {B.ncols()}) "
                          "(rows of C, columns of B)")
     return A, B, C, D
-
-
-def _hstack_exact(X: fmpq_mat, Y: fmpq_mat) -> fmpq_mat:
-    """``[X Y]`` exactly (equal numbers of rows)."""
-    return fmpq_mat([[X[i, j] for j in range(X.ncols())] + [Y[i, j] for j in range(Y.ncols())]
-                     for i in range(X.nrows())])
 
 
 def _brl_proposal(

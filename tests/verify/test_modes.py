@@ -1,0 +1,94 @@
+"""verify.modes: ``A - s BK`` Schur over a whole box of ``s``, certified or refuted rigorously."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from flint import fmpq_mat
+from hypothesis import given
+from hypothesis import strategies as st
+
+from verify.exact import to_float, to_fmpq_mat
+from verify.modes import mode_schur
+from verify.spectrum import Mode
+
+ONE = fmpq_mat([[1]])
+
+
+def _box(re: Fraction, im: Fraction, half: Fraction) -> Mode:
+    return Mode(re - half, re + half, im - half, im + half, 1, None, (0,))
+
+
+def _radius(A: np.ndarray, BK: np.ndarray, s: complex) -> float:
+    return float(np.max(np.abs(np.linalg.eigvals(A - s * BK))))
+
+
+@pytest.mark.parametrize(
+    ("re", "im", "certified", "refuted"),
+    [
+        (Fraction(1, 2), Fraction(0), True, False),  # |1 - s| <= 0.5 + 0.01 on the box
+        (Fraction(1), Fraction(9, 10), True, False),  # |1 - s| <= 0.92
+        (Fraction(5, 2), Fraction(0), False, True),  # |1 - s| >= 1.49
+        (Fraction(2), Fraction(0), False, False),  # the box straddles |1 - s| = 1
+    ],
+)
+def test_integrator_known_answers(re: Fraction, im: Fraction, certified: bool, refuted: bool) -> None:
+    """``A = B K = 1``: ``A - s BK = 1 - s`` is Schur iff ``|1 - s| < 1`` (c = 1)."""
+    check = mode_schur(ONE, ONE, Fraction(1), _box(re, im, Fraction(1, 100)))
+    assert (check.certified, check.refuted) == (certified, refuted), check.method
+    if certified or refuted:
+        assert check.radius_lower <= abs(1 - complex(re, im)) <= check.radius_upper
+
+
+def test_exact_mode_goes_to_the_kernel() -> None:
+    mode = Mode(Fraction(1, 2), Fraction(1, 2), Fraction(0), Fraction(0), 2, Fraction(1, 2), (1, 2))
+    A = fmpq_mat([[1, 1], [0, 1]])
+    BK = fmpq_mat([[1, 0], [0, 1]])
+    check = mode_schur(A, BK, Fraction(3, 2), mode)  # A - 3/4 I: a Jordan block at 1/4
+    assert check.certified and not check.refuted and check.method.startswith("exact mode")
+    assert check.radius_lower <= 0.25 <= check.radius_upper
+    assert mode_schur(A, BK, Fraction(-1), mode).refuted  # A + 1/2 I: radius 3/2
+
+
+def test_coupling_gain_scales_the_box() -> None:
+    box = _box(Fraction(1, 2), Fraction(0), Fraction(1, 100))
+    assert mode_schur(ONE, ONE, Fraction(2), box).certified  # s near 1
+    assert mode_schur(ONE, ONE, Fraction(5), box).refuted  # s near 5/2
+
+
+def test_repeated_eigenvalues_are_certified_by_the_vertex_certificate() -> None:
+    """A Jordan block on every ``s``: the balls of ``acb_mat.eig`` cannot isolate it."""
+    A = to_fmpq_mat([[Fraction(1, 2), 1], [0, Fraction(1, 2)]])
+    BK = fmpq_mat([[1, 0], [0, 1]])
+    check = mode_schur(A, BK, Fraction(1), _box(Fraction(1, 10), Fraction(1, 20), Fraction(1, 100)))
+    assert check.certified and check.method == "vertex Lyapunov certificate (exact)"
+    assert check.radius_upper == 1.0 - 1e-12
+
+
+def test_a_near_unit_radius_is_never_certified() -> None:
+    """Within the kernel's margin of the circle: ``|1 - s| = 1 - 2**-50`` at a one-point box."""
+    s = 2 ** -50
+    check = mode_schur(ONE, ONE, Fraction(1), Mode(Fraction(s), Fraction(s), Fraction(0), Fraction(0), 1, None, (0,)))
+    assert not check.certified and not check.refuted
+
+
+entries = st.fractions(min_value=-2, max_value=2, max_denominator=8)
+
+
+@given(a=st.lists(entries, min_size=4, max_size=4), k=st.lists(entries, min_size=4, max_size=4),
+       re=st.fractions(0, 2, max_denominator=16), im=st.fractions(-1, 1, max_denominator=16))
+def test_decisions_hold_at_every_corner_and_the_centre(a: list[Fraction], k: list[Fraction],
+                                                       re: Fraction, im: Fraction) -> None:
+    A, BK = to_fmpq_mat([a[:2], a[2:]]), to_fmpq_mat([k[:2], k[2:]])
+    box = _box(re, im, Fraction(1, 64))
+    check = mode_schur(A, BK, Fraction(1), box)
+    assert not (check.certified and check.refuted)
+    Af, BKf = to_float(A), to_float(BK)
+    points = [complex(r, i) for r, i in box.vertices()] + [box.center]
+    radii = [_radius(Af, BKf, complex(float(z.real), float(z.imag))) for z in points]
+    if check.certified:
+        assert max(radii) < 1 + 1e-9
+    if check.refuted:
+        assert min(radii) > 1 - 1e-9
