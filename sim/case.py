@@ -14,6 +14,7 @@ import stat
 import tomllib
 from dataclasses import dataclass
 from decimal import Decimal
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +32,7 @@ from .values import (
     check_nesting,
     choice,
     describe,
+    exact_vector,
     integer,
     matrix,
     table,
@@ -82,6 +84,7 @@ class Leader:
     weights: np.ndarray
     relay: str
     x0: np.ndarray | None
+    exact_weights: tuple[Fraction, ...] | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -217,12 +220,13 @@ def _leader(spec: Any, model: AgentModel, graph: Digraph, seed: int) -> Leader:
         if a - 1 in listeners:
             raise CaseError("leader.listeners", f"expected each follower once; found {a} twice")
         listeners.append(a - 1)
-    weights = vector(spec["weights"], "leader.weights", len(listeners)) if "weights" in spec else np.ones(len(listeners))
+    exact = exact_vector(spec["weights"], "leader.weights", len(listeners)) if "weights" in spec else [Fraction(1)] * len(listeners)
+    weights = np.array([float(w) for w in exact])
     if np.any(weights <= 0):
         raise CaseError("leader.weights", f"expected positive weights; found {weights.min()}")
     relay = choice(spec.get("relay", "network"), "leader.relay", ("network", "listeners"))
     x0 = vector(spec["x0"], "leader.x0", model.n) if "x0" in spec else None
-    leader = Leader(k0, float(sign), reference, tuple(listeners), weights, relay, x0)
+    leader = Leader(k0, float(sign), reference, tuple(listeners), weights, relay, x0, tuple(exact))
     augmented_graph(graph, leader).require_spanning_tree("leader.listeners")
     return leader
 
@@ -242,15 +246,22 @@ def _used_signal_keys(spec: Any, field: str) -> Any:
 
 
 def augmented_graph(graph: Digraph, leader: Leader) -> Digraph:
-    """The graph of leader (node 0) and followers (nodes 1..N), leader -> listeners."""
+    """The graph of leader (node 0) and followers (nodes 1..N), leader -> listeners.
+
+    The weights as written stay exact (:attr:`sim.Digraph.exact_weights`): the followers'
+    and the leader's (``leader.exact_weights``).
+    """
     import scipy.sparse as sp
 
     n = graph.n
     adj = sp.lil_matrix((n + 1, n + 1))
     adj[1:, 1:] = graph.adjacency
-    for i, w in zip(leader.listeners, leader.weights):
+    exact = {(i + 1, j + 1): q for (i, j), q in (graph.exact_weights or {}).items()}
+    for k, (i, w) in enumerate(zip(leader.listeners, leader.weights)):
         adj[i + 1, 0] = w
-    return Digraph(sp.csr_matrix(adj))
+        if leader.exact_weights is not None:
+            exact[(i + 1, 0)] = leader.exact_weights[k]
+    return Digraph(sp.csr_matrix(adj), exact_weights={k: q for k, q in exact.items() if Fraction(float(q)) != q} or None)
 
 
 def _run(spec: dict[str, Any], n_agents: int, n: int, seed: int) -> RunSettings:

@@ -249,3 +249,15 @@ def test_numeric_failures_inside_validation_name_the_file(tmp_path: Path, monkey
     with pytest.raises(CaseError) as err:
         load_case(f)
     assert err.value.field == str(f) and "OverflowError: math range error" in str(err.value)
+
+
+def test_the_leader_graph_keeps_every_weight_exact() -> None:
+    """augmented_graph carries the followers' decimal weights and the leader's, as written."""
+    from sim import augmented_graph, parse_spec
+
+    spec = parse_spec('[agents]\nmodel = "single-integrator"\n[graph]\nedges = [[1, 2, 0.3]]\n[gain]\nK = [[1]]\n'
+                      'c = 0.5\n[leader]\nK0 = [[0.5]]\nlisteners = [1]\nweights = [0.1]\n', "case")
+    case = Case.from_dict(spec)
+    full = augmented_graph(case.graph, case.leader)
+    assert full.exact_weights == {(2, 1): Fraction(3, 10), (1, 0): Fraction(1, 10)}
+    assert full.adjacency[2, 1] == 0.3 and full.adjacency[1, 0] == 0.1
