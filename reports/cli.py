@@ -149,21 +149,30 @@ def _write_certificate(case: Any, checks: list[Any], source: str, out: Path) -> 
     publish_together([(fig_path, figure_writer(fig)), (out, lambda handle: handle.write(markdown))])
 
 
-def _cmd_claims(args: argparse.Namespace) -> int:
-    from theorems import CATALOGUE_IDS, executable_claims
+def _paper(args: argparse.Namespace) -> Any:
+    """The paper ``--paper`` names (a registered id, a module or a .py file; default this suite's paper)."""
+    from theorems import DEFAULT_PAPER, PaperError, get_paper, load_paper
 
-    claims = executable_claims()
+    try:
+        return load_paper(args.paper) if args.paper is not None else get_paper(DEFAULT_PAPER)
+    except PaperError as exc:
+        raise UsageError(f"--paper: {exc}") from None
+
+
+def _cmd_claims(args: argparse.Namespace) -> int:
+    paper = _paper(args)
+    claims = paper.claims()
     if args.json:
-        doc = {"claims": [
+        doc = {"paper": paper.id, "claims": [
             {"id": c.id, "where": c.where, "statement": c.statement, "hypotheses": [h.name for h in c.hypotheses],
              "method": c.method}
             for c in claims.values()
-        ], "not_yet_executable": [i for i in CATALOGUE_IDS if i not in claims]}
+        ], "not_yet_executable": [i for i in paper.catalogue if i not in claims]}
         json.dump(doc, sys.stdout)
         sys.stdout.write("\n")
         return 0
-    width = max(len(i) for i in CATALOGUE_IDS)
-    for claim_id in CATALOGUE_IDS:
+    width = max(len(i) for i in paper.catalogue)
+    for claim_id in paper.catalogue:
         c = claims.get(claim_id)
         print(f"{claim_id:<{width}}  {c.where if c else '(not executable yet)'}")
         if c:
@@ -174,8 +183,9 @@ def _cmd_claims(args: argparse.Namespace) -> int:
 def _cmd_check(args: argparse.Namespace) -> int:
     from theorems import UnknownClaim, check_case, get_claim, run_claim
 
+    paper = _paper(args)
     try:
-        claims = [get_claim(i) for i in args.ids]
+        claims = [get_claim(i, paper) for i in args.ids]
     except UnknownClaim as exc:
         raise UsageError(str(exc)) from None
     if args.examples < 0:
@@ -187,8 +197,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
         validate_spec(spec, args.case)  # the one validator: a bad case file is an error, not a verdict
         verdicts = [check_case(c, spec, args.case) for c in claims]
     else:
-        verdicts = [run_claim(c, examples=args.examples, rng_seed=args.seed) for c in claims]
-    saved = _save_counterexamples(verdicts) if args.save else []
+        verdicts = [run_claim(c, examples=args.examples, rng_seed=args.seed, paper=paper) for c in claims]
+    saved = _save_counterexamples(verdicts, paper) if args.save else []
     if args.json:
         json.dump({"claims": [v.to_json() for v in verdicts]}, sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
@@ -201,11 +211,14 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return 0
 
 
-def _save_counterexamples(verdicts: list[Any]) -> list[Path]:
+def _save_counterexamples(verdicts: list[Any], paper: Any) -> list[Path]:
     """Store the counterexamples this run's search found of a failure kind that no paper instance,
-    corpus entry or family already shows (one per kind: the corpus stays small and replays fast)."""
+    corpus entry or family already shows (one per kind: the corpus stays small and replays fast),
+    in the paper's corpus folder."""
     from theorems import corpus
 
+    if paper.corpus is None:
+        raise UsageError(f"--save: expected a paper with a corpus folder; paper {paper.id!r} keeps none (Paper.corpus)")
     saved = []
     for v in verdicts:
         found = v.evidence.get("counterexamples", [])
@@ -213,7 +226,7 @@ def _save_counterexamples(verdicts: list[Any]) -> list[Path]:
         for c in found:
             if c["source"].startswith("search") and c["case"] is not None and c["kind"] not in known:
                 known.add(c["kind"])
-                path = corpus.save(v.id, c["case"], f"{v.id}: {c['kind']} ({c['source']})\n{c['summary']}")
+                path = corpus.save(v.id, c["case"], f"{v.id}: {c['kind']} ({c['source']})\n{c['summary']}", paper.corpus)
                 if path is not None:
                     saved.append(path)
     return saved
@@ -224,10 +237,11 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     if args.examples < 0:
         raise UsageError(f"--examples: expected an integer >= 0; found {args.examples}")
-    out = Path(args.out)
+    paper = _paper(args)
+    out = Path(args.out if args.out is not None else paper.out)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out: {str(out)!r} exists and is not a folder")
-    verdicts = write_report(out, args.examples, args.seed, quiet=args.quiet)
+    verdicts = write_report(out, args.examples, args.seed, quiet=args.quiet, paper=paper)
     counts: dict[str, int] = {}
     for v in verdicts:
         counts[v.status.value] = counts.get(v.status.value, 0) + 1
@@ -252,20 +266,26 @@ def build_parser() -> argparse.ArgumentParser:
     cert.add_argument("--out", metavar="FILE.md", help="write a Markdown certificate (and FILE-region.png beside it); "
                       "existing files are replaced")
     cert.set_defaults(run=_cmd_certify)
+    paper_help = ("the paper: a registered id, a module or a .py file that defines PAPER, a theorems.Paper "
+                  "(default: mustafa-modares, bare ids)")
     lst = sub.add_parser("claims", help="list the paper's claims (fixed ids)")
+    lst.add_argument("--paper", metavar="P", help=paper_help)
     lst.add_argument("--json", action="store_true", help="print the catalogue as JSON")
     lst.set_defaults(run=_cmd_claims)
     chk = sub.add_parser("check", help="decide claims: paper instances, symbolic families, then a hypothesis search")
     chk.add_argument("ids", metavar="CLAIM_ID", nargs="+", help="claim ids (see `dmas-verify claims`)")
+    chk.add_argument("--paper", metavar="P", help=paper_help)
     chk.add_argument("--examples", type=int, default=100, help="hypothesis examples per claim (default 100)")
     chk.add_argument("--seed", type=int, default=0, help="seed of the search (default 0); same seed, same verdicts")
     chk.add_argument("--case", metavar="FILE", help="decide the claims on this case (TOML or JSON): hypotheses, then the conclusion")
-    chk.add_argument("--save", action="store_true", help="add the counterexamples this search finds to the corpus (theorems/corpus/)")
+    chk.add_argument("--save", action="store_true", help="add the counterexamples this search finds to the paper's corpus folder")
     chk.add_argument("--json", action="store_true", help='print {"claims": [Verdict, ...]}')
     chk.set_defaults(run=_cmd_check)
     rep = sub.add_parser("report", help="decide every claim and write the paper's verification report")
-    rep.add_argument("--out", default="reports/paper", metavar="DIR",
-                     help="output folder (default reports/paper), replaced whole when the new report is complete")
+    rep.add_argument("--paper", metavar="P", help=paper_help)
+    rep.add_argument("--out", metavar="DIR",
+                     help="output folder (default the paper's, reports/paper for mustafa-modares), replaced whole "
+                     "when the new report is complete")
     rep.add_argument("--examples", type=int, default=100, help="hypothesis examples per claim (default 100)")
     rep.add_argument("--seed", type=int, default=0, help="seed of the searches (default 0)")
     rep.add_argument("--quiet", action="store_true", help="no progress display on stderr")

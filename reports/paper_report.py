@@ -1,6 +1,8 @@
 """``dmas-verify report``: every claim of the paper decided, rendered with its figures.
 
-The claims are decided by :mod:`theorems` (this module only runs and renders them).
+The claims are decided by :mod:`theorems` (this module only runs and renders them); the
+paper's record (:class:`theorems.Paper`, default the default paper) gives its catalogue,
+title, figures and scenario files.
 Output: ``DIR/paper-verification.md``, ``DIR/verdicts.json``, ``DIR/figures/*.png``,
 written into a fresh staging folder that replaces ``DIR`` only when complete, so a failed or
 interrupted run leaves the previous report whole (see :func:`reports.files.swap_folder`;
@@ -20,40 +22,12 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from sim import CaseError, Case, load_case, simulate
-from theorems import CATALOGUE_IDS, get_claim, run_claim
+from theorems import DEFAULT_PAPER, Paper, get_claim, get_paper, run_claim
 from verify import Verdict
 
 from .figures import save_figure, trajectory_figure
 from .files import make_staging, recover_folder, swap_folder
 from sim.toml_writer import case_to_toml
-
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-
-#: The paper's simulation figures, the example that reproduces each, what the paper says,
-#: and the claim (and statement key prefix) whose verdict says what the suite found.
-PAPER_FIGURES = (
-    ("lf1", "auv-healthy.toml", "Agents' depth in healthy mode: the followers track the leader's depth.",
-     "sim-leader-follower", "lf1"),
-    ("lf2", "auv-attack-3.toml", "Attack on AUV 3 (non-root) from t = 61: reachable agents deviate while the local "
-     "errors of intact agents go to zero.", "sim-leader-follower", "lf2"),
-    ("lf4", "auv-attack-3-compensated.toml", "With the compensator from t = 61: the agents reach the desired "
-     "consensus and the local errors go to almost zero.", "sim-leader-follower", "lf4"),
-    ("lf6a", "auv-attack-2.toml", "Constant attack on AUV 2 (root): the reachable agents are affected.",
-     "sim-leader-follower", "lf6a"),
-    ("lf6b", "auv-attack-2-compensated.toml", "With the compensator: the agents achieve the desired consensus.",
-     "sim-leader-follower", "lf6b"),
-    ("s3a", "oscillator-attack-2.toml", "IMP-based attack sin(k) on agent 2 (root): the whole network is "
-     "destabilized.", "sim-leaderless", "s3a"),
-    ("s3b", "oscillator-attack-2-compensated.toml", "With the compensator: consensus despite the attack on the root.",
-     "sim-leaderless", "s3b"),
-    ("s1", "oscillator-attack-3.toml", "Attack on agent 3 (non-root): agents 4 and 5 do not converge; intact "
-     "agents' local errors go to zero.", "sim-leaderless", "s1"),
-    ("s2", "oscillator-attack-3-compensated.toml", "With the compensator: consensus and local errors to zero.",
-     "sim-leaderless", "s2"),
-    ("example-1", "example-1-attack.toml", "Example 1: under the attack on agent 1 the states go to infinity.",
-     "example-1", None),
-)
-
 
 class Progress:
     """One line per step on stderr, only when it is a terminal and not ``quiet``."""
@@ -68,12 +42,14 @@ class Progress:
             self.stream.flush()
 
 
-def decide_all(ids: tuple[str, ...], examples: int, seed: int, progress: Progress) -> list[Verdict]:
-    """Run every claim (the decisions are :func:`theorems.run_claim`'s)."""
+def decide_all(ids: tuple[str, ...], examples: int, seed: int, progress: Progress, paper: Paper | None = None
+               ) -> list[Verdict]:
+    """Run every claim of the paper (default the default paper; the decisions are :func:`theorems.run_claim`'s)."""
+    paper = paper or get_paper(DEFAULT_PAPER)
     verdicts = []
     for k, claim_id in enumerate(ids, 1):
         t0 = time.perf_counter()
-        v = run_claim(get_claim(claim_id), examples=examples, rng_seed=seed)
+        v = run_claim(get_claim(claim_id, paper), examples=examples, rng_seed=seed, paper=paper)
         progress.say(f"[{k}/{len(ids)}] {claim_id}: {v.status.value} ({time.perf_counter() - t0:.1f} s)")
         verdicts.append(v)
     return verdicts
@@ -113,20 +89,25 @@ def _counterexample_figure(v: Verdict, figures: Path) -> str | None:
     return name
 
 
-def _paper_figures(figures: Path, verdicts: dict[str, Verdict]) -> list[str]:
+def _paper_figures(figures: Path, verdicts: dict[str, Verdict], paper: Paper) -> list[str]:
+    if not paper.figures or paper.examples is None:
+        return []
+    folder = paper.examples.name
+    claims = ", ".join(f"`{c}`" for c in dict.fromkeys(f.claim for f in paper.figures))
     lines = ["## The paper's simulation figures, reproduced", "",
-             "Each scenario is a file in `examples/` that states in comments every value the paper leaves out. "
+             f"Each scenario is a file in `{folder}/` that states in comments every value the paper leaves out. "
              "A finite run shows behaviour; the verdicts below come from the exact linear structure over every "
-             "choice consistent with the text (see the claims `sim-leader-follower`, `sim-leaderless`, `example-1`).", ""]
-    for tag, example, says, claim_id, key in PAPER_FIGURES:
-        case = load_case(EXAMPLES / example)
+             f"choice consistent with the text (see the claims {claims}).", ""]
+    for fig in paper.figures:
+        tag, example, key = fig.id, fig.example, fig.key
+        case = load_case(paper.examples / example)
         traj = simulate(case)
         names = ["heave speed w", "pitch rate q", "depth z", "pitch theta"] if case.model.name == "auv-diving" else None
         name = f"paper-{tag}.png"
         save_figure(trajectory_figure(traj, f"Fig. {tag}: {example}", names), figures / name)
-        v = verdicts.get(claim_id)
+        v = verdicts.get(fig.claim)
         if v is None:
-            found = f"`{claim_id}` was not decided in this run"
+            found = f"`{fig.claim}` was not decided in this run"
         elif key is None:
             found = f"**{v.status.value}**: {_cell(_one_line(v))}"
         else:
@@ -139,13 +120,13 @@ def _paper_figures(figures: Path, verdicts: dict[str, Verdict]) -> list[str]:
             found = "; ".join(f"{s}: " + ", ".join(f"{r} on {n}" for r, n in sorted(c.items()))
                               for s, c in tallies.items()) or "no statement checked"
             found += " of the consistent choices"
-        lines += [f"### Fig. {tag} (`examples/{example}`)", "", f"![Fig. {tag}](figures/{name})", "",
-                  f"- **The paper:** {says}", f"- **The suite:** {found}", ""]
+        lines += [f"### Fig. {tag} (`{folder}/{example}`)", "", f"![Fig. {tag}](figures/{name})", "",
+                  f"- **The paper:** {fig.caption}", f"- **The suite:** {found}", ""]
     return lines
 
 
-def _claim_section(v: Verdict, figures: Path) -> list[str]:
-    claim = get_claim(v.id)
+def _claim_section(v: Verdict, figures: Path, paper: Paper) -> list[str]:
+    claim = get_claim(v.id, paper)
     lines = [f"## `{v.id}`: **{v.status.value}**", "", f"*{claim.where}.* {claim.statement}.", ""]
     if claim.hypotheses:
         lines += ["**Hypotheses:** " + "; ".join(h.name for h in claim.hypotheses) + ".", ""]
@@ -189,39 +170,62 @@ def _claim_section(v: Verdict, figures: Path) -> list[str]:
     return lines
 
 
-def render_report(verdicts: list[Verdict], provenance: dict[str, Any], figures: Path) -> str:
-    """The Markdown report from stored verdicts (writes the figures into ``figures``)."""
+def render_report(verdicts: list[Verdict], provenance: dict[str, Any], figures: Path,
+                  paper: Paper | None = None) -> str:
+    """The Markdown report of a paper (default the default paper) from stored verdicts.
+
+    Writes the figures into ``figures``.
+    """
+    paper = paper or get_paper(DEFAULT_PAPER)
     by_id = {v.id: v for v in verdicts}
-    lines = ["# Mustafa & Modares, verified", "",
-             "Every claim of *Attack Analysis and Resilient Control Design for Discrete-Time Distributed Multi-Agent "
-             "Systems*, decided by `dmas-verify report`. **proved**: a rigorous certificate (exact or ball "
-             "arithmetic); **holds**: no counterexample among the cases tried (not a proof); **refuted**: a "
+    cited = f"*{paper.reference}*" if paper.reference else "the paper"
+    lines = [f"# {paper.title}", "",
+             f"Every claim of {cited}, decided by `dmas-verify report`. **proved**: a rigorous certificate (exact or "
+             "ball arithmetic); **holds**: no counterexample among the cases tried (not a proof); **refuted**: a "
              "counterexample, re-checked; **vacuous**: the hypotheses cannot hold; **inconclusive**: not decided.", "",
              "| claim | where | status | cases (proved) | evidence |", "|---|---|---|---|---|"]
     for v in verdicts:
-        claim = get_claim(v.id)
+        claim = get_claim(v.id, paper)
         proved = sum(p["status"] == "proved" for p in v.evidence.get("paper_instances", []))
         proved += sum(f["status"] == "proved" for f in v.evidence.get("families", []))
         lines.append(f"| [`{v.id}`](#{v.id.replace('.', '')}-{v.status.value}) | {_cell(claim.where)} | "
                      f"**{v.status.value}** | {v.cases} ({proved}) | {_cell(_one_line(v))} |")
     lines.append("")
     for v in verdicts:
-        lines += _claim_section(v, figures)
-    lines += _paper_figures(figures, by_id)
+        lines += _claim_section(v, figures, paper)
+    lines += _paper_figures(figures, by_id, paper)
     lines += ["## Provenance", "", "| | |", "|---|---|"]
     lines += [f"| {k} | {_cell(val)} |" for k, val in provenance.items() if k != "versions"]
     lines += [f"| {k} | {val} |" for k, val in provenance["versions"].items()]
     return "\n".join(lines) + "\n"
 
 
-def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: tuple[str, ...] = CATALOGUE_IDS,
-                 stderr: TextIO = sys.stderr) -> list[Verdict]:
-    """Decide every claim and write the report folder atomically (see the module docstring)."""
+def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: tuple[str, ...] | None = None,
+                 stderr: TextIO = sys.stderr, paper: Paper | None = None) -> list[Verdict]:
+    """Decide every claim of a paper and write the report folder atomically (see the module docstring).
+
+    Parameters
+    ----------
+    out : pathlib.Path
+        The report folder (the paper's default is :attr:`theorems.Paper.out`).
+    examples, seed : int
+        The search's budget per claim and its seed.
+    quiet : bool
+        No progress lines on ``stderr``.
+    ids : tuple of str, optional
+        The claims to decide (default the paper's whole catalogue).
+    stderr : text stream
+        Where progress goes (when it is a terminal).
+    paper : theorems.Paper, optional
+        The paper (default :data:`theorems.DEFAULT_PAPER`).
+    """
+    paper = paper or get_paper(DEFAULT_PAPER)
+    ids = paper.catalogue if ids is None else ids
     progress = Progress(stderr, quiet)
     start = time.perf_counter()
     out = Path(out)
     recover_folder(out)  # a previous run killed mid-swap or mid-render
-    verdicts = decide_all(ids, examples, seed, progress)
+    verdicts = decide_all(ids, examples, seed, progress, paper)
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = make_staging(out)
     try:
@@ -234,7 +238,7 @@ def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: 
         }
         progress.say("rendering the report and its figures")
         provenance["run time (s)"] = round(time.perf_counter() - start, 1)
-        markdown = render_report(verdicts, provenance, figures)
+        markdown = render_report(verdicts, provenance, figures, paper)
         (staging / "paper-verification.md").write_text(markdown, encoding="utf-8")
         doc = {"provenance": provenance, "claims": [v.to_json() for v in verdicts]}
         (staging / "verdicts.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n", encoding="utf-8")

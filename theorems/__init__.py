@@ -1,23 +1,55 @@
-"""The paper's claims as executable hypotheses and conclusions, with campaigns.
+"""Papers' claims as executable hypotheses and conclusions, with campaigns.
 
-``executable_claims()`` lists them; ``run_claim(claim, examples, seed)`` decides one;
-``check_case(claim, case, source)`` decides one on a user's case.
+The engine (:class:`Claim`, campaigns, the corpus, strategies, the symbolic and linear
+engines) and, per paper, a package of claims (:mod:`theorems.papers`) that the registry
+(:mod:`theorems.registry`) holds. ``executable_claims()`` lists a paper's claims (default
+this suite's first subject, Mustafa & Modares); ``run_claim(claim, examples, seed)``
+decides one; ``check_case(claim, case, source)`` decides one on a user's case.
+``CATALOGUE_IDS`` is the default paper's catalogue, looked up on first use.
 """
 
+from __future__ import annotations
+
+from typing import Any
+
 from .campaign import check_case, confirm, run_claim
-from .catalogue import CATALOGUE_IDS, UnknownClaim, executable_claims, get_claim
 from .claim import Claim, Hypothesis, Instance, Outcome
+from .registry import (
+    DEFAULT_PAPER,
+    Paper,
+    PaperError,
+    PaperFigure,
+    UnknownClaim,
+    executable_claims,
+    get_claim,
+    get_paper,
+    load_paper,
+    register,
+)
 
 __all__ = [
     "CATALOGUE_IDS",
     "Claim",
+    "DEFAULT_PAPER",
     "Hypothesis",
     "Instance",
     "Outcome",
+    "Paper",
+    "PaperError",
+    "PaperFigure",
     "UnknownClaim",
     "check_case",
     "confirm",
     "executable_claims",
     "get_claim",
+    "get_paper",
+    "load_paper",
+    "register",
     "run_claim",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name == "CATALOGUE_IDS":
+        return get_paper(DEFAULT_PAPER).catalogue
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

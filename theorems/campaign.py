@@ -18,19 +18,19 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Any
 
 from hypothesis import HealthCheck, Phase, given, seed, settings, target
 
 from verify import Status, Verdict, combine_statuses
 
-from . import corpus
-from .claim import Claim, Outcome
 from sim import Case, case_to_toml
 
+from . import corpus
+from .claim import Claim, Outcome
 from .corpus import canonical
 from .linear import cross_check
+from .registry import DEFAULT_PAPER, Paper, get_paper
 
 
 class _Counterexample(Exception):
@@ -213,7 +213,7 @@ def _size(case: dict[str, Any] | None) -> int:
     return 0 if case is None else len(case_to_toml(case))
 
 
-def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, corpus_root: Path | None = None) -> Verdict:
+def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, paper: Paper | None = None) -> Verdict:
     """Decide a claim: paper instances, the corpus, symbolic families, search; one Verdict.
 
     Parameters
@@ -223,39 +223,42 @@ def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, corpus_root:
         Hypothesis examples for the search (0: paper instances, corpus and families only).
     rng_seed : int
         The search's seed: the same seed gives the same verdict.
-    corpus_root : pathlib.Path, optional
-        The corpus folder (default the committed one, :data:`theorems.corpus.CORPUS_DIR`).
+    paper : Paper, optional
+        The paper of the claim, whose corpus folder (:attr:`Paper.corpus`) is replayed;
+        default the paper :data:`theorems.registry.DEFAULT_PAPER`.
     """
     start = time.perf_counter()
-    paper = [(inst.label, _decide(claim, inst.data)) for inst in claim.paper_instances()]
-    stored = [(e.label, _decide(claim, claim.instance(e.case))) for e in corpus.entries(claim.id, corpus_root)]
+    folder = (paper or get_paper(DEFAULT_PAPER)).corpus
+    known = corpus.entries(claim.id, folder) if folder is not None else []
+    paper_outcomes = [(inst.label, _decide(claim, inst.data)) for inst in claim.paper_instances()]
+    stored = [(e.label, _decide(claim, claim.instance(e.case))) for e in known]
     families = [confirm(claim, o) for o in claim.extra()] if claim.extra else []
     found = search(claim, examples, rng_seed)
-    statuses = [o.status for _, o in paper + stored] + [o.status for o in families]
+    statuses = [o.status for _, o in paper_outcomes + stored] + [o.status for o in families]
     statuses += [o.status for o in found.outcomes] + [o.status for o in found.counterexamples]
-    proved = sum(o.status is Status.PROVED for _, o in paper) + sum(o.status is Status.PROVED for o in families)
+    proved = sum(o.status is Status.PROVED for _, o in paper_outcomes) + sum(o.status is Status.PROVED for o in families)
     # a claim about one instance of the paper (no search, no family) is decided on it alone
     status = combine_statuses(statuses, single_instance=claim.strategy is None and len(statuses) == 1)
-    refuting = [Found(label, o) for label, o in paper + stored if o.status is Status.REFUTED]
+    refuting = [Found(label, o) for label, o in paper_outcomes + stored if o.status is Status.REFUTED]
     refuting += [Found("symbolic family", o) for o in families if o.status is Status.REFUTED]
     refuting += [Found(f"search (seed {rng_seed})", o) for o in found.counterexamples]
     # strongest kind first, then the smallest printed case (a paper instance before others of its size)
     refuting.sort(key=lambda f: (claim.kind_rank(f.outcome.kind), _size(f.outcome.case)))
     counter = refuting[0].outcome if refuting else None
-    if claim.aggregate is not None and paper:
-        summary = claim.aggregate([o for _, o in paper])
+    if claim.aggregate is not None and paper_outcomes:
+        summary = claim.aggregate([o for _, o in paper_outcomes])
     elif status is Status.REFUTED and counter is not None:
         summary = counter.summary
     elif status is Status.PROVED:
-        summary = next(o.summary for _, o in paper if o.status is Status.PROVED)
+        summary = next(o.summary for _, o in paper_outcomes if o.status is Status.PROVED)
     elif status is Status.HOLDS:
-        summary = (f"No counterexample in {len(paper)} paper instances, {len(stored)} corpus cases, {len(families)} "
+        summary = (f"No counterexample in {len(paper_outcomes)} paper instances, {len(stored)} corpus cases, {len(families)} "
                    f"families and {found.tried - found.vacuous} searched cases ({proved} proved); not a proof over all "
                    "instances.")
     elif status is Status.VACUOUS:
         summary = "The hypotheses held on no instance tried: the claim says nothing there."
     else:
-        summary = next((o.summary for _, o in paper + stored if o.status is Status.INCONCLUSIVE),
+        summary = next((o.summary for _, o in paper_outcomes + stored if o.status is Status.INCONCLUSIVE),
                        next((o.summary for o in found.outcomes if o.status is Status.INCONCLUSIVE),
                             "Some cases were not decided."))
     if claim.not_reached and status is not Status.REFUTED:
@@ -269,7 +272,7 @@ def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, corpus_root:
     for f in refuting:
         kinds[f.outcome.kind] = kinds.get(f.outcome.kind, 0) + 1
     evidence = {
-        "paper_instances": [_entry(label, o) for label, o in paper],
+        "paper_instances": [_entry(label, o) for label, o in paper_outcomes],
         "corpus": [_entry(label, o) for label, o in stored],
         "families": [{"status": o.status.value, "summary": o.summary, "decided_by": o.decided_by, "evidence": o.evidence}
                      for o in families],
@@ -288,7 +291,7 @@ def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, corpus_root:
         kind="claim",
         summary=summary,
         evidence=evidence,
-        cases=len(paper) + len(stored) + len(families) + found.tried,
+        cases=len(paper_outcomes) + len(stored) + len(families) + found.tried,
         counterexample=counter.case if counter is not None else None,
         tolerance={},
     )

@@ -1,7 +1,8 @@
 """The committed corpus of minimal counterexamples, replayed before every search.
 
-One folder per claim id under ``theorems/corpus/``, one case file (TOML, the case
-schema) per counterexample, named by a hash of its text. Every run decides the corpus
+A paper keeps its corpus in the folder its record names (:attr:`theorems.registry.Paper.corpus`),
+one subfolder per claim id, one case file (TOML, the case schema) per counterexample,
+named by a hash of its text. Every run decides the corpus
 entries of a claim before its search, so a refutation once found is never lost to a
 smaller budget or another seed; ``dmas-verify check --save`` adds the minimal
 counterexamples a search finds.
@@ -19,10 +20,6 @@ from pathlib import Path
 from typing import Any
 
 from sim import case_to_toml, parse_spec, read_spec
-
-#: Where the corpus lives (inside the package, shipped with it).
-CORPUS_DIR = Path(__file__).parent / "corpus"
-
 
 @dataclass(frozen=True)
 class CorpusEntry:
@@ -46,24 +43,45 @@ def _digest(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:12]
 
 
+def default_root() -> Path | None:
+    """The corpus folder of the default paper (:data:`theorems.registry.DEFAULT_PAPER`)."""
+    from .registry import DEFAULT_PAPER, get_paper
+
+    return get_paper(DEFAULT_PAPER).corpus
+
+
 def entries(claim_id: str, root: Path | None = None) -> list[CorpusEntry]:
-    """The stored counterexamples of a claim, in file-name order (``root``: default :data:`CORPUS_DIR`)."""
-    folder = (root or CORPUS_DIR) / claim_id
-    if not folder.is_dir():
+    """The stored counterexamples of a claim, in file-name order.
+
+    ``root``: the paper's corpus folder, default :func:`default_root`.
+    """
+    root = root or default_root()
+    folder = None if root is None else root / claim_id
+    if folder is None or not folder.is_dir():
         return []
     return [CorpusEntry(p, read_spec(p)) for p in sorted(folder.glob("*.toml"))]
 
 
 def save(claim_id: str, case: dict[str, Any], comment: str, root: Path | None = None) -> Path | None:
-    """Store a counterexample unless the same case text is stored already (``root``: default :data:`CORPUS_DIR`).
+    """Store a counterexample unless the same case text is stored already.
+
+    ``root``: the paper's corpus folder, default :func:`default_root`.
 
     Returns
     -------
     pathlib.Path or None
         The new file, or None when it was there already.
+
+    Raises
+    ------
+    ValueError
+        When no corpus folder is given and the default paper keeps none.
     """
+    root = root or default_root()
+    if root is None:
+        raise ValueError("corpus folder: expected a folder to save into; found none (the default paper keeps no corpus)")
     text = case_to_toml(case)
-    folder = (root or CORPUS_DIR) / claim_id
+    folder = root / claim_id
     known = {_digest(case_to_toml(e.case)) for e in entries(claim_id, root)}
     digest = _digest(text)
     if digest in known:

@@ -28,7 +28,8 @@ from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED, LongRun, Si
 from verify.spectrum import exact_normalized_laplacian
 
 
-def _kron(X: fmpq_mat, Y: fmpq_mat) -> fmpq_mat:
+def exact_kron(X: fmpq_mat, Y: fmpq_mat) -> fmpq_mat:
+    """The Kronecker product ``X kron Y`` of exact rational matrices."""
     out = fmpq_mat(X.nrows() * Y.nrows(), X.ncols() * Y.ncols())
     for i in range(X.nrows()):
         for j in range(X.ncols()):
@@ -40,7 +41,8 @@ def _kron(X: fmpq_mat, Y: fmpq_mat) -> fmpq_mat:
     return out
 
 
-def _eye(n: int) -> fmpq_mat:
+def exact_identity(n: int) -> fmpq_mat:
+    """The ``n x n`` identity as an exact rational matrix."""
     return fmpq_mat([[1 if i == j else 0 for j in range(n)] for i in range(n)])
 
 
@@ -62,7 +64,7 @@ def closed_loop(case: Case) -> fmpq_mat:
     """``A_c = I kron A - c Lhat kron BK``, exactly."""
     A, BK, c = exact_design_matrices(case.design)
     lhat = loop_laplacian(case)
-    return _kron(_eye(case.graph.n), A) - fmpq(c.numerator, c.denominator) * _kron(lhat, BK)
+    return exact_kron(exact_identity(case.graph.n), A) - fmpq(c.numerator, c.denominator) * exact_kron(lhat, BK)
 
 
 def injection(case: Case, attack: Attack, direction: np.ndarray) -> fmpq_mat:
@@ -73,16 +75,16 @@ def injection(case: Case, attack: Attack, direction: np.ndarray) -> fmpq_mat:
     sel = fmpq_mat([[1 if a in attack.agents else 0] for a in range(case.graph.n)])
     v = to_fmpq_mat(np.asarray(direction, dtype=float).reshape(-1, 1), "direction")
     if attack.channel == "actuator":
-        return _kron(sel, B * v)
+        return exact_kron(sel, B * v)
     lhat = loop_laplacian(case)
-    return -fmpq(c.numerator, c.denominator) * _kron(lhat * sel, BK * v)
+    return -fmpq(c.numerator, c.denominator) * exact_kron(lhat * sel, BK * v)
 
 
 def agent_output(case: Case, i: int) -> fmpq_mat:
     """``C`` selecting agent ``i``'s state."""
     n = case.model.n
     sel = fmpq_mat([[1 if j == i else 0 for j in range(case.graph.n)]])
-    return _kron(sel, _eye(n))
+    return exact_kron(sel, exact_identity(n))
 
 
 def _hstack(cols: list[fmpq_mat]) -> fmpq_mat:
@@ -91,7 +93,7 @@ def _hstack(cols: list[fmpq_mat]) -> fmpq_mat:
 
 def error_outputs(case: Case) -> fmpq_mat:
     """Rows of the local errors ``eps_i`` (eq. 2): ``-(Lhat kron I) x``."""
-    return -_kron(loop_laplacian(case), _eye(case.model.n))
+    return -exact_kron(loop_laplacian(case), exact_identity(case.model.n))
 
 
 def edge_differences(case: Case) -> fmpq_mat:
@@ -99,7 +101,7 @@ def edge_differences(case: Case) -> fmpq_mat:
     recv, send, _ = case.graph.edge_arrays
     N = case.graph.n
     rows = fmpq_mat([[1 if a == i else -1 if a == j else 0 for a in range(N)] for i, j in zip(recv, send)])
-    return _kron(rows, _eye(case.model.n))
+    return exact_kron(rows, exact_identity(case.model.n))
 
 
 def select_rows(C: fmpq_mat, rows: list[int]) -> fmpq_mat:
@@ -145,7 +147,7 @@ def _exosystem(case: Case, atk: Attack) -> _Exosystem:
         E = _hstack([injection(case, atk, s.amplitude * Cw[:, j]) for j in range(Cw.shape[1])])
         return _Exosystem(E, to_fmpq_mat(s.W, "W"), _exact_column(s.f0, "f0"), s.start)
     vec = s.vector if s.vector is not None else np.ones(s.dim)
-    return _Exosystem(injection(case, atk, s.amplitude * vec), _eye(1), _eye(1), s.start)
+    return _Exosystem(injection(case, atk, s.amplitude * vec), exact_identity(1), exact_identity(1), s.start)
 
 
 def _noise_columns(case: Case, tables: list[Attack]) -> fmpq_mat | None:
@@ -334,7 +336,8 @@ class SimulatedBehaviour:
     noise: Trend | None
 
 
-def _float(C: Any) -> np.ndarray:
+def float_matrix(C: Any) -> np.ndarray:
+    """An exact rational matrix (or anything array-like) as a 2-D float array."""
     if isinstance(C, fmpq_mat):
         return np.array([[float(C[i, j]) for j in range(C.ncols())] for i in range(C.nrows())])
     return np.atleast_2d(np.asarray(C, dtype=float))
@@ -460,8 +463,8 @@ def simulated_behaviours(
         raise ValueError(f'leader.relay is {case.leader.relay!r}; expected "network" (the errors to the leader '
                          "then obey the leaderless equations that attack_response decides)")
     N, n = case.graph.n, case.model.n
-    loop = _float(closed_loop(case))
-    Cs = [_float(C) for C in outputs]
+    loop = float_matrix(closed_loop(case))
+    Cs = [float_matrix(C) for C in outputs]
     for C in Cs:
         if C.shape[1] != N * n:
             raise ValueError(f"an output has {C.shape[1]} columns; expected {N * n} (N agents x n states)")
@@ -759,7 +762,7 @@ def resilient_inputs(case: Case, theta: Any = None) -> ResilientInputs:
     if T0 is None and any(a.channel == "sensor" for a in case.attacks):
         return ResilientInputs(M, standard, Nn, (), (), None, "no T0 with T0 B K = K (B not injective on the range "
                                "of K): the compensator's sensor input is not lifted from the standard injection")
-    to_d = None if T0 is None else -fmpq(th.numerator, th.denominator) * _kron(_eye(N), T0)
+    to_d = None if T0 is None else -fmpq(th.numerator, th.denominator) * exact_kron(exact_identity(N), T0)
 
     def on_z(channel: str, top: fmpq_mat) -> fmpq_mat:
         return _lift(top, to_d * top if channel == "sensor" else None, Nm)
@@ -819,7 +822,7 @@ def resilient_response(case: Case, C: Any = None, theta: Any = None) -> LongRun:
     lifted = resilient_inputs(case, theta)
     M, Nn = lifted.M, lifted.states
     size = M.nrows()
-    Cx = _eye(Nn) if C is None else to_fmpq_mat(C, "C") if not isinstance(C, fmpq_mat) else C
+    Cx = exact_identity(Nn) if C is None else to_fmpq_mat(C, "C") if not isinstance(C, fmpq_mat) else C
     if Cx.ncols() != Nn:
         raise ValueError(f"C has {Cx.ncols()} columns; expected {Nn} (x - xhat: N agents x n states)")
     Ca = fmpq_mat([[Cx[i, j] if j < Nn else 0 for j in range(size)] for i in range(Cx.nrows())])
@@ -925,11 +928,11 @@ def simulated_resilient_behaviours(
     if comp is None:
         raise ValueError("simulated_resilient_behaviours needs a [compensator]; use simulated_behaviours")
     Nn = case.graph.n * case.model.n
-    Cs = [np.eye(Nn)] if outputs is None else [_float(C) for C in outputs]
+    Cs = [np.eye(Nn)] if outputs is None else [float_matrix(C) for C in outputs]
     for C in Cs:
         if C.shape[1] != Nn:
             raise ValueError(f"an output has {C.shape[1]} columns; expected {Nn} (x - xhat: N agents x n states)")
-    loop = _float(resilient_inputs(case).M)
+    loop = float_matrix(resilient_inputs(case).M)
     unstable = bool(np.any(np.abs(np.linalg.eigvals(loop)) > 1 + MARGINAL_TOLERANCE))
 
     def run(attacks: list[Attack], total: int, noise: bool) -> np.ndarray:
@@ -961,5 +964,5 @@ class ResilientDecision(Decision):
 
 def decide_resilient(case: Case, C: Any = None, label: str = "x - xhat") -> ResilientDecision:
     """:func:`resilient_response` on one output (rows over ``x - xhat``; default the identity)."""
-    Cx = _eye(case.graph.n * case.model.n) if C is None else C
+    Cx = exact_identity(case.graph.n * case.model.n) if C is None else C
     return ResilientDecision(label, Cx, True, resilient_response(case, Cx).behaviour)

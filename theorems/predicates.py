@@ -1,4 +1,4 @@
-"""Exact predicates on attacked instances, in one place for every claim and strategy.
+"""Exact predicates on attacked instances, in one place for every paper's claims and strategies.
 
 Definition 2 calls an agent *compromised* when the attacker affects it directly. An
 ``[[attack]]`` table that injects nothing (an actuator attack with ``B u^a`` identically
@@ -35,7 +35,6 @@ from sim import Case, Digraph
 from sim.values import exact_scalar
 from verify.consensus import exact_design_matrices
 from verify.spectrum import exact_normalized_laplacian
-
 
 
 def _q(x: Fraction) -> fmpq:
@@ -184,13 +183,15 @@ def identically_zero(terms: list[Term]) -> bool:
     return all(_vanishes_at(terms, k) for k in range(first, last)) and _tail_vanishes(terms, last)
 
 
-def _exact_B(case: Case) -> fmpq_mat:
+def exact_input_matrix(case: Case) -> fmpq_mat:
+    """The agents' ``B`` as written (decimals exact, floats as their binary values)."""
     model = case.model
     return fmpq_mat([[_q(exact_scalar(v, "agents.B")) for v in row]
                      for row in (model.B_exact if model.B_exact is not None else model.B.tolist())])
 
 
-def _tables(spec: dict[str, Any]) -> list[dict[str, Any]]:
+def attack_tables(spec: dict[str, Any]) -> list[dict[str, Any]]:
+    """The ``[[attack]]`` tables of a case dict (one table written as a dict counts as a list of one)."""
     raw = spec.get("attack", [])
     return [raw] if isinstance(raw, dict) else list(raw)
 
@@ -203,15 +204,15 @@ def table_agents(table: dict[str, Any]) -> tuple[int, ...]:
 
 def listed_agents(spec: dict[str, Any]) -> tuple[int, ...]:
     """0-based agents named in any ``[[attack]]`` table, sorted."""
-    return tuple(sorted({a for t in _tables(spec) for a in table_agents(t)}))
+    return tuple(sorted({a for t in attack_tables(spec) for a in table_agents(t)}))
 
 
 def agent_terms(spec: dict[str, Any], agent: int, channel: str, case: Case | None = None) -> list[Term]:
     """The exact terms of every table on one agent's channel (actuator through ``B``)."""
     case = case or Case.from_dict(spec)
-    G = _exact_B(case) if channel == "actuator" else fmpq_mat(
+    G = exact_input_matrix(case) if channel == "actuator" else fmpq_mat(
         [[1 if i == j else 0 for j in range(case.model.n)] for i in range(case.model.n)])
-    return [table_term(t, G, field=f"attack[{i + 1}]") for i, t in enumerate(_tables(spec))
+    return [table_term(t, G, field=f"attack[{i + 1}]") for i, t in enumerate(attack_tables(spec))
             if t.get("channel", "actuator") == channel and agent in table_agents(t)]
 
 
@@ -240,8 +241,8 @@ def injected_agents(spec: dict[str, Any]) -> tuple[int, ...]:
     case = Case.from_dict(spec)
     A, BK, c = exact_design_matrices(case.design)
     L = loop_laplacian(case)
-    B = _exact_B(case)
-    tables = _tables(spec)
+    B = exact_input_matrix(case)
+    tables = attack_tables(spec)
     out = []
     for i in range(case.graph.n):
         terms = []
@@ -270,20 +271,6 @@ def graph_of(spec: dict[str, Any]) -> Digraph:
     return Case.from_dict(spec).graph
 
 
-def s_identically_zero(spec: dict[str, Any], r: list[Fraction]) -> bool:
-    """``S(k) = sum_j p_1j f_j(k)`` (eq. 20c) identically zero, with ``f`` of eq. (14).
-
-    Sensor attacks enter ``f`` as ``-c (Lhat kron K) x^a`` and ``r^T Lhat = 0``, so only
-    actuator tables contribute: ``S(k) = sum_j r_j u_j^a(k)``.
-    """
-    case = Case.from_dict(spec)
-    I = fmpq_mat([[1 if i == j else 0 for j in range(case.model.m)] for i in range(case.model.m)])
-    terms = [table_term(t, I, weight=r[a], field=f"attack[{i + 1}]")
-             for i, t in enumerate(_tables(spec)) if t.get("channel", "actuator") == "actuator"
-             for a in table_agents(t) if r[a] != 0]
-    return identically_zero(terms)
-
-
 def exact_left_null_vector(g: Digraph) -> list[fmpq]:
     """``r`` with ``r^T Lhat = 0`` and ``r^T 1 = 1``, exactly (Lemma 1; needs a spanning tree).
 
@@ -296,45 +283,6 @@ def exact_left_null_vector(g: Digraph) -> list[fmpq]:
     rhs = fmpq_mat([[0]] * (n - 1) + [[1]])
     solution = system.solve(rhs)
     return [solution[i, 0] for i in range(n)]
-
-
-def s_nonzero(spec: dict[str, Any]) -> bool:
-    """``S(k) != 0`` (eq. 20c): not identically zero, exactly (see :func:`s_identically_zero`)."""
-    r = exact_left_null_vector(graph_of(spec))
-    return not s_identically_zero(spec, [Fraction(int(x.p), int(x.q)) for x in r])
-
-
-#: Def. 2 for every table: an instance whose tables name an agent they do not affect is
-#: the same instance without that agent, which the search draws too, so nothing is lost.
-COMPROMISED_NAME = "every agent an [[attack]] table names is compromised: its injection is not identically zero (Def. 2, exact)"
-
-
-#: The two readings of "compromised" (they differ only under sensor attacks): Def. 2's agents
-#: whose own channel is attacked, and the proofs' agents with a nonzero injection f_i (eq. 10).
-DEF2 = "Def. 2"
-EQ10 = "eq. (10)"
-READINGS = (DEF2, EQ10)
-#: Said in the method of every claim that decides under both readings.
-READINGS_NOTE = (" 'Compromised' is read two ways, reported apart as failure kinds: Def. 2 (the agent's own channel is "
-                 "attacked: B u^a or x^a not identically zero) and eq. (10) (its overall injection B f_i is not "
-                 "identically zero, as the proofs take f_i = 0 for an intact agent); they differ under sensor attacks, "
-                 "which also inject into the out-neighbours.")
-
-
-def compromised_by_reading(spec: dict[str, Any]) -> dict[str, tuple[int, ...]]:
-    """The compromised agents under each reading (:data:`READINGS`), 0-based."""
-    return {DEF2: compromised_agents(spec), EQ10: injected_agents(spec)}
-
-
-def reading_kind(failed: list[str], prefix: str = "") -> str:
-    """The failure kind for the readings under which a conclusion fails (``"both readings"``...)."""
-    word = "both readings" if len(failed) == len(READINGS) else f"{failed[0]} reading only"
-    return f"{prefix}{word}"
-
-
-def reading_kinds(prefix: str = "") -> tuple[str, ...]:
-    """Failure kinds by reading, strongest (false under both) first."""
-    return (f"{prefix}both readings",) + tuple(f"{prefix}{r} reading only" for r in READINGS)
 
 
 def _self_reciprocal_on_circle(coeffs: list[Fraction]) -> bool:
@@ -393,12 +341,3 @@ def model_marginally_stable(case: Case) -> bool:
     """:func:`marginally_stable` on the agents' ``A`` as written."""
     model = case.model
     return marginally_stable(model.A_exact if model.A_exact is not None else model.A)
-
-
-def single_integrators_unit_gain(spec: dict[str, Any]) -> bool:
-    """``A = B = [1]`` and ``c K = 1`` exactly: the dynamics (si_1)-(si_2), ``u = -Lhat x + f``."""
-    case = Case.from_dict(spec)
-    A, BK, c = exact_design_matrices(case.design)
-    B = _exact_B(case)
-    one = fmpq_mat([[1]])
-    return A == one and B == one and BK * _q(c) == one

@@ -168,21 +168,71 @@ def test_check_case_bad_input_is_one_line(tmp_path: Path, capsys: pytest.Capture
     assert main(["check", "theorem-3.1", "--case", str(bad), "--save"]) == 2
 
 
-def test_save_keeps_one_search_counterexample_per_new_kind(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_save_keeps_one_search_counterexample_per_new_kind(tmp_path: Path) -> None:
+    from dataclasses import replace
     from types import SimpleNamespace
 
     from reports.cli import _save_counterexamples
-    from theorems import corpus
+    from theorems import DEFAULT_PAPER, corpus, get_paper
 
-    monkeypatch.setattr(corpus, "CORPUS_DIR", tmp_path)
+    paper = replace(get_paper(DEFAULT_PAPER), corpus=tmp_path)
     found = [{"source": "paper: Example 1", "kind": "unbounded", "summary": "s", "case": {"n": 1}},
              {"source": "search (seed 0)", "kind": "unbounded", "summary": "s", "case": {"n": 2}},
              {"source": "search (seed 0)", "kind": "not-small", "summary": "s", "case": {"n": 3}},
              {"source": "search (seed 0)", "kind": "not-small", "summary": "s", "case": {"n": 4}}]
     verdict = SimpleNamespace(id="theorem-5", evidence={"counterexamples": found})
-    saved = _save_counterexamples([verdict])
-    assert [corpus.entries("theorem-5")[0].case] == [{"n": 3}] and len(saved) == 1
-    assert _save_counterexamples([verdict]) == []  # stored already
+    saved = _save_counterexamples([verdict], paper)
+    assert [corpus.entries("theorem-5", tmp_path)[0].case] == [{"n": 3}] and len(saved) == 1
+    assert _save_counterexamples([verdict], paper) == []  # stored already
+
+
+# ----------------------------------------------------------------- issue 10: users' own claims
+CLAIMS_FILE = EXAMPLES / "claims" / "consensus_claims.py"
+
+
+def test_a_users_claims_file_goes_through_claims_check_and_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """examples/claims end to end: the true claim holds (no counterexample), the false one is refuted with a
+    minimal case that check --case refutes again; the report is written for that paper."""
+    assert main(["claims", "--paper", str(CLAIMS_FILE), "--json"]) == 0
+    listed = json.loads(capsys.readouterr().out)
+    assert listed["paper"] == "consensus-examples"
+    assert [c["id"] for c in listed["claims"]] == ["consensus-on-spanning-trees", "average-consensus"]
+    assert main(["check", "consensus-on-spanning-trees", "consensus-examples/average-consensus", "--paper",
+                 str(CLAIMS_FILE), "--examples", "20", "--json"]) == 0
+    true, false = json.loads(capsys.readouterr().out)["claims"]
+    assert true["status"] == "holds" and not true["evidence"]["counterexamples"]
+    assert false["status"] == "refuted"
+    smallest = false["evidence"]["counterexamples"][0]
+    assert smallest["case"]["graph"]["agents"] == 2  # shrunk to two agents
+    case = tmp_path / "refuting.json"
+    case.write_text(json.dumps(smallest["case"]))
+    assert main(["check", "average-consensus", "--paper", str(CLAIMS_FILE), "--case", str(case), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["claims"][0]["status"] == "refuted"
+    out = tmp_path / "report"
+    assert main(["report", "--paper", str(CLAIMS_FILE), "--out", str(out), "--examples", "5", "--quiet"]) == 0
+    capsys.readouterr()
+    text = (out / "paper-verification.md").read_text()
+    assert text.startswith("# Two consensus claims, verified")
+    assert [c["status"] for c in json.loads((out / "verdicts.json").read_text())["claims"]] == ["holds", "refuted"]
+
+
+@pytest.mark.parametrize("spec", ["no-such-paper", "no_such_module.claims", "missing.py"])
+def test_an_unknown_paper_is_one_line_exit_2(spec: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["claims", "--paper", spec]) == 2
+    assert _one_error_line(capsys.readouterr().err).startswith(f"dmas-verify: error: --paper: paper {spec!r}: expected")
+
+
+def test_a_claims_file_that_fails_to_import_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    broken = tmp_path / "broken.py"
+    broken.write_text("import no_such_module_anywhere\n")
+    assert main(["check", "x", "--paper", str(broken)]) == 2
+    assert "ModuleNotFoundError" in _one_error_line(capsys.readouterr().err)
+
+
+def test_bare_and_namespaced_ids_of_this_paper_agree(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", "lemma-1", "mustafa-modares/lemma-1", "--examples", "0", "--json"]) == 0
+    bare, namespaced = json.loads(capsys.readouterr().out)["claims"]
+    assert bare["status"] == namespaced["status"] and bare["claim"] == namespaced["claim"] == "lemma-1"
 
 
 # ----------------------------------------------------------------- issue 9: hostile input

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 
-from theorems import Claim, Hypothesis, Instance, Outcome, check_case, run_claim
+from theorems import Claim, Hypothesis, Instance, Outcome, Paper, check_case, run_claim
 from theorems import corpus
 from verify import Status
 
@@ -97,10 +97,15 @@ def test_each_failure_kind_is_shrunk_apart_and_the_strongest_reported_first() ->
 def test_the_corpus_is_replayed_before_any_search(tmp_path) -> None:
     assert corpus.save("planted-false", {"n": 731}, "planted", root=tmp_path) is not None
     assert corpus.save("planted-false", {"n": 731}, "again", root=tmp_path) is None  # one file per case
-    v = run_claim(FALSE_VARIANT, examples=0, rng_seed=0, corpus_root=tmp_path)
+    planted = Paper(id="planted", title="planted", catalogue=(FALSE_VARIANT.id,),
+                    claims=lambda: {FALSE_VARIANT.id: FALSE_VARIANT}, corpus=tmp_path)
+    v = run_claim(FALSE_VARIANT, examples=0, rng_seed=0, paper=planted)
     assert v.status is Status.REFUTED
     assert v.evidence["counterexamples"][0]["source"].startswith("corpus: planted-false/")
     assert v.counterexample == {"n": 731}
+    # a paper that keeps no corpus replays none (not the default paper's)
+    bare = run_claim(FALSE_VARIANT, examples=0, rng_seed=0, paper=Paper("bare", "bare", (), dict))
+    assert bare.status is Status.HOLDS and bare.evidence["corpus"] == []
 
 
 def test_check_case_reports_the_failing_hypothesis_and_skips_the_rest() -> None:

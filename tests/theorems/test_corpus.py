@@ -1,18 +1,18 @@
-"""The committed corpus of counterexamples: printed form, storage, and replay."""
+"""The corpus engine: the printed form of a counterexample, storage, and the paper's folder.
+
+The stored counterexamples of a paper are checked with its claims (``tests/theorems/papers/``).
+"""
 
 from __future__ import annotations
 
-import json
+from dataclasses import replace
 from decimal import Decimal
 from pathlib import Path
 
 import pytest
 
-from theorems import corpus, get_claim, run_claim
-from theorems.corpus import CORPUS_DIR, canonical
-from verify import Status
-
-COMMITTED = Path(__file__).resolve().parents[2] / "reports" / "paper" / "verdicts.json"
+from theorems import DEFAULT_PAPER, corpus, get_paper
+from theorems.corpus import canonical
 
 
 def test_canonical_keeps_values_as_printed() -> None:
@@ -33,26 +33,15 @@ def test_save_stores_one_file_per_case(tmp_path: Path) -> None:
     assert corpus.entries("no-such-claim", tmp_path) == []
 
 
-def _stored() -> list[tuple[str, Path]]:
-    return [(folder.name, p) for folder in sorted(CORPUS_DIR.iterdir()) if folder.is_dir() for p in sorted(folder.glob("*.toml"))]
+def test_the_default_folder_is_the_default_papers(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    paper = get_paper(DEFAULT_PAPER)
+    assert corpus.default_root() == paper.corpus
+    claim_id = next(p.name for p in sorted(paper.corpus.iterdir()) if p.is_dir())
+    assert [e.path for e in corpus.entries(claim_id)] == [e.path for e in corpus.entries(claim_id, paper.corpus)]
+    from theorems import registry
 
-
-@pytest.mark.parametrize(("claim_id", "path"), _stored(), ids=lambda x: x if isinstance(x, str) else x.name)
-def test_every_stored_counterexample_is_inside_the_hypotheses_and_refutes(claim_id: str, path: Path) -> None:
-    from theorems.campaign import check_case
-    from sim import read_spec
-
-    v = check_case(get_claim(claim_id), read_spec(path), str(path))
-    assert all(h["holds"] for h in v.evidence["hypotheses"])
-    assert v.status is Status.REFUTED, v.summary
-
-
-def _refuted_in_the_report() -> list[str]:
-    doc = json.loads(COMMITTED.read_text())
-    return [v["claim"] for v in doc["claims"] if v["status"] == "refuted" and not v["claim"].startswith("sim-")]
-
-
-@pytest.mark.parametrize("claim_id", _refuted_in_the_report())
-def test_no_search_is_needed_for_a_known_refutation(claim_id: str) -> None:
-    """``--examples 0`` (paper instances, corpus, families) refutes what the committed report refutes."""
-    assert run_claim(get_claim(claim_id), examples=0).status is Status.REFUTED
+    monkeypatch.setitem(registry._REGISTERED, DEFAULT_PAPER, replace(paper, corpus=None))
+    monkeypatch.setattr(registry, "_BUILTIN", ())
+    assert corpus.entries(claim_id) == []
+    with pytest.raises(ValueError, match="corpus folder: expected a folder"):
+        corpus.save(claim_id, {"graph": {"edges": [[1, 2]]}}, "nowhere")

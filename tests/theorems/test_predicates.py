@@ -1,4 +1,4 @@
-"""Exact predicates on attacked instances: Def. 2's compromised agents and S(k) of eq. (20c)."""
+"""Exact predicates on attacked instances: the agents an attack affects (Def. 2), marginal stability."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from sim import Case
-from theorems.predicates import compromised_agents, every_listed_agent_compromised, s_nonzero
+from theorems.predicates import compromised_agents, every_listed_agent_compromised
 
 TWO_INPUTS = {"agents": {"A": [[1.0]], "B": [[1.0, 1.0]]}, "graph": {"edges": [[1, 2], [2, 3]], "agents": 3},
               "gain": {"K": [[0.3], [0.3]], "c": 1.0}}
@@ -61,14 +61,6 @@ def test_an_imp_signal_whose_output_map_kills_its_orbit_is_zero() -> None:
     assert compromised_agents(rotating) == (1,)  # zero at start, nonzero one step later
 
 
-def test_s_is_zero_off_the_roots_and_for_sensor_attacks_on_roots() -> None:
-    assert s_nonzero(_with(EXAMPLE_1, {"agent": 1, "signal": "const"}))
-    assert not s_nonzero(_with(EXAMPLE_1, {"agent": 3, "signal": "const"}))
-    assert not s_nonzero(_with(EXAMPLE_1, {"agent": 1, "channel": "sensor", "signal": "const"}))  # r^T Lhat = 0
-    # two roots (p_1 = p_2 = 1/2) with opposite constant attacks: S(k) = 0 exactly
-    assert not s_nonzero(_with(EXAMPLE_1, {"agent": 1, "signal": "const"}, {"agent": 2, "signal": "const", "amplitude": -1.0}))
-
-
 _ENTRY = st.sampled_from([0.0, 1.0, -1.0, 0.5])
 
 
@@ -113,23 +105,3 @@ def test_marginal_stability_is_decided_exactly() -> None:
     assert not marginally_stable([[0, -1], [1, 3]])  # self-reciprocal, roots off the circle
     assert not marginally_stable([[1, 1], [0, 1]])  # a Jordan block on the circle grows
     assert not marginally_stable([[0.5]])
-
-
-def test_single_integrators_need_c_K_equal_to_one() -> None:
-    from theorems.predicates import single_integrators_unit_gain
-
-    assert single_integrators_unit_gain(EXAMPLE_1)
-    assert single_integrators_unit_gain({**EXAMPLE_1, "gain": {"K": [[0.5]], "c": 2.0}})
-    assert not single_integrators_unit_gain({**EXAMPLE_1, "gain": {"K": [[0.5]], "c": 1.0}})
-    assert single_integrators_unit_gain({**EXAMPLE_1, "agents": {"A": [[Decimal("1.0")]], "B": [[1]]}})
-
-
-def test_a_sensor_attack_injects_into_the_out_neighbours() -> None:
-    from theorems.predicates import compromised_by_reading
-
-    path = {"agents": {"model": "single-integrator"}, "graph": {"name": "path:3"}, "gain": {"K": [[1.0]], "c": 1.0}}
-    readings = compromised_by_reading(_with(path, {"agent": 2, "channel": "sensor", "signal": "const"}))
-    assert readings == {"Def. 2": (1,), "eq. (10)": (1, 2)}  # agent 3 receives the corrupted x_2^c
-    no_coupling = {"agents": {"A": [[0.5]], "B": [[0.0]]}, "graph": {"edges": [[1, 2]]}, "gain": {"K": [[0.0]], "c": 1.0}}
-    assert compromised_by_reading(_with(no_coupling, {"agent": 1, "channel": "sensor", "signal": "const"})) == {
-        "Def. 2": (0,), "eq. (10)": ()}

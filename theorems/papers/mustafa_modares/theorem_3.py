@@ -1,4 +1,4 @@
-"""Attack propagation and the attacker's internal model principle: Theorems 2.2, 3.1, 3.2.
+"""Theorem 3: the attacker's internal model principle (Def. 3, eqs. 20-20c, Im_14, Im_15).
 
 Each long-run statement is decided from the exact linear structure
 (:mod:`theorems.linear`, :mod:`verify.longrun`): the attack generator is put into the
@@ -10,60 +10,33 @@ from __future__ import annotations
 
 from typing import Any
 
-from hypothesis import assume
-from hypothesis import strategies as st
-
 from sim import Case
-from sim.attack import CHANNELS, SIGNALS
+from theorems.claim import Claim, Hypothesis, Instance, Outcome
+from theorems.linear import Decision, agent_output, decide
 from verify import Status
-from verify.imp import classify_signal
 from verify.longrun import CONVERGES, UNBOUNDED, UNDECIDED
 
-from . import strategies
-from .claim import Claim, Hypothesis, Instance, Outcome
-from .linear import Decision, agent_output, decide
-from .design_claims import PROTOCOL
-from .paper import FIVE_AGENT_EXAMPLE
-from .predicates import (
-    COMPROMISED_NAME,
+from .fixtures import ROTATION, SIN_K, attacked_designs, example_1_case, oscillator_case
+from .hypotheses import (
+    COMPROMISED,
     DEF2,
+    IMP_BASED,
+    MARGINAL,
+    PROTOCOL,
     READINGS,
     READINGS_NOTE,
+    S_NONZERO,
     compromised_by_reading,
-    every_listed_agent_compromised,
-    model_marginally_stable,
+    imp_based,
     reading_kind,
     reading_kinds,
     s_nonzero,
 )
 
 
-def _case(spec: dict[str, Any]) -> Case:
-    return Case.from_dict(spec)
-
-
-def _marginal(spec: dict[str, Any]) -> bool:
-    return model_marginally_stable(_case(spec))
-
-
-def _imp(spec: dict[str, Any]) -> bool:
-    case = _case(spec)
-    return all(classify_signal(a.signal, case.model.A, case.model.A_exact).kind == "imp" for a in case.attacks)
-
-
-def _behaviours(case: Case, from_rest: bool) -> list[Decision]:
-    return [decide(case, agent_output(case, i), from_rest, f"x_{i + 1}") for i in range(case.graph.n)]
-
-
-IMP_BASED = Hypothesis("IMP-based attack (Def. 3, exact; with several tables, every signal IMP-based)", _imp)
-SINGLE_ATTACK = Hypothesis("one [[attack]] table (one signal, one channel, one or several agents)",
-                           lambda s: len(s.get("attack", [])) == 1)
-COMPROMISED = Hypothesis(COMPROMISED_NAME, every_listed_agent_compromised)
-#: S(k) != 0 read by eq. (20c) with f of eq. (14): a sensor attack has S(k) = 0 (r^T Lhat = 0),
-#: also on a root, so the paper's "S(k) != 0, i.e., if attack is on a root node" joins two
-#: conditions that differ for sensor attacks; the formula is the reading taken.
-S_NONZERO = Hypothesis("S(k) != 0 (eq. 20c, exact)", s_nonzero)
-MARGINAL = Hypothesis("A marginally stable: every eigenvalue on the unit circle, semisimple (Sec. III-B, exact)", _marginal)
+def _agent_behaviours(case: Case) -> list[Decision]:
+    """Each agent's state from rest under the attack, decided exactly."""
+    return [decide(case, agent_output(case, i), True, f"x_{i + 1}") for i in range(case.graph.n)]
 
 
 # --- theorem-3.1 ------------------------------------------------------------------------
@@ -71,8 +44,8 @@ MARGINAL = Hypothesis("A marginally stable: every eigenvalue on the unit circle,
 
 def check_theorem31(spec: dict[str, Any]) -> Outcome:
     """Every agent's state is unbounded under the attack (from rest), decided exactly."""
-    case = _case(spec)
-    decisions = tuple(_behaviours(case, from_rest=True))
+    case = Case.from_dict(spec)
+    decisions = tuple(_agent_behaviours(case))
     found = [d.behaviour for d in decisions]
     evidence = {"agent_behaviour": {str(i + 1): b for i, b in enumerate(found)}}
     if all(b == UNBOUNDED for b in found):
@@ -87,39 +60,6 @@ def check_theorem31(spec: dict[str, Any]) -> Outcome:
                    "complete network", -1.0, evidence, spec, "exact linear structure", decisions=decisions)
 
 
-def _oscillator_case(agent: int, signal: dict[str, Any]) -> dict[str, Any]:
-    return {"agents": {"model": "oscillator"}, "graph": {"edges": FIVE_AGENT_EXAMPLE},
-            "gain": {"Q": "identity", "R": "identity", "c": 1.0},
-            "attack": [{"agent": agent, "channel": "actuator", **signal}]}
-
-
-def _example_1_case(agent: int) -> dict[str, Any]:
-    return {"agents": {"model": "single-integrator"}, "graph": {"name": "example-1"}, "gain": {"K": [[1.0]], "c": 1.0},
-            "attack": [{"agent": agent, "signal": "const", "amplitude": 1.0}]}
-
-
-ROTATION = {"signal": "imp", "W": [[0.0, -1.0], [1.0, 0.0]], "f0": [1.0, 0.0], "C": [[1.0, 0.0]]}
-SIN_K = {"signal": "sin", "amplitude": 1.0, "frequency": 1.0}
-
-
-@st.composite
-def attacked_designs(draw: st.DrawFn, targets: str = "any", kinds: tuple[str, ...] = SIGNALS,
-                     channels: tuple[str, ...] = CHANNELS, spectra: tuple[str, ...] = strategies.SPECTRA) -> dict[str, Any]:
-    """A marginally stable design with a certified protocol and one attack table."""
-    # sizes keep the exact Krylov computations (rationals of 53-bit floats) fast
-    graph = draw(strategies.digraphs(min_agents=2, max_agents=5))
-    model = draw(strategies.agent_models(n=(1, 3), m=(1, 2), kind="marginal"))
-    gain = draw(strategies.dare_gains(model))
-    c = draw(strategies.coupling_gains(model, gain.K, graph, inside=True))
-    tables = draw(strategies.attacks(graph.n, model.n, model.m, graph=graph, A=model.A, max_attacked=2, max_tables=3,
-                                     targets=targets, kinds=kinds, channels=channels, spectra=spectra))
-    spec = {"agents": {"A": model.A.tolist(), "B": model.B.tolist()},
-            "graph": {"edges": graph.edges(), "agents": graph.n},
-            "gain": {"K": gain.K.tolist(), "c": c}, "attack": tables}
-    assume(every_listed_agent_compromised(spec))  # Def. 2: draw attacks that inject something
-    return spec
-
-
 THEOREM_31 = Claim(
     id="theorem-3.1",
     where="Theorem 3, part 1 (eqs. 20-20c, Im_14)",
@@ -127,9 +67,9 @@ THEOREM_31 = Claim(
     hypotheses=(COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, S_NONZERO),
     check=check_theorem31,
     paper_instances=lambda: [
-        Instance("paper: Example 1, u_ac = 1 on agent 1", _example_1_case(1)),
-        Instance("paper: oscillators, u_2^a = sin(k) on agent 2 (called IMP-based in Sec. V-B)", _oscillator_case(2, SIN_K)),
-        Instance("oscillators, the IMP attack w(k+1) = A w(k) on agent 2", _oscillator_case(2, ROTATION)),
+        Instance("paper: Example 1, u_ac = 1 on agent 1", example_1_case(1)),
+        Instance("paper: oscillators, u_2^a = sin(k) on agent 2 (called IMP-based in Sec. V-B)", oscillator_case(2, SIN_K)),
+        Instance("oscillators, the IMP attack w(k+1) = A w(k) on agent 2", oscillator_case(2, ROTATION)),
     ],
     strategy=lambda: attacked_designs(targets="root", kinds=("imp", "const"), channels=("actuator",), spectra=("inside",)),
     method="Exact: the attack generator joins the state; the minimal part each agent's state sees decides growth. "
@@ -144,8 +84,8 @@ THEOREM_31 = Claim(
 
 def check_theorem32(spec: dict[str, Any]) -> Outcome:
     """Every state bounded, and every agent reachable from a compromised one deviates."""
-    case = _case(spec)
-    decisions = tuple(_behaviours(case, from_rest=True))
+    case = Case.from_dict(spec)
+    decisions = tuple(_agent_behaviours(case))
     bounded = [d.behaviour for d in decisions]
     deviation = bounded  # the attack's effect from rest: bounded or not, and whether it tends to 0
     readings = compromised_by_reading(spec)
@@ -180,17 +120,18 @@ THEOREM_32 = Claim(
     statement="Any non-IMP based attack or IMP-based attack with S(k) = 0 deviates agents from the desired consensus "
               "behavior but does not cause instability, if agents are reachable from the compromised one",
     hypotheses=(COMPROMISED, MARGINAL, PROTOCOL,
-                Hypothesis("non-IMP attack, or IMP with S(k) = 0 (eq. 20c)", lambda s: not (_imp(s) and s_nonzero(s)))),
+                Hypothesis("non-IMP attack, or IMP with S(k) = 0 (eq. 20c)", lambda s: not (imp_based(s) and s_nonzero(s)))),
     check=check_theorem32,
     paper_instances=lambda: [
-        Instance("paper: oscillators, u_3^a = sin(k) on agent 3 (non-root)", _oscillator_case(3, SIN_K)),
-        Instance("paper: oscillators, u_2^a = sin(k) on agent 2 (root; not IMP for eq. d1)", _oscillator_case(2, SIN_K)),
-        Instance("Example 1 graph, u_ac = 1 on agent 3 (non-root)", _example_1_case(3)),
+        Instance("paper: oscillators, u_3^a = sin(k) on agent 3 (non-root)", oscillator_case(3, SIN_K)),
+        Instance("paper: oscillators, u_2^a = sin(k) on agent 2 (root; not IMP for eq. d1)", oscillator_case(2, SIN_K)),
+        Instance("Example 1 graph, u_ac = 1 on agent 3 (non-root)", example_1_case(3)),
     ],
     strategy=attacked_designs,
     failure_kinds=("instability",) + reading_kinds("no deviation, "),
     method="Exact linear structure per agent: bounded or not from rest; deviation = the error to the attack-free run "
            "does not tend to 0. A random attack counts as an arbitrary bounded input (BIBO)." + READINGS_NOTE,
 )
+
 
 CLAIMS = (THEOREM_31, THEOREM_32)

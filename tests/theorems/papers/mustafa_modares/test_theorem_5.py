@@ -1,19 +1,21 @@
-"""theorem-5 with several [[attack]] tables: the exact decision of x - xhat, its simulator cross-check, and the
-exactly decided hypotheses."""
+"""Sec. IV: Lemma 3, (d7)-(d8), Theorem 5 with several [[attack]] tables (the exact decision of x - xhat, its
+simulator cross-check, the exactly decided hypotheses) and the steps of its proof (Q2, the Lyapunov function d16)."""
 
 from __future__ import annotations
 
+import json
 from collections import Counter
 from typing import Any
 
 import numpy as np
 import pytest
+import sympy as sp
 from hypothesis import HealthCheck, assume, given, settings
 
-from sim import Case
-from theorems import resilient_claims
+from paper_helpers import DRAWS, RNG_SEED, case_lhat, random_weights
+from sim import Case, Digraph, simulate
+from theorems import get_claim, run_claim
 from theorems.campaign import canonical
-from theorems.catalogue import get_claim
 from theorems.linear import (
     ResilientDecision,
     agrees,
@@ -21,13 +23,19 @@ from theorems.linear import (
     resilient_response,
     simulated_resilient_behaviour,
 )
-from theorems.resilient_claims import (
+from theorems.papers.mustafa_modares import theorem_5
+from theorems.papers.mustafa_modares.theorem_5 import (
     THEOREM_5,
-    _in_range_designs,
-    _ranges_hold,
-    _steady_size,
+    check_d16,
     check_theorem5,
+    diagonal_certificate,
+    in_range_designs,
+    pinned_counterexample,
+    ranges_hold,
+    steady_size,
+    step_q2_positive_check,
 )
+from theorems.symbolic import GraphShape, SymbolicResult
 from verify import Status
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED
 from verify.theorem5 import theorem5_readings
@@ -56,7 +64,7 @@ def test_several_tables_are_in_the_claims_class() -> None:
     claim = get_claim("theorem-5")
     names = [h.name for h in claim.hypotheses]
     assert not any("one [[attack]] table" in n for n in names)
-    assert "[[attack]]" not in claim.not_reached and claim.not_reached == resilient_claims.NOT_REACHED
+    assert "[[attack]]" not in claim.not_reached and claim.not_reached == theorem_5.NOT_REACHED
     spec = _spec(_const(1), {"agent": 2, "channel": "sensor", "signal": "sin", "frequency": 0.5, "start": 3})
     assert claim.failed_hypotheses(spec) == []
     out = check_theorem5(spec)
@@ -66,7 +74,7 @@ def test_several_tables_are_in_the_claims_class() -> None:
 
 def test_ranges_hold_only_when_decided_exactly(monkeypatch: pytest.MonkeyPatch) -> None:
     spec = _spec(_const(1))
-    assert _ranges_hold(spec)
+    assert ranges_hold(spec)
     real = theorem5_readings
 
     def undecided(*args: Any) -> list[Any]:  # the float comparisons hold, the rigorous ones are undecided
@@ -74,8 +82,8 @@ def test_ranges_hold_only_when_decided_exactly(monkeypatch: pytest.MonkeyPatch) 
 
         return [replace(r, c_ok=True, theta_ok=True, c_decided=None, theta_decided=True) for r in real(*args)]
 
-    monkeypatch.setattr(resilient_claims, "theorem5_readings", undecided)
-    assert not _ranges_hold(spec)
+    monkeypatch.setattr(theorem_5, "theorem5_readings", undecided)
+    assert not ranges_hold(spec)
     assert THEOREM_5.failed_hypotheses(spec) == ["c and theta in Theorem 5's ranges (some reading)"]
 
 
@@ -93,11 +101,11 @@ def test_not_small_with_two_tables_uses_the_steady_size_of_the_sum() -> None:
     one = Case.from_dict(_spec(_const(1)))
     two = Case.from_dict(_spec(_const(1), _const(1, 0.5)))
     opposite = Case.from_dict(_spec(_const(1), _const(1, -1.0)))
-    assert _steady_size(two, 0.05) == pytest.approx(1.5 * _steady_size(one, 0.05))  # one frequency: one phasor
-    assert _steady_size(opposite, 0.05) == 0.0
+    assert steady_size(two, 0.05) == pytest.approx(1.5 * steady_size(one, 0.05))  # one frequency: one phasor
+    assert steady_size(opposite, 0.05) == 0.0
     mixed = Case.from_dict(_spec(_const(1), {"agent": 1, "signal": "sin", "frequency": 0.5}))
     sine = Case.from_dict(_spec({"agent": 1, "signal": "sin", "frequency": 0.5}))
-    assert _steady_size(mixed, 0.05) == pytest.approx(_steady_size(one, 0.05) + _steady_size(sine, 0.05))
+    assert steady_size(mixed, 0.05) == pytest.approx(steady_size(one, 0.05) + steady_size(sine, 0.05))
     out = check_theorem5(_spec(_const(1), _const(2, 0.5, start=4)))
     assert out.status is Status.REFUTED and out.kind == "not-small"
 
@@ -124,7 +132,7 @@ def test_exact_decision_agrees_with_the_simulator_on_the_claims_draws() -> None:
     tally: Counter[str] = Counter()
 
     @settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
-    @given(_in_range_designs())
+    @given(in_range_designs())
     def run(spec: dict[str, Any]) -> None:
         assume(sum(t["signal"] == "random" for t in spec["attack"]) <= 1)
         case = Case.from_dict(canonical(spec))
@@ -148,11 +156,11 @@ def test_paper_instances_keep_their_behaviour() -> None:
     for inst in THEOREM_5.paper_instances():
         case = Case.from_dict(inst.data)
         assert resilient_response(case).behaviour == BOUNDED
-        assert np.isfinite(_steady_size(case, 0.1))
+        assert np.isfinite(steady_size(case, 0.1))
 
 
 def test_every_exact_decision_of_the_claim_agrees_with_the_simulator() -> None:
-    """As for the standard-protocol claims (test_claims.py), through the outcome's decisions and
+    """As for the standard-protocol claims (paper_helpers.assert_decisions_agree_with_simulator), through the outcome's decisions and
     :func:`theorems.linear.cross_check`; at most one random table (see above)."""
     seen: Counter[str] = Counter()
 
@@ -170,3 +178,115 @@ def test_every_exact_decision_of_the_claim_agrees_with_the_simulator() -> None:
 
     run()
     assert seen["agreed"] > 0
+
+
+# ------------------------------------------------------------------ the paper's facts, Lemma 3 and (d8)
+
+
+def test_the_printed_d8_and_q2_are_refuted_on_every_paper_instance() -> None:
+    for claim_id in ("step-q2-positive", "step-eq-d8"):
+        v = run_claim(get_claim(claim_id), examples=0)
+        assert v.status is Status.REFUTED
+        assert all(p["status"] == "refuted" for p in v.evidence["paper_instances"])
+
+
+def test_lemma_3_is_theorem_1_applied_to_the_predictor() -> None:
+    lemma3, theorem1 = get_claim("lemma-3"), get_claim("theorem-1")
+    assert lemma3.check is theorem1.check and lemma3.hypotheses == theorem1.hypotheses
+
+
+THEOREM_5_COUNTEREXAMPLE = {
+    "agents": {"A": [[0.0, -1.0], [1.0, 0.0]], "B": [[1.0], [0.0]]},
+    "graph": {"edges": [[1, 2]], "agents": 2},
+    "gain": {"Q": "identity", "R": "identity", "c": 4.366025},
+    "compensator": {"theta": 0.05},
+    "attack": [{"agent": 1, "channel": "actuator", "signal": "const", "amplitude": 1.0}],
+}
+
+
+def test_theorem_5_error_does_not_shrink_with_theta() -> None:
+    claim = get_claim("theorem-5")
+    assert claim.failed_hypotheses(THEOREM_5_COUNTEREXAMPLE) == []  # the ranges of Theorem 5 hold here
+    out = check_theorem5(THEOREM_5_COUNTEREXAMPLE)
+    assert out.status is Status.REFUTED
+    finals = []
+    for theta in (0.05, 0.01):  # the simulation agrees: a smaller theta does not shrink the error
+        spec = {**THEOREM_5_COUNTEREXAMPLE, "compensator": {"theta": theta}, "run": {"steps": 3000, "seed": 2,
+                "record_every": 100}}
+        traj = simulate(Case.from_dict(spec))
+        finals.append(np.abs(traj.x[-1] - traj.xhat[-1]).max())
+    assert min(finals) > 0.5
+
+
+def test_the_lyapunov_function_d16_is_not_positive_definite() -> None:
+    spec = {"agents": {"model": "oscillator"}, "graph": {"edges": [[1, 2]]},
+            "gain": {"Q": "identity", "R": "identity", "c": 4.5}, "compensator": {"theta": 0.2}}
+    d16 = check_d16(spec)
+    assert d16.status is Status.REFUTED and not d16.evidence["v_positive_definite"]
+
+
+# ------------------------------------------------------------------ step-q2-positive, symbolically
+
+
+@pytest.fixture(scope="module")
+def q2() -> SymbolicResult:
+    return step_q2_positive_check()
+
+
+def test_q2_singular_for_every_graph(q2: SymbolicResult) -> None:
+    assert q2.holds is False and q2.instances == 14
+    json.dumps(q2.to_dict(), allow_nan=False)
+    cx = q2.counterexample
+    assert np.allclose(case_lhat(cx["graph"]) @ np.array(cx["x"], dtype=float), 0)
+    for seed in range(10):
+        g = Digraph.random(6, seed=seed, weighted=True)
+        R2 = np.diag(np.random.default_rng(seed).uniform(0.5, 2.0, 6))
+        assert np.allclose(R2 @ g.normalized_laplacian() @ np.ones(6), 0, atol=1e-12)
+
+
+def test_q2_pinned_counterexample_has_complex_eigenvalues(q2: SymbolicResult) -> None:
+    part = q2.parts[0]
+    assert part.holds is False and part.instances == 66
+    cx = part.counterexample
+    assert cx["reason"] == "complex"
+    lhat = case_lhat(cx["graph"])
+    assert np.allclose(lhat, np.array(sp.Matrix(cx["Lhat_followers"]).evalf(), dtype=float), atol=1e-14)
+    assert np.abs(np.linalg.eigvals(lhat).imag).max() > 1e-3
+
+
+def test_pinned_defective_counterexample() -> None:
+    """Leader -> 1 -> 2 with unit weights: Lhat = [[1/2, 0], [-1/2, 1/2]], a Jordan block."""
+    cx = pinned_counterexample(GraphShape(3, ((0, 1), (1, 2)), leader=True))
+    assert cx is not None and cx["reason"] == "defective"
+    lhat = case_lhat(cx["graph"])
+    lam = np.linalg.eigvals(lhat)
+    assert np.allclose(lam, lam[0], atol=1e-6)
+    assert np.linalg.matrix_rank(lhat - lam[0].real * np.eye(2), tol=1e-9) == 1
+
+
+@pytest.mark.parametrize(
+    "edges",
+    [((0, 1), (1, 2), (2, 1)), ((0, 1), (1, 2), (2, 1), (2, 3), (3, 2)), ((0, 1), (0, 3), (1, 2), (2, 1))],
+    ids=["mutual-pair", "mutual-path", "mutual-pair-plus-pinned"],
+)
+def test_pinned_certificate_confirmed_numerically(edges: tuple) -> None:
+    shape = GraphShape(max(i for _, i in edges) + 1, edges, leader=True)
+    R2 = diagonal_certificate(shape)
+    assert R2 is not None and pinned_counterexample(shape) is None
+    rng = np.random.default_rng(RNG_SEED + 2)
+    weights = shape.weights()
+    for _ in range(DRAWS):
+        values = random_weights(rng, len(edges))
+        lhat = case_lhat(shape.case_graph(list(values)))
+        r2 = np.array(R2.subs(dict(zip(weights, values))).evalf(), dtype=float)
+        X = r2 @ lhat
+        assert np.all(np.diag(r2) > 0)
+        assert np.allclose(X, X.T, rtol=1e-10, atol=1e-12)
+        assert np.linalg.eigvalsh((X + X.T) / 2).min() > 0
+
+
+def test_no_certificate_for_a_follower_cycle() -> None:
+    cycle = GraphShape(4, ((0, 1), (1, 2), (2, 3), (3, 1)), leader=True)
+    assert diagonal_certificate(cycle) is None
+    cx = pinned_counterexample(cycle)
+    assert cx is not None and np.abs(np.linalg.eigvals(case_lhat(cx["graph"])).imag).max() > 1e-3

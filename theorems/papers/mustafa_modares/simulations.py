@@ -1,37 +1,43 @@
-"""The simulation section's claims, over every choice consistent with the text.
+"""Sec. V, the simulation section's claims, over every choice consistent with the text.
 
 Sec. V-B (leaderless oscillators, eq. d1): the graph is "the same graph topology" as the
 AUV figure, which is missing; every 5-agent digraph with at most 5 unit edges in which
 agent 2 is a root, agent 3 is not and agents 4 and 5 are reachable from 3
-(:func:`theorems.paper.five_agent_graphs`) is checked, with ``c`` the midpoint of the
+(:func:`.fixtures.five_agent_graphs`) is checked, with ``c`` the midpoint of the
 admissible interval that contains 1 (or of the first one) and ``theta = 0.3`` (the paper
-gives neither). Each figure's statement is decided from the exact linear structure.
+gives neither). Sec. V-A (the AUVs, leader-follower) is checked on the sparsest such
+follower graphs. Each figure's statement is decided from the exact linear structure.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
 
-from sim import AgentModel, Case, Digraph, dare_gain
+from sim import AgentModel, Case, Digraph, augmented_graph, dare_gain
+from theorems.claim import Claim, Hypothesis, Instance, Outcome
+from theorems.linear import agent_output, attack_response, error_outputs, select_rows
+from theorems.predicates import graph_of
 from verify import Status
+from verify.consensus import consensus_verdict
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED
 from verify.region import admissible_c
 
-from .predicates import graph_of
-from .claim import Claim, Hypothesis, Instance, Outcome
-from .effect_claims import _eps_rows
-from .linear import agent_output, attack_response, error_outputs, select_rows
-from .paper import five_agent_graphs
-from .resilient_claims import _behaviour as _resilient_behaviour
+from .checks import eps_rows, resilient_behaviour
+from .fixtures import SIN_K, five_agent_graphs
+
+#: The attack u^a = sin(k) of Sec. V-B on the actuator channel.
+SIN_ACTUATOR = {"channel": "actuator", **SIN_K}
 
 
-def _behaviour(case: Case, C: Any, from_rest: bool = False) -> str:
+def attack_behaviour(case: Case, C: Any, from_rest: bool = False) -> str:
+    """The exact long-run behaviour of the output ``C`` under the standard protocol and the case's attacks."""
     return attack_response(case, C, from_rest).behaviour
 
 
-SIN_K = {"channel": "actuator", "signal": "sin", "amplitude": 1.0, "frequency": 1.0}
+# --- sim-leaderless ---------------------------------------------------------------------------
 
 
 def _c_for(graph: Digraph) -> float | None:
@@ -47,9 +53,9 @@ def _c_for(graph: Digraph) -> float | None:
     return round(float(iv.low + high) / 2, 6)
 
 
-def _spec(graph: Digraph, c: float, agent: int, compensator: bool) -> dict[str, Any]:
+def _leaderless_spec(graph: Digraph, c: float, agent: int, compensator: bool) -> dict[str, Any]:
     spec = {"agents": {"model": "oscillator"}, "graph": {"edges": graph.edges(), "agents": 5},
-            "gain": {"Q": "identity", "R": "identity", "c": c}, "attack": [{"agent": agent, **SIN_K}]}
+            "gain": {"Q": "identity", "R": "identity", "c": c}, "attack": [{"agent": agent, **SIN_ACTUATOR}]}
     if compensator:
         spec["compensator"] = {"theta": 0.3}
     return spec
@@ -61,28 +67,28 @@ def check_leaderless(graph: Digraph) -> Outcome:
     if c is None:
         return Outcome(Status.INCONCLUSIVE, "no coupling gain makes A - c lambda_i BK Schur", 0.0, {}, None, "numeric")
     results: dict[str, str] = {}
-    s3a = Case.from_dict(_spec(graph, c, 2, False))
-    states = [_behaviour(s3a, agent_output(s3a, i)) for i in range(5)]
+    s3a = Case.from_dict(_leaderless_spec(graph, c, 2, False))
+    states = [attack_behaviour(s3a, agent_output(s3a, i)) for i in range(5)]
     results["s3a: the attack on agent 2 destabilizes the entire network"] = (
         "holds" if all(b == UNBOUNDED for b in states) else "fails" if UNDECIDED not in states else "undecided")
-    s3b = Case.from_dict(_spec(graph, c, 2, True))
-    err = _resilient_behaviour(s3b, 0.3)
+    s3b = Case.from_dict(_leaderless_spec(graph, c, 2, True))
+    err = resilient_behaviour(s3b, 0.3)
     results["s3b: with the compensator the states achieve the desired consensus"] = (
         "holds" if err == CONVERGES else "fails" if err != UNDECIDED else "undecided")
-    s1 = Case.from_dict(_spec(graph, c, 3, False))
-    dev = [_behaviour(s1, agent_output(s1, i), from_rest=True) for i in (3, 4)]
-    eps = _behaviour(s1, select_rows(error_outputs(s1), _eps_rows(s1, [0, 1, 3, 4])))
+    s1 = Case.from_dict(_leaderless_spec(graph, c, 3, False))
+    dev = [attack_behaviour(s1, agent_output(s1, i), from_rest=True) for i in (3, 4)]
+    eps = attack_behaviour(s1, select_rows(error_outputs(s1), eps_rows(s1, [0, 1, 3, 4])))
     results["s1a: agents 4 and 5 do not converge to the desired consensus value"] = (
         "holds" if all(b in (BOUNDED, UNBOUNDED) for b in dev) else "fails" if UNDECIDED not in dev else "undecided")
     results["s1b: the local errors of the intact agents go to zero"] = (
         "holds" if eps == CONVERGES else "fails" if eps != UNDECIDED else "undecided")
-    s2 = Case.from_dict(_spec(graph, c, 3, True))
-    err3 = _resilient_behaviour(s2, 0.3)
+    s2 = Case.from_dict(_leaderless_spec(graph, c, 3, True))
+    err3 = resilient_behaviour(s2, 0.3)
     results["s2: with the compensator the states achieve the desired consensus"] = (
         "holds" if err3 == CONVERGES else "fails" if err3 != UNDECIDED else "undecided")
     failed = [k for k, v in results.items() if v == "fails"]
     evidence = {"c": c, "theta": 0.3, "statements": results}
-    case = _spec(graph, c, 2, False)
+    case = _leaderless_spec(graph, c, 2, False)
     if failed:
         return Outcome(Status.REFUTED, "fails on the graph " + str(graph.edges()) + ": " + "; ".join(failed), -len(failed),
                        evidence, case, "exact linear structure")
@@ -122,7 +128,6 @@ SIM_LEADERLESS = Claim(
 )
 
 
-
 # --- sim-leader-follower ---------------------------------------------------------------------
 
 AUV_SIN = {"channel": "actuator", "signal": "sin", "amplitude": 10.0, "frequency": 1.0, "start": 61}
@@ -143,11 +148,6 @@ def _auv_spec(graph: Digraph, c: float, attack: dict[str, Any] | None, agent: in
 
 
 def _auv_c(graph: Digraph) -> float | None:
-    import dataclasses
-
-    from sim import augmented_graph
-    from verify.consensus import consensus_verdict
-
     base = Case.from_dict(_auv_spec(graph, 1.0, None, 1, False))
     aug = augmented_graph(base.graph, base.leader)
     eig = np.linalg.eigvals(aug.normalized_laplacian(sparse=False)[1:, 1:])
@@ -173,20 +173,20 @@ def check_leader_follower(graph: Digraph) -> Outcome:
         return "undecided" if undecided else "holds" if ok else "fails"
 
     healthy = Case.from_dict(_auv_spec(graph, c, None, 1, False))
-    track = [_behaviour(healthy, agent_output(healthy, i)) for i in range(5)]  # x_i - x_0 from every start
+    track = [attack_behaviour(healthy, agent_output(healthy, i)) for i in range(5)]  # x_i - x_0 from every start
     results["lf1: in healthy mode the agents follow the leader"] = word(all(b == CONVERGES for b in track), UNDECIDED in track)
     for tags, attack, agent in ((("lf2a", "lf2b", "lf4"), AUV_SIN, 3), (("lf6a", None, "lf6b"), AUV_CONST, 2)):
         case = Case.from_dict(_auv_spec(graph, c, attack, agent, False))
         attacked = {agent - 1}
         reach = sorted({int(i) for i in graph.reachable_from(agent - 1)} - attacked)
-        dev = [_behaviour(case, agent_output(case, i), from_rest=True) for i in reach]
+        dev = [attack_behaviour(case, agent_output(case, i), from_rest=True) for i in reach]
         results[f"{tags[0]}: agents reachable from AUV {agent} deviate"] = word(all(b != CONVERGES for b in dev), UNDECIDED in dev)
         if tags[1] is not None:
             intact = [i for i in range(5) if i not in attacked]
-            eps = _behaviour(case, select_rows(error_outputs(case), _eps_rows(case, intact)))
+            eps = attack_behaviour(case, select_rows(error_outputs(case), eps_rows(case, intact)))
             results[f"{tags[1]}: the intact agents' local errors go to zero"] = word(eps == CONVERGES, eps == UNDECIDED)
         comp = Case.from_dict(_auv_spec(graph, c, attack, agent, True))
-        err = _resilient_behaviour(comp, 0.3)
+        err = resilient_behaviour(comp, 0.3)
         results[f"{tags[2]}: with the compensator the agents achieve the desired behaviour"] = word(err == CONVERGES, err == UNDECIDED)
     failed = [k for k, v in results.items() if v == "fails"]
     evidence = {"c": c, "theta": 0.3, "listeners": [int(a) + 1 for a in graph.root_set], "statements": results}

@@ -1,0 +1,53 @@
+"""The conclusions several claims share: Theorem 1's check, the exact outcomes, the symbolic adapter."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import pytest
+
+from sim import Case
+from theorems import get_claim
+from theorems.papers.mustafa_modares.checks import (
+    check_theorem1,
+    eps_and_gamma,
+    eps_rows,
+    exact_outcome,
+    outcome_by_reading,
+    symbolic_outcome,
+)
+from theorems.papers.mustafa_modares.fixtures import example_1_case, paper_designs
+from theorems.symbolic import SymbolicResult
+from verify import Status
+from verify.longrun import CONVERGES
+
+
+@pytest.mark.parametrize("claim_id", ["theorem-1", "theorem-2.1", "lemma-3"])
+def test_theorem_1_check_serves_every_claim_that_concludes_consensus(claim_id: str) -> None:
+    assert get_claim(claim_id).check is check_theorem1
+
+
+def test_exact_outcomes_and_readings() -> None:
+    assert exact_outcome(True, True, "g", "b", {}, {}).status is Status.INCONCLUSIVE  # undecided wins
+    assert exact_outcome(True, False, "g", "b", {}, {}).status is Status.PROVED
+    refuted = outcome_by_reading({"Def. 2": False, "eq. (10)": True}, False, "g", {"Def. 2": "bad", "eq. (10)": ""},
+                                 {}, {}, ())
+    assert refuted.status is Status.REFUTED and refuted.kind == "Def. 2 reading only"
+    assert refuted.summary == "bad (Def. 2 reading only)"
+
+
+def test_eps_and_gamma_without_attack_converge() -> None:
+    spec = paper_designs()[0].data
+    eps, gamma, states = eps_and_gamma(spec)
+    assert {d.behaviour for d in eps.values()} == {CONVERGES} and gamma.behaviour is CONVERGES
+    assert len(states) == Case.from_dict(spec).graph.n
+    assert eps_rows(Case.from_dict(example_1_case(1)), [0, 2]) == [0, 2]
+
+
+def test_a_symbolic_counterexample_becomes_a_case() -> None:
+    result = SymbolicResult("s", False, "f", 1, {"graph": {"edges": [[1, 2, Fraction(1, 2)]], "agents": 2}}, "d")
+    out = symbolic_outcome(result)
+    assert out.status is Status.REFUTED and out.decided_by == "symbolic (sympy, exact)"
+    assert out.case["graph"] == {"edges": [[1, 2, 0.5]], "agents": 2}
+    Case.from_dict(out.case)  # a case simulate and certify accept
+    assert symbolic_outcome(SymbolicResult("s", None, "f", 1, None, "d")).status is Status.INCONCLUSIVE

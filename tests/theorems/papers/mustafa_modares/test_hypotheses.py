@@ -1,0 +1,63 @@
+"""The paper's hypotheses: S(k) of eq. (20c), Theorem 4's single integrators, the readings of "compromised"."""
+
+from __future__ import annotations
+
+from decimal import Decimal
+
+from hypothesis import given
+
+from theorems.papers.mustafa_modares.fixtures import attacked_designs
+from theorems.papers.mustafa_modares.hypotheses import (
+    COMPROMISED,
+    READINGS,
+    compromised_by_reading,
+    reading_kind,
+    reading_kinds,
+    s_nonzero,
+    single_integrators_unit_gain,
+)
+
+EXAMPLE_1 = {"agents": {"model": "single-integrator"}, "graph": {"name": "example-1"}, "gain": {"K": [[1.0]], "c": 1.0}}
+
+
+def _with(base: dict, *tables: dict) -> dict:
+    return {**base, "attack": list(tables)}
+
+
+def test_s_is_zero_off_the_roots_and_for_sensor_attacks_on_roots() -> None:
+    assert s_nonzero(_with(EXAMPLE_1, {"agent": 1, "signal": "const"}))
+    assert not s_nonzero(_with(EXAMPLE_1, {"agent": 3, "signal": "const"}))
+    assert not s_nonzero(_with(EXAMPLE_1, {"agent": 1, "channel": "sensor", "signal": "const"}))  # r^T Lhat = 0
+    # two roots (p_1 = p_2 = 1/2) with opposite constant attacks: S(k) = 0 exactly
+    assert not s_nonzero(_with(EXAMPLE_1, {"agent": 1, "signal": "const"}, {"agent": 2, "signal": "const", "amplitude": -1.0}))
+
+
+def test_single_integrators_need_c_K_equal_to_one() -> None:
+    assert single_integrators_unit_gain(EXAMPLE_1)
+    assert single_integrators_unit_gain({**EXAMPLE_1, "gain": {"K": [[0.5]], "c": 2.0}})
+    assert not single_integrators_unit_gain({**EXAMPLE_1, "gain": {"K": [[0.5]], "c": 1.0}})
+    assert single_integrators_unit_gain({**EXAMPLE_1, "agents": {"A": [[Decimal("1.0")]], "B": [[1]]}})
+
+
+def test_a_sensor_attack_injects_into_the_out_neighbours() -> None:
+    path = {"agents": {"model": "single-integrator"}, "graph": {"name": "path:3"}, "gain": {"K": [[1.0]], "c": 1.0}}
+    readings = compromised_by_reading(_with(path, {"agent": 2, "channel": "sensor", "signal": "const"}))
+    assert readings == {"Def. 2": (1,), "eq. (10)": (1, 2)}  # agent 3 receives the corrupted x_2^c
+    no_coupling = {"agents": {"A": [[0.5]], "B": [[0.0]]}, "graph": {"edges": [[1, 2]]}, "gain": {"K": [[0.0]], "c": 1.0}}
+    assert compromised_by_reading(_with(no_coupling, {"agent": 1, "channel": "sensor", "signal": "const"})) == {
+        "Def. 2": (0,), "eq. (10)": ()}
+
+
+def test_failure_kinds_name_the_readings_strongest_first() -> None:
+    assert reading_kinds() == ("both readings", "Def. 2 reading only", "eq. (10) reading only")
+    assert reading_kind(list(READINGS)) == "both readings"
+    assert reading_kind(["eq. (10)"], "no deviation, ") == "no deviation, eq. (10) reading only"
+    assert all(reading_kind(list(r)) in reading_kinds() for r in (READINGS[:1], READINGS[1:], READINGS))
+
+
+@given(attacked_designs(max_tables=2))
+def test_the_drawn_attacks_compromise_every_agent_they_name(spec: dict) -> None:
+    assert COMPROMISED.holds(spec)
+    assert set(compromised_by_reading(spec)["Def. 2"]) == {int(a) - 1 for t in spec["attack"]
+                                                            for a in (t["agent"] if isinstance(t["agent"], list)
+                                                                      else [t["agent"]])}

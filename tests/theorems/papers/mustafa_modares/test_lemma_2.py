@@ -1,0 +1,64 @@
+"""Lemma 2: the counterexamples, exact and symbolic, re-checked with numpy."""
+
+from __future__ import annotations
+
+import json
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from paper_helpers import case_lhat, digraph
+from sim import Digraph
+from theorems import get_claim, run_claim
+from theorems.papers.mustafa_modares.lemma_2 import check_lemma2, lemma2_small
+from theorems.symbolic import GraphShape, SymbolicResult
+from verify import Status
+
+
+@pytest.fixture(scope="module")
+def lemma2() -> SymbolicResult:
+    return lemma2_small()
+
+
+def test_lemma_2_counterexample_is_minimal_and_re_verifies() -> None:
+    v = run_claim(get_claim("lemma-2"), examples=20, rng_seed=0)
+    assert v.status is Status.REFUTED
+    g = Digraph.from_edges(v.counterexample["graph"]["edges"], n_agents=v.counterexample["graph"]["agents"])
+    assert g.n == 2
+    L = g.normalized_laplacian(sparse=False)
+    M = L.T @ L - 2 * L
+    x = np.linalg.eigh((M + M.T) / 2)[1][:, -1]
+    assert x @ M @ x > 0.1  # an explicit vector with x^T M x > 0
+    assert check_lemma2(Digraph.named("example-1")).status is Status.REFUTED  # also on the paper's own graph
+
+
+def test_lemma2_counterexample_rechecked(lemma2: SymbolicResult) -> None:
+    assert lemma2.holds is False
+    json.dumps(lemma2.to_dict(), allow_nan=False)
+    cx = lemma2.counterexample
+    lhat = case_lhat(cx["graph"])
+    M = lhat.T @ lhat - 2 * lhat
+    x = np.array([float(Fraction(v)) for v in cx["x"]])
+    assert x @ M @ x > 1e-3
+    assert np.isclose(x @ M @ x, float(Fraction(cx["xT_M_x"])), rtol=1e-12)
+    assert np.linalg.eigvalsh((M + M.T) / 2).max() > 1e-3
+
+
+def test_lemma2_holds_exactly_when_doubly_stochastic() -> None:
+    """The detail's characterization: a balanced 3-cycle passes, unbalancing one weight fails."""
+    cycle = GraphShape(3, ((0, 1), (1, 2), (2, 0)))
+    for weights, negative in (([1.0, 1.0, 1.0], True), ([1.0, 2.0, 1.0], False)):
+        lhat = digraph(cycle, np.array(weights)).normalized_laplacian()
+        S = lhat.T @ lhat - lhat - lhat.T
+        assert bool(np.linalg.eigvalsh(S).max() <= 1e-12) is negative
+
+
+def test_lemma2_eigenvalue_step_counterexample(lemma2: SymbolicResult) -> None:
+    step = lemma2.parts[0]
+    assert step.holds is False
+    lhat = case_lhat(step.counterexample["graph"])
+    lam = np.linalg.eigvals(lhat)
+    mu = np.linalg.eigvals(lhat.T @ lhat - 2 * lhat)
+    assert not np.allclose(np.sort_complex(mu), np.sort_complex(lam**2 - 2 * lam), atol=1e-6)
+    assert not np.isclose(mu.sum().real, float(Fraction(step.counterexample["claimed_trace"])))

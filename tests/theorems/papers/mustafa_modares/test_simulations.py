@@ -1,0 +1,37 @@
+"""Sec. V: the simulation figures' statements on the examples' 5-agent graph, with the simulator's view."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim import Case, Digraph, load_case, simulate
+from theorems.papers.mustafa_modares import PAPER
+from theorems.papers.mustafa_modares.fixtures import FIVE_AGENT_EXAMPLE
+from theorems.papers.mustafa_modares.simulations import check_leader_follower, check_leaderless
+
+EXAMPLE_GRAPH = Digraph.from_edges(FIVE_AGENT_EXAMPLE)
+
+
+def test_leaderless_figures_on_the_example_graph() -> None:
+    out = check_leaderless(EXAMPLE_GRAPH)
+    s = out.evidence["statements"]
+    assert s["s1a: agents 4 and 5 do not converge to the desired consensus value"] == "holds"
+    # sin(k) is not IMP for eq. (d1): the root attack leaves the network bounded (no destabilization)
+    assert s["s3a: the attack on agent 2 destabilizes the entire network"] == "fails"
+    spec = {"agents": {"model": "oscillator"}, "graph": {"edges": FIVE_AGENT_EXAMPLE},
+            "gain": {"Q": "identity", "R": "identity", "c": out.evidence["c"]},
+            "attack": [{"agent": 2, "signal": "sin"}], "run": {"steps": 2000, "seed": 1, "record_every": 50}}
+    traj = simulate(Case.from_dict(spec))
+    assert np.abs(traj.x).max() < 50  # the simulation agrees: bounded
+
+
+def test_leader_follower_figures_on_the_example_graph() -> None:
+    out = check_leader_follower(EXAMPLE_GRAPH)
+    s = out.evidence["statements"]
+    assert s["lf1: in healthy mode the agents follow the leader"] == "holds"
+    assert s["lf2a: agents reachable from AUV 3 deviate"] == "holds"
+    assert s["lf6b: with the compensator the agents achieve the desired behaviour"] == "fails"
+    # the simulation agrees: with the compensator from t = 61 the constant attack leaves a steady error
+    assert PAPER.examples is not None
+    traj = simulate(load_case(PAPER.examples / "auv-attack-2-compensated.toml"))
+    assert np.abs(traj.x[-1] - traj.xhat[-1]).max() > 1.0

@@ -1,0 +1,77 @@
+"""Theorem 2 and the steps of its proof: the binomial expansion (16)-(18), the bound (15a)-(15b)."""
+
+from __future__ import annotations
+
+import json
+from math import comb
+
+import numpy as np
+import pytest
+import scipy.linalg as sl
+import sympy as sp
+
+from paper_helpers import assert_decisions_agree_with_simulator, case_lhat
+from theorems import get_claim, run_claim
+from theorems.papers.mustafa_modares.theorem_2 import (
+    STEP_SUM_BOUND,
+    check_binomial,
+    check_sum_bound,
+    step_binomial_check,
+    sum_bound_case,
+)
+from theorems.symbolic import SymbolicResult
+from verify import Status
+
+
+@pytest.fixture(scope="module")
+def binomial() -> SymbolicResult:
+    return step_binomial_check()
+
+
+def test_binomial_counterexample_rechecked(binomial: SymbolicResult) -> None:
+    assert binomial.holds is False
+    json.dumps(binomial.to_dict(), allow_nan=False)
+    A = np.array([[0.0, -1.0], [1.0, 0.0]])
+    B = np.array([[0.0], [1.0]])
+    P = sl.solve_discrete_are(A, B, np.eye(2), np.eye(1))
+    K = np.linalg.solve(1 + B.T @ P @ B, B.T @ P @ A)
+    assert np.allclose(K, [[3**0.5 - 1, 0]], atol=1e-12)
+    assert not np.allclose(A @ B @ K, B @ K @ A)
+    lhat = case_lhat(binomial.counterexample["graph"])
+    c, n = binomial.counterexample["gain"]["c"], 2
+    X = np.kron(np.eye(n), A)
+    Y = np.kron(lhat, np.linalg.solve(A, B @ K))
+    Ac = X - c * np.kron(lhat, B @ K)
+
+    def eq18(p: int) -> np.ndarray:
+        return np.linalg.matrix_power(X, p) @ sum(comb(p, m) * np.linalg.matrix_power(-c * Y, m) for m in range(p + 1))
+
+    assert np.allclose(Ac, eq18(1), atol=1e-12)
+    assert not np.allclose(Ac @ Ac, eq18(2), atol=1e-6)
+    drive = np.kron(np.eye(n), B) @ np.array([1.0, 0.0])
+    x_true, x_eq18 = Ac @ Ac @ drive, eq18(2) @ drive
+    assert not np.allclose(x_true, x_eq18, atol=1e-6)
+    assert np.allclose(x_true, [float(sp.sympify(v)) for v in binomial.counterexample["x_true"]], atol=1e-12)
+    assert np.allclose(x_eq18, [float(sp.sympify(v)) for v in binomial.counterexample["x_eq18"]], atol=1e-12)
+
+
+def test_binomial_factorization_holds_when_the_factors_commute() -> None:
+    """Single integrators: A = 1 commutes with everything, so eq. (16) factors for every power."""
+    spec = {"agents": {"model": "single-integrator"}, "graph": {"name": "example-1"}, "gain": {"K": [[0.5]], "c": 1.0}}
+    out = check_binomial(spec)
+    assert out.status is Status.PROVED and out.evidence["factors_commute"]
+
+
+def test_sum_bound_and_theorem_2_3() -> None:
+    out = check_sum_bound(sum_bound_case(20, 1.0))  # c = 0.5: A_c nonsingular, the sum grows past the bound
+    assert out.status is Status.REFUTED and out.evidence["lhs"] > out.evidence["norm_f_k"] / out.evidence["lambda_min_modulus"][0]
+    assert check_sum_bound(sum_bound_case(1, 1.0)).status is Status.HOLDS  # k = 1: the sum is f(0), within the bound
+    # Example 1 as printed (c = 1): an eigenvalue of A_c is exactly 0, the bound is undefined, not violated
+    assert STEP_SUM_BOUND.failed_hypotheses(sum_bound_case(20, 1.0, 1, 1.0)) == [STEP_SUM_BOUND.hypotheses[3].name]
+    v = run_claim(get_claim("theorem-2.3"), examples=0)
+    assert v.status is Status.REFUTED  # Example 1: ||x(k)|| grows, the bound (15b) is a constant
+
+
+@pytest.mark.parametrize("claim_id", ["theorem-2.2", "theorem-2.3"])
+def test_every_exact_decision_of_a_claim_agrees_with_the_simulator(claim_id: str) -> None:
+    assert_decisions_agree_with_simulator(claim_id)

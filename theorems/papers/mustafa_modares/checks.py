@@ -1,0 +1,208 @@
+"""Conclusions that several of the paper's claims share, so that no claim module imports another.
+
+- :func:`check_theorem1`: Theorem 1's consensus, which Theorem 2 part 1, Corollary 2 part 1
+  and Lemma 3 (the predictor is the attack-free protocol) conclude too;
+- :func:`eps_and_gamma`, :func:`outcome_by_reading`, :func:`exact_outcome`,
+  :func:`distinct_decisions`, :func:`eps_rows`: the long-run decisions of the local errors
+  ``eps_i`` (eq. 2) and of the edge differences behind ``Gamma`` (eq. d71), and the outcome
+  under each reading of "compromised" (Theorems 2 and 4, Corollaries 1 and 2, Sec. V);
+- :func:`resilient_behaviour`: ``x - xhat`` under the resilient protocol (Theorem 5, Sec. V);
+- :func:`symbolic_outcome`: a family decided by the symbolic engine as an Outcome, and
+  :func:`graph_claim`, the form of the claims about the digraph alone (Sec. II-B, Lemmas 1
+  and 2, the Q2 step of Theorem 5).
+
+``eps_i`` is read as eq. (2) defines it, from the true states; under a sensor attack the
+error an agent measures (d91a, from ``x^c``) differs, and a neighbour that tracks a
+corrupted measurement keeps a nonzero true ``eps_i``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+from flint import fmpq, fmpq_mat
+
+from sim import Case, Digraph, simulate
+from theorems import strategies
+from theorems.claim import Claim, Instance, Outcome
+from theorems.linear import (
+    Decision,
+    agent_output,
+    decide,
+    edge_differences,
+    error_outputs,
+    resilient_response,
+    select_rows,
+)
+from theorems.predicates import exact_left_null_vector, graph_of
+from theorems.symbolic import SymbolicResult
+from verify import Status, schur_certificate
+from verify.consensus import exact_design_matrices
+from verify.longrun import CONVERGES
+from verify.spectrum import exact_rows
+
+from .fixtures import graph_case, paper_graphs
+from .hypotheses import READINGS, SPANNING_TREE, compromised_by_reading, reading_kind
+
+# --- Theorem 1 --------------------------------------------------------------------------
+
+
+def check_theorem1(spec: dict[str, Any]) -> Outcome:
+    """``x(k) - 1 kron (r^T kron A^k) x(0) -> 0`` for every ``x(0)``, decided exactly.
+
+    With ``Pi = 1 r^T kron I`` (which commutes with ``A_c``), the error is
+    ``A_c^k (I - Pi) x(0)``; it tends to 0 for every ``x(0)`` iff ``A_c (I - Pi)`` is
+    Schur, certified by the kernel on the exact matrices. A simulation cross-checks.
+    """
+    case = Case.from_dict(spec)
+    g = case.graph
+    A, BK, c = exact_design_matrices(case.design)
+    n, N = A.nrows(), g.n
+    rows = exact_rows(g, np.arange(N))
+    L = fmpq_mat([[fmpq(r[j].numerator, r[j].denominator) if j in r else fmpq(0) for j in range(N)] for r in rows])
+    r = exact_left_null_vector(g)
+    I_n = fmpq_mat([[1 if i == j else 0 for j in range(n)] for i in range(n)])
+    Ac = fmpq_mat(N * n, N * n)
+    Pi = fmpq_mat(N * n, N * n)
+    cq = fmpq(c.numerator, c.denominator)
+    for i in range(N):
+        for j in range(N):
+            block = (A if i == j else fmpq_mat(n, n)) - cq * L[i, j] * BK
+            for a in range(n):
+                for b in range(n):
+                    Ac[i * n + a, j * n + b] = block[a, b]
+                    Pi[i * n + a, j * n + b] = r[j] * I_n[a, b]
+    ident = fmpq_mat([[1 if i == j else 0 for j in range(N * n)] for i in range(N * n)])
+    cert = schur_certificate(Ac * (ident - Pi), name="A_c (I - Pi)")
+    traj = simulate(Case.from_dict({**spec, "run": {"steps": 60, "seed": 5}}))
+    Ak = np.linalg.matrix_power(case.model.A, 60)
+    predicted = Ak @ (np.array([float(x) for x in r]) @ traj.x[0])
+    sim_error = float(np.max(np.abs(traj.x[-1] - predicted)))
+    evidence = {"radius_upper": cert.radius_upper, "radius_lower": cert.radius_lower, "method": cert.method,
+                "simulation_error_at_k60": sim_error}
+    if cert.certified:
+        return Outcome(Status.PROVED, "x(k) - (r^T kron A^k) x(0) -> 0 for every x(0) (exact certificate).",
+                       1 - cert.radius_upper, evidence, spec, "exact linear structure")
+    if cert.refuted:
+        return Outcome(Status.REFUTED, "the agents do not all approach (r^T kron A^k) x(0)", 1 - cert.radius_lower,
+                       evidence, spec, "exact linear structure")
+    return Outcome(Status.INCONCLUSIVE, "the disagreement dynamics lie within the margin of the unit circle",
+                   0.0, evidence, spec, "exact linear structure")
+
+
+# --- eps and Gamma under each reading of "compromised" ---------------------------------------
+
+
+def _intact(case: Case, spec: dict[str, Any]) -> dict[str, list[int]]:
+    """The intact agents under each reading of "compromised"."""
+    hit = compromised_by_reading(spec) if case.attacks else {r: () for r in READINGS}
+    return {r: [i for i in range(case.graph.n) if i not in hit[r]] for r in READINGS}
+
+
+def eps_rows(case: Case, agents: list[int]) -> list[int]:
+    """The rows of ``eps`` (:func:`theorems.linear.error_outputs`) that belong to ``agents`` (0-based)."""
+    n = case.model.n
+    return [i * n + a for i in agents for a in range(n)]
+
+
+def exact_outcome(ok: bool, undecided: bool, good: str, bad: str, evidence: dict[str, Any], spec: dict[str, Any],
+                  decisions: tuple[Decision, ...] = ()) -> Outcome:
+    """A conclusion decided from the exact linear structure: proved, refuted, or inconclusive when undecided."""
+    if undecided:
+        return Outcome(Status.INCONCLUSIVE, "a long-run behaviour is undecided", 0.0, evidence, spec, "exact linear structure")
+    if ok:
+        return Outcome(Status.PROVED, good, 1.0, evidence, spec, "exact linear structure", decisions=decisions)
+    return Outcome(Status.REFUTED, bad, -1.0, evidence, spec, "exact linear structure", decisions=decisions)
+
+
+def eps_and_gamma(spec: dict[str, Any]) -> tuple[dict[str, Decision], Decision, dict[int, Decision]]:
+    """The intact agents' eps (per reading), the edge differences and each state, every initial state (exact)."""
+    case = Case.from_dict(spec)
+    eps = error_outputs(case)
+    none = Decision("none", None, False, CONVERGES)
+    eps_by: dict[str, Decision] = {}
+    intact_by = _intact(case, spec)
+    for r, intact in intact_by.items():
+        same = next((d for q, d in eps_by.items() if intact_by[q] == intact), None)
+        eps_by[r] = same or (decide(case, select_rows(eps, eps_rows(case, intact)), False,
+                                    f"eps of the intact agents ({r})") if intact else none)
+    gamma_b = decide(case, edge_differences(case), False, "edge differences (Gamma)") if case.graph.adjacency.nnz else none
+    states = {i: decide(case, agent_output(case, i), False, f"x_{i + 1}") for i in range(case.graph.n)}
+    return eps_by, gamma_b, states
+
+
+def distinct_decisions(*decisions: Decision) -> tuple[Decision, ...]:
+    """The decisions with an output map, each once (for the simulator's cross-check)."""
+    out: list[Decision] = []
+    for d in decisions:
+        if d.C is not None and all(d is not o for o in out):
+            out.append(d)
+    return tuple(out)
+
+
+def outcome_by_reading(ok: dict[str, bool], undecided: bool, good: str, bad: dict[str, str], evidence: dict[str, Any],
+                       spec: dict[str, Any], decisions: tuple[Decision, ...]) -> Outcome:
+    """One outcome from the conclusion under each reading; the kind names the readings it fails under."""
+    failed = [r for r in READINGS if not ok[r]]
+    out = exact_outcome(not failed, undecided, good, bad[failed[0]] + f" ({reading_kind(failed)})" if failed else "",
+                        evidence, spec, decisions)
+    return replace(out, kind=reading_kind(failed)) if failed and out.status is Status.REFUTED else out
+
+
+# --- the resilient protocol -------------------------------------------------------------------
+
+
+def resilient_behaviour(case: Case, theta: float) -> str:
+    """The exact behaviour of x - xhat at ``theta`` (the decimal it prints as), every table at once."""
+    return resilient_response(case, theta=theta).behaviour
+
+
+# --- symbolic families ------------------------------------------------------------------------
+
+
+def _plain(value: object) -> object:
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return float(value) if isinstance(value, Fraction) else value
+
+
+def symbolic_outcome(result: SymbolicResult) -> Outcome:
+    """A family decided by sympy as an Outcome: True proved, False refuted, None inconclusive."""
+    status = {True: Status.PROVED, False: Status.REFUTED}.get(result.holds, Status.INCONCLUSIVE)
+    case = None
+    ce = result.counterexample
+    if ce is not None and "graph" in ce:
+        graph = _plain(ce["graph"])
+        case = graph_case({k: v for k, v in graph.items() if k in ("edges", "agents")}) if "leader" not in graph else {"graph": graph}
+        if "agents" in ce and "gain" in ce:  # a whole design: keep its model and gain (schema keys only)
+            case = {**case, "agents": _plain(ce["agents"]),
+                    "gain": {k: v for k, v in _plain(ce["gain"]).items() if k in ("K", "Q", "R", "c")}}
+    summary = f"{result.statement}: {'proved' if result.holds else 'refuted' if result.holds is False else 'undecided'} over {result.family}. {result.detail}"
+    return Outcome(status, summary, 0.0, result.to_dict(), case, "symbolic (sympy, exact)")
+
+
+def graph_claim(id: str, where: str, statement: str, check: Callable[[Digraph], Outcome], max_agents: int,
+                method: str, family: Callable[[], SymbolicResult]) -> Claim:
+    """A claim about the digraph alone: Assumption 1, the paper's graphs, drawn digraphs, a symbolic family.
+
+    Parameters
+    ----------
+    id, where, statement, method
+        As :class:`theorems.claim.Claim`.
+    check : callable
+        The conclusion on one digraph.
+    max_agents : int
+        The largest digraph the search draws.
+    family : callable
+        The decision over every small digraph (:mod:`theorems.symbolic`), reported as a family.
+    """
+    return Claim(id=id, where=where, statement=statement, hypotheses=(SPANNING_TREE,), check=check,
+                 paper_instances=lambda: [Instance(label, g) for label, g in paper_graphs()],
+                 strategy=lambda: strategies.digraphs(min_agents=2, max_agents=max_agents), from_case=graph_of,
+                 method=method, extra=lambda: [symbolic_outcome(family())])

@@ -1,0 +1,52 @@
+"""Corollary 1 (eq. hin): an IMP-based attack bypasses the H-infinity protocol.
+
+Read as its proof argues (via Theorem 4): the intact agents' local errors tend to 0 while
+consensus is lost, decided exactly under both readings of "compromised".
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from theorems.claim import Claim, Instance, Outcome
+from verify.longrun import CONVERGES, UNBOUNDED, UNDECIDED
+
+from .checks import distinct_decisions, eps_and_gamma, outcome_by_reading
+from .fixtures import ROTATION, attacked_designs, example_1_case, oscillator_case
+from .hypotheses import COMPROMISED, IMP_BASED, MARGINAL, PROTOCOL, READINGS, READINGS_NOTE, reading_kinds
+
+
+def check_corollary1(spec: dict[str, Any]) -> Outcome:
+    """Under an IMP attack the intact local errors vanish while consensus is lost (x or Gamma)."""
+    e, g, made = eps_and_gamma(spec)
+    eps_b, gamma_b = {r: d.behaviour for r, d in e.items()}, g.behaviour
+    states = {i: d.behaviour for i, d in made.items()}
+    lost = gamma_b != CONVERGES or UNBOUNDED in states.values()
+    evidence = {"eps_intact": eps_b, "edge_differences": gamma_b, "states": {str(i + 1): b for i, b in states.items()}}
+    return outcome_by_reading({r: eps_b[r] == CONVERGES and lost for r in READINGS}, UNDECIDED in (*eps_b.values(), gamma_b),
+                              "the intact local errors tend to 0 (an H-infinity design on eps sees nothing) while consensus is lost",
+                              {r: (f"under this IMP-based attack the intact agents' local errors do not tend to 0 (they are "
+                                   f"{eps_b[r]}), so an eps-based H-infinity protocol still sees it (edge differences: {gamma_b})")
+                                  if eps_b[r] != CONVERGES else
+                                  "under this IMP-based attack the intact local errors tend to 0 but consensus is not lost"
+                                  for r in READINGS},
+                              evidence, spec, distinct_decisions(*e.values(), g, *made.values()))
+
+
+COROLLARY_1 = Claim(
+    id="corollary-1", where="Corollary 1 (eq. hin)",
+    statement="Let the attacker design its attack signal using the internal model principle approach described in "
+              "Theorem 3. Then, it bypasses the H-infinity control protocol",
+    hypotheses=(COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED),
+    check=check_corollary1,
+    paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", example_1_case(1)),
+                             Instance("oscillators, IMP rotation attack on agent 2", oscillator_case(2, ROTATION)),
+                             Instance("oscillators, IMP rotation attack on agent 3", oscillator_case(3, ROTATION))],
+    strategy=lambda: attacked_designs(kinds=("imp", "const"), spectra=("inside",)),
+    failure_kinds=reading_kinds(),
+    method="Read as its proof argues (via Theorem 4): the intact agents' eps -> 0 while consensus is lost "
+           "(Gamma does not tend to 0, or the states grow). Exact long-run decisions." + READINGS_NOTE,
+)
+
+
+CLAIMS = (COROLLARY_1,)

@@ -1,0 +1,99 @@
+"""Corollary 2: Gamma(k) (eq. d71) and the local errors eps_i(k) without attack and under IMP-based attacks.
+
+Each part is a set of long-run statements about outputs of the exact linear system
+(:mod:`theorems.linear`): ``eps_i`` (eq. 2), the edge differences whose squares make
+``Gamma``, and the agents' states.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sim import Case
+from theorems.claim import Claim, Hypothesis, Instance, Outcome
+from theorems.linear import agent_output, decide, edge_differences, error_outputs
+from verify.longrun import CONVERGES, UNBOUNDED, UNDECIDED
+
+from .checks import distinct_decisions, eps_and_gamma, exact_outcome, outcome_by_reading
+from .fixtures import ROTATION, attacked_designs, design_specs, example_1_case, oscillator_case, paper_designs
+from .hypotheses import (
+    ASSUMPTION_1,
+    COMPROMISED,
+    DEF2,
+    IMP_BASED,
+    MARGINAL,
+    PROTOCOL,
+    READINGS,
+    READINGS_NOTE,
+    S_NONZERO,
+    reading_kinds,
+    s_nonzero,
+)
+
+NON_ROOT = Hypothesis("on a non-root node (S(k) = 0, exact)", lambda s: not s_nonzero(s))
+
+
+def check_corollary21(spec: dict[str, Any]) -> Outcome:
+    """Without attack, every ``eps_i`` and the edge differences behind Gamma tend to 0 (every initial state)."""
+    e, g, _ = eps_and_gamma({**spec, "attack": []})
+    eps_b, gamma_b = e[DEF2].behaviour, g.behaviour  # no attack: every agent intact under both readings
+    return exact_outcome(eps_b == CONVERGES and gamma_b == CONVERGES, UNDECIDED in (eps_b, gamma_b),
+                         "without attack Gamma and every eps_i tend to 0", f"eps: {eps_b}; Gamma: {gamma_b}",
+                         {"eps": eps_b, "edge_differences": gamma_b}, spec, distinct_decisions(e[DEF2], g))
+
+def check_corollary22(spec: dict[str, Any]) -> Outcome:
+    """The intact agents' ``eps_i`` tend to 0 while the edge differences do not, under each reading."""
+    e, g, _ = eps_and_gamma(spec)
+    eps_b, gamma_b = {r: d.behaviour for r, d in e.items()}, g.behaviour
+    return outcome_by_reading({r: eps_b[r] == CONVERGES and gamma_b != CONVERGES for r in READINGS},
+                              UNDECIDED in (*eps_b.values(), gamma_b), "intact eps_i -> 0 while Gamma does not",
+                              {r: "under this IMP-based attack on a non-root node "
+                                  + (f"the intact agents' local errors are {eps_b[r]}, not tending to 0" if eps_b[r] != CONVERGES
+                                     else "Gamma tends to 0 as well") for r in READINGS},
+                              {"eps_intact": eps_b, "edge_differences": gamma_b}, spec, distinct_decisions(*e.values(), g))
+
+def check_corollary23(spec: dict[str, Any]) -> Outcome:
+    """Every ``eps_i`` and the edge differences tend to 0 while every state grows without bound."""
+    case = Case.from_dict(spec)
+    made = (decide(case, error_outputs(case), False, "eps of every agent"),
+            decide(case, edge_differences(case), False, "edge differences (Gamma)"),
+            *(decide(case, agent_output(case, i), False, f"x_{i + 1}") for i in range(case.graph.n)))
+    eps_b, gamma_b, states = made[0].behaviour, made[1].behaviour, [d.behaviour for d in made[2:]]
+    ok = eps_b == CONVERGES and gamma_b == CONVERGES and all(b == UNBOUNDED for b in states)
+    return exact_outcome(ok, UNDECIDED in (eps_b, gamma_b, *states),
+                         "every eps_i and Gamma tend to 0 while every state grows without bound",
+                         f"under this IMP-based attack on a root node the local errors are {eps_b} and Gamma's edge "
+                         f"differences {gamma_b} (not both tending to 0), with the states {sorted({str(b) for b in states})}",
+                         {"eps_all": eps_b, "edge_differences": gamma_b, "states": states}, spec, made)
+
+
+COROLLARY_21 = Claim(
+    id="corollary-2.1", where="Corollary 2, part 1",
+    statement="Gamma(k) and eps_i(k) for all i converge to zero, if there is no attack. Moreover, agents achieve the "
+              "desired consensus",
+    hypotheses=(ASSUMPTION_1, PROTOCOL), check=check_corollary21, paper_instances=paper_designs, strategy=design_specs,
+    method="Exact long-run behaviour of eps and of the edge differences, every initial state, no attack.",
+)
+COROLLARY_22 = Claim(
+    id="corollary-2.2", where="Corollary 2, part 2",
+    statement="If the attacker designs an IMP-based attack on the non-root node, then eps_i(k) for i in N_int "
+              "converges to zero, but Gamma(k) does not converge to zero",
+    hypotheses=(COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, NON_ROOT), check=check_corollary22,
+    paper_instances=lambda: [Instance("Example 1 graph, u_ac = 1 on agent 3", example_1_case(3)),
+                             Instance("oscillators, IMP rotation attack on agent 3", oscillator_case(3, ROTATION))],
+    strategy=lambda: attacked_designs(kinds=("imp", "const"), targets="non-root", spectra=("inside",)),
+    failure_kinds=reading_kinds(),
+    method="Exact long-run behaviour of the intact agents' eps and of the edge differences." + READINGS_NOTE,
+)
+COROLLARY_23 = Claim(
+    id="corollary-2.3", where="Corollary 2, part 3",
+    statement="If the attacker designs an IMP-based attack on the root node, then eps_i(k) and Gamma(k) for all i go "
+              "to zero, despite agents do not achieve the desired consensus and the entire system get destabilized",
+    hypotheses=(COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, S_NONZERO), check=check_corollary23,
+    paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", example_1_case(1)),
+                             Instance("oscillators, IMP rotation attack on agent 2", oscillator_case(2, ROTATION))],
+    strategy=lambda: attacked_designs(kinds=("imp", "const"), targets="root", channels=("actuator",), spectra=("inside",)),
+    method="Exact long-run behaviour of every agent's eps, of the edge differences and of every state.",
+)
+
+CLAIMS = (COROLLARY_21, COROLLARY_22, COROLLARY_23)

@@ -1,0 +1,55 @@
+"""Example 1 (eqs. ex1-ex31): four single integrators diverge under the attack on agent 1."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sim import Case, simulate
+from theorems.claim import Claim, Hypothesis, Instance, Outcome
+from theorems.predicates import exact_left_null_vector
+from verify import Status
+
+from .fixtures import example_1_case
+
+
+def check_example1(spec: dict[str, Any]) -> Outcome:
+    """Divergence under a constant actuator attack on agent 1, from the exact linear structure.
+
+    The consensus coordinate ``s = r^T x`` obeys ``s(k+1) = s(k) + r_1 f`` (single
+    integrators, ``r^T Lhat = 0``), so ``s(k) = s(0) + k r_1 f``: unbounded iff
+    ``r_1 f != 0``; ``r_1`` is exact. The simulation cross-checks the growth.
+    """
+    case = Case.from_dict(spec)
+    r = exact_left_null_vector(case.graph)
+    f = case.attacks[0].signal.amplitude
+    r1 = r[case.attacks[0].agents[0]]
+    traj = simulate(case)
+    growth = float(np.mean(traj.x[-1] - traj.x[-2]))
+    evidence = {"r": [str(x) for x in r], "growth_per_step_predicted": float(r1) * f,
+                "growth_per_step_simulated": growth}
+    if r1 != 0 and f != 0:
+        return Outcome(Status.PROVED,
+                       f"The consensus coordinate r^T x grows by r_1 f = {float(r1) * f:g} each step: every agent "
+                       "diverges (the simulation shows the same growth).",
+                       abs(float(r1) * f), evidence, spec, "exact linear structure")
+    return Outcome(Status.REFUTED, "r_1 f = 0: the attack does not make the states diverge", 0.0, evidence, spec,
+                   "exact linear structure")
+
+
+EXAMPLE_1 = Claim(
+    id="example-1",
+    where="Example 1, eqs. (ex1)-(ex31)",
+    statement="If the attacker launches an attack on Agent 1 ... the system states never achieve the desired consensus "
+              "behavior and they converge to infinity",
+    hypotheses=(Hypothesis("an actuator attack on agent 1 (a root)", lambda s: True),),
+    check=check_example1,
+    paper_instances=lambda: [Instance("paper: u_ac = 1 on agent 1, K = 1, c = 1", {
+        **example_1_case(1), "run": {"steps": 40, "x0": [[1.0], [3.0], [-2.0], [5.0]]}})],
+    strategy=None,
+    method="Exact: r^T x grows by r_1 f per step; simulation cross-check.",
+)
+
+
+CLAIMS = (EXAMPLE_1,)

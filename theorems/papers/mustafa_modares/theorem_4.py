@@ -1,0 +1,52 @@
+"""Theorem 4 (eqs. si_1-c14): single integrators under a constant attack.
+
+The intact agents' local errors ``eps_i`` (eq. 2) and the edge differences behind
+``Gamma`` (eq. d71) are decided from the exact linear structure, every initial state,
+under both readings of "compromised" (:func:`.checks.eps_and_gamma`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from theorems.claim import Claim, Hypothesis, Instance, Outcome
+from verify.longrun import CONVERGES, UNDECIDED
+
+from .checks import distinct_decisions, eps_and_gamma, outcome_by_reading
+from .fixtures import attacked_designs, example_1_case
+from .hypotheses import COMPROMISED, READINGS, READINGS_NOTE, reading_kinds, single_integrators_unit_gain
+
+
+def check_theorem4(spec: dict[str, Any]) -> Outcome:
+    """``eps_i -> 0`` for intact agents (every initial state) while the agents do not reach consensus."""
+    e, g, _ = eps_and_gamma(spec)
+    eps_b, gamma_b = {r: d.behaviour for r, d in e.items()}, g.behaviour
+    evidence = {"eps_intact": eps_b, "edge_differences": gamma_b}
+    return outcome_by_reading({r: eps_b[r] == CONVERGES and gamma_b != CONVERGES for r in READINGS},
+                              UNDECIDED in (*eps_b.values(), gamma_b),
+                              "the intact agents' local errors tend to 0 while the agents do not reach consensus",
+                              {r: f"under this constant attack the intact agents' local errors are {eps_b[r]}"
+                                  + (", not tending to 0" if eps_b[r] != CONVERGES else "")
+                                  + f"; the edge differences behind Gamma are {gamma_b}" for r in READINGS},
+                              evidence, spec, distinct_decisions(*e.values(), g))
+
+
+THEOREM_4 = Claim(
+    id="theorem-4", where="Theorem 4 (eqs. si_1-c14)",
+    statement="single integrator dynamics under a constant attack signal f(k): the local neighborhood tracking error "
+              "for intact agents is zero while agents do not reach the desired consensus",
+    hypotheses=(COMPROMISED,
+                Hypothesis("single integrators, u = -Lhat x + f: A = B = 1 and c K = 1 (eqs. si_1-si_2, exact)",
+                           single_integrators_unit_gain),
+                Hypothesis("constant attack (every table const)", lambda s: all(t["signal"] == "const" for t in s["attack"]))),
+    check=check_theorem4,
+    paper_instances=lambda: [Instance("paper: Example 1, u_ac = 1 on agent 1", example_1_case(1)),
+                             Instance("Example 1 graph, u_ac = 1 on agent 3", example_1_case(3))],
+    strategy=lambda: attacked_designs(kinds=("const",), integrators=True),
+    failure_kinds=reading_kinds(),
+    method="Exact long-run behaviour of the intact agents' eps (every initial state) and of the edge differences "
+           "x_i - x_j (Gamma)." + READINGS_NOTE,
+)
+
+
+CLAIMS = (THEOREM_4,)

@@ -1,0 +1,620 @@
+"""Sec. IV: Lemma 3 (the predictor), the gain design (d7)-(d8), Theorem 5 and the steps of its proof.
+
+Theorem 5 (the resilient protocol (d9)-(d11a) under sensor and actuator attacks): the
+error loop ``z = (x - xhat, d)`` of :mod:`verify.loop`, built exactly, with the attack
+generators in the state, decides boundedness for any number of ``[[attack]]`` tables
+(:func:`theorems.linear.resilient_response`: the superposition of
+:func:`theorems.linear.attack_response`, by :func:`verify.longrun.superposed_response`).
+"The bound can be made arbitrarily small" is read as: the steady-state size of ``x - xhat``
+goes to 0 as ``theta`` ranges over (0, theta_max); it is measured numerically by the loop's
+gain at the attacks' frequencies over a grid of ``theta`` (a floating computation, said so).
+The hypotheses are decided exactly: Theorem 5's ranges by the rigorous fields of
+:func:`verify.theorem5.theorem5_readings`.
+
+Lemma 3's predictor (d11a) is the attack-free protocol itself (:func:`.checks.check_theorem1`).
+The proof steps: (d8) as printed (``step-eq-d8``), ``Q2 = c R2 Lhat`` positive definite
+(``step-q2-positive``, exactly and symbolically, with the pinned reading) and the
+Lyapunov function (d16) (``step-lyapunov-d16``).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterable, Sequence
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+import sympy as sp
+from flint import fmpq_mat
+from hypothesis import assume
+from hypothesis import strategies as st
+
+from sim import Case, Digraph
+from theorems import strategies
+from theorems.claim import Claim, Hypothesis, Instance, Outcome
+from theorems.linear import ResilientDecision, exact_identity, float_matrix, resilient_inputs, resilient_response
+from theorems.predicates import every_listed_agent_compromised
+from theorems.symbolic import (
+    LAMBDA,
+    GraphShape,
+    SymbolicResult,
+    exact_lhat,
+    laplacian_factors,
+    matrix_text,
+    normalized_laplacian,
+    pinned_shapes,
+    plain_number,
+    sign_for_positive,
+    spanning_tree_family,
+    spanning_tree_shapes,
+    sympy_matrix,
+    sympy_rational,
+    weight_grid,
+)
+from verify import Status
+from verify.dare import solve_riccati
+from verify.longrun import UNBOUNDED, UNDECIDED
+from verify.region import admissible_c
+from verify.spectrum import exact_rows
+from verify.theorem5 import lyapunov_d16, theorem5_readings
+
+from .checks import check_theorem1, graph_claim, resilient_behaviour
+from .fixtures import compensated_oscillator_case, design_specs, digraph_case, paper_designs
+from .hypotheses import ASSUMPTION_1, COMPROMISED, PROTOCOL
+
+# --- lemma-3 ----------------------------------------------------------------------------------
+
+LEMMA_3 = Claim(
+    id="lemma-3", where="Lemma 3, eqs. (d3)-(eq_d61)",
+    statement="the expected state predictor state xhat(k) converges to the desired consensus value",
+    hypotheses=(ASSUMPTION_1, PROTOCOL), check=check_theorem1, paper_instances=paper_designs, strategy=design_specs,
+    method="The predictor (d11a) is xhat(k+1) = A_c xhat(k) (eq. d6), the attack-free protocol itself, so the "
+           "decision is Theorem 1's (exact) applied to xhat(0).",
+)
+
+
+# --- step-eq-d8 -------------------------------------------------------------------------------
+
+
+def check_d8(spec: dict[str, Any]) -> Outcome:
+    """Does the P1 that (d7) uses satisfy (d8) as printed (``... = Q1``)?
+
+    For the stabilizing solution, ``A^T P A - P - A^T P B Rbar^-1 B^T P A = -Q1`` exactly,
+    so (d8) as printed would need ``-Q1 = Q1``, i.e. ``Q1 = 0``, which (d8) excludes
+    (``Q1 > 0``). The residuals of both forms are evidence.
+    """
+    case = Case.from_dict(spec)
+    d = case.design
+    sol = solve_riccati(d.model.A, d.model.B, d.dare.Q, d.dare.R)
+    gap = sol.residual_as_printed
+    evidence = {"residual_standard_form": sol.residual, "residual_as_printed": sol.residual_as_printed,
+                "two_norm1_Q1": 2 * float(np.linalg.norm(d.dare.Q, 1))}
+    if sol.residual_ok and gap > sol.residual:
+        return Outcome(Status.REFUTED,
+                       "The P1 of (d7) solves A^T P A - P - A^T P B Rbar^-1 B^T P A = -Q1, not = Q1 as (d8) prints: "
+                       f"the printed form is off by 2 Q1 (residual {gap:.4g}); the sign of Q1 in (d8) is a typo.",
+                       -gap, evidence, spec, "exact algebra (the standard DARE holds; then the printed one needs Q1 = 0)")
+    return Outcome(Status.INCONCLUSIVE, "the DARE solution could not be confirmed", 0.0, evidence, spec, "numeric")
+
+
+@st.composite
+def _dare_designs(draw: st.DrawFn) -> dict[str, Any]:
+    model = draw(strategies.agent_models(kind="any"))
+    q = draw(st.lists(st.sampled_from([0.5, 1.0, 2.0, 4.0]), min_size=model.n, max_size=model.n))
+    r = draw(st.lists(st.sampled_from([0.5, 1.0, 2.0]), min_size=model.m, max_size=model.m))
+    return {"agents": {"A": model.A.tolist(), "B": model.B.tolist()}, "graph": {"name": "path:2"},
+            "gain": {"Q": np.diag(q).tolist(), "R": np.diag(r).tolist(), "c": 1.0}}
+
+
+STEP_EQ_D8 = Claim(
+    id="step-eq-d8",
+    where="eqs. (d7)-(d8), Sec. IV",
+    statement="K = (R1 + B^T P1 B)^-1 B^T P1 A where P1 is the solution of "
+              "A^T P1 A - P1 - A^T P1 B (R1 + B^T P1 B)^-1 B^T P1 A = Q1",
+    hypotheses=(Hypothesis("(A, B) stabilizable, Q1 > 0, R1 > 0", lambda s: True),),
+    check=check_d8,
+    paper_instances=lambda: [
+        Instance(f"paper: {m} with Q1 = R1 = I", {"agents": {"model": m}, "graph": {"name": "path:2"},
+                                                   "gain": {"Q": "identity", "R": "identity", "c": 1.0}})
+        for m in ("auv-diving", "oscillator", "single-integrator")
+    ],
+    strategy=_dare_designs,
+    method="The stabilizing DARE solution (whose gain is (d7)) satisfies the standard equation with -Q1; "
+           "(d8) as printed then requires Q1 = 0. Residuals of both forms are reported.",
+)
+
+
+# --- theorem-5 --------------------------------------------------------------------------------
+
+THETA_GRID = (0.9, 0.5, 0.3, 0.1, 0.03, 0.01, 0.001)
+#: Points on the unit circle where the gain to a random (arbitrary bounded) input is sampled.
+_CIRCLE = tuple(np.exp(1j * np.linspace(0, np.pi, 257)))
+#: Two frequency points closer than this are one (the steady state there is one phasor).
+_SAME_POINT = 1e-12
+
+#: What the search cannot draw (every signal kind, both channels, starts and one to three tables are drawn).
+NOT_REACHED = ("agents with several inputs (m > 1) and agents whose A is not marginally stable: the search draws "
+               "n <= 2, m = 1 and marginally stable A")
+
+STEADY_SIZE_METHOD = (
+    "steady size of x - xhat under all tables at once: at each frequency point z, the 2-norm of the loop's gain "
+    "(zI - M)^-1 restricted to x - xhat applied to the inputs at z (const tables and same-frequency sin tables as "
+    "their summed phasor, so opposite tables cancel; imp tables by their input columns at each eigenvalue of W), "
+    "plus the largest gain over the unit circle of the random tables' columns; the terms are summed over the "
+    "frequencies, an upper estimate of the steady amplitude of the sum (floating point)")
+
+
+def _describe(case: Case) -> str:
+    parts = [f"a {a.signal.kind} {a.channel} attack on agent(s) {[i + 1 for i in a.agents]}" for a in case.attacks]
+    return parts[0] if len(parts) == 1 else f"{len(parts)} attacks ({'; '.join(parts)})"
+
+
+def steady_size(case: Case, theta: float) -> float:
+    """Numerical size of the steady error, over every table (see :data:`STEADY_SIZE_METHOD`)."""
+    lifted = resilient_inputs(case, theta)
+    if lifted.detail:
+        return float("inf")
+    Mf = float_matrix(lifted.M)
+    Nn = lifted.states
+    phasors: dict[tuple[float, float], tuple[complex, np.ndarray]] = {}
+
+    def add_phasor(z: complex, column: np.ndarray) -> None:
+        key = next((k for k, (w, _) in phasors.items() if abs(w - z) <= _SAME_POINT), None)
+        if key is None:
+            phasors[(z.real, z.imag)] = (z, column)
+        else:
+            phasors[key] = (phasors[key][0], phasors[key][1] + column)
+
+    gains: list[tuple[complex, np.ndarray]] = []
+    for atk, on, _ in lifted.exosystems:
+        s = atk.signal
+        E = float_matrix(on.E).astype(complex)
+        if s.kind == "imp":
+            for z in np.linalg.eigvals(float_matrix(on.W)):
+                gains.append((complex(z), E))
+        else:  # const (w = 1), or a constant sin table: its value is sin(phase) times the column
+            add_phasor(1.0 + 0j, E[:, :1] * (np.sin(s.phase) if s.kind == "sin" else 1.0))
+    for _, sn in lifted.sinusoids:
+        w, phi, col = sn.frequency, sn.phase, float_matrix(sn.column).reshape(-1, 1).astype(complex)
+        if w < 0:  # sin(-w k + phi) = -sin(w k - phi)
+            w, phi, col = -w, -phi, -col
+        add_phasor(complex(np.exp(1j * w)), np.exp(1j * phi) * col)
+    groups: list[tuple[complex, list[np.ndarray]]] = []
+    for z, col in list(phasors.values()) + gains:
+        for w, cols in groups:
+            if abs(w - z) <= _SAME_POINT:
+                cols.append(col)
+                break
+        else:
+            groups.append((z, [col]))
+
+    def gain(z: complex, cols: np.ndarray) -> float:
+        G = np.linalg.solve(z * np.eye(Mf.shape[0]) - Mf, cols)[:Nn]
+        return float(np.linalg.norm(G, 2)) if np.all(np.isfinite(G)) else float("inf")
+
+    try:
+        total = sum(gain(z, np.hstack(cols)) for z, cols in groups)
+        if lifted.noise is not None:
+            Nf = float_matrix(lifted.noise).astype(complex)
+            total += max(gain(z, Nf) for z in _CIRCLE)
+    except np.linalg.LinAlgError:
+        return float("inf")
+    return float(total)
+
+
+def _theta_bound(case: Case) -> float:
+    """The largest theta bound over the readings whose c range holds (0 when none does).
+
+    Floating point on purpose (``theta_bound``, ``c_ok``): it only chooses the grid of the
+    numeric theta scan; the hypotheses themselves are decided exactly (:func:`ranges_hold`).
+    """
+    lhat = case.graph.normalized_laplacian(sparse=False)
+    eig = np.linalg.eigvals(lhat)
+    eig = eig[np.abs(eig) > 1e-12]
+    adm = admissible_c(case.model.A, case.design.BK, list(eig))
+    return max((r.theta_bound for r in theorem5_readings(case.design, eig, adm) if r.c_ok), default=0.0)
+
+
+def check_theorem5(spec: dict[str, Any]) -> Outcome:
+    """x - xhat bounded (exact), and its steady size going to 0 over the allowed theta (numeric).
+
+    Every ``[[attack]]`` table acts at once (independent signals, channels, agents and
+    starts). Failure kinds, strongest first: ``unbounded`` (x - xhat grows without bound at
+    the case's theta, exact) and ``not-small`` (bounded, but its steady size does not
+    shrink over the allowed thetas at which the loop keeps it bounded). The exact decision
+    at the case's theta is returned in ``decisions`` (a :class:`theorems.linear.ResilientDecision`)
+    for the simulator's cross-check.
+    """
+    case = Case.from_dict(spec)
+    theta = case.design.compensator.theta
+    run = resilient_response(case)
+    bounded = run.behaviour
+    decisions = (ResilientDecision("x - xhat", exact_identity(case.graph.n * case.model.n), True, bounded),)
+    evidence: dict[str, Any] = {"x_minus_xhat": bounded, "theta": theta, "tables": len(case.attacks),
+                                "long_run": run.detail}
+    if bounded == UNDECIDED:
+        return Outcome(Status.INCONCLUSIVE, "the long-run behaviour is undecided", 0.0, evidence, spec,
+                       "exact linear structure", decisions=decisions)
+    if bounded == UNBOUNDED:
+        return Outcome(Status.REFUTED,
+                       f"with the compensator (theta = {theta:g}), {_describe(case)} drives x - xhat without bound",
+                       -2.0, evidence, spec, "exact linear structure", kind="unbounded", decisions=decisions)
+    limit = _theta_bound(case)
+    grid = [t for t in THETA_GRID if t < limit] or [theta]
+    stable = [t for t in grid if t == theta or resilient_behaviour(case, t) not in (UNBOUNDED, UNDECIDED)]
+    scan = {t: steady_size(case, t) for t in stable}
+    evidence["steady_size_by_theta"] = {str(t): v for t, v in scan.items()}
+    evidence["steady_size_method"] = STEADY_SIZE_METHOD
+    evidence["theta_scan"] = (f"theta in {grid} below the readings' bound {limit:.4g} (floating point: it only chooses "
+                              "the grid); only thetas where x - xhat is bounded (exact) enter the scan")
+    sizes = list(scan.values())
+    small = min(sizes) <= 1e-3 * max(max(sizes), 1e-300) or max(sizes) < 1e-12
+    if small:
+        return Outcome(Status.HOLDS, "x - xhat stays bounded (exact) and its steady size shrinks with theta (numeric).",
+                       1.0, evidence, spec, "exact linear structure + numeric theta scan", decisions=decisions)
+    best = min(scan, key=lambda t: scan[t])
+    return Outcome(Status.REFUTED,
+                   f"x - xhat stays bounded here (theta = {theta:g}), but its steady size cannot be made small through "
+                   f"theta: it is {scan[best]:.3g} at best (theta = {best:g}), over the allowed thetas {list(scan)} at "
+                   "which the loop keeps it bounded (numeric gain of the exact loop)",
+                   -min(sizes), evidence, spec, "exact boundedness + numeric theta scan", kind="not-small",
+                   decisions=decisions)
+
+
+def ranges_hold(spec: dict[str, Any]) -> bool:
+    """Theorem 5's ranges of c and theta under some reading, decided exactly.
+
+    Only the rigorous fields count (``c_decided is True and theta_decided is True``): an
+    undecided comparison means the hypothesis does not hold, so a counterexample always
+    meets the hypotheses exactly.
+    """
+    case = Case.from_dict(spec)
+    lhat = case.graph.normalized_laplacian(sparse=False)
+    eig = np.linalg.eigvals(lhat)
+    eig = eig[np.abs(eig) > 1e-12]
+    adm = admissible_c(case.model.A, case.design.BK, list(eig))
+    return any(r.c_decided is True and r.theta_decided is True for r in theorem5_readings(case.design, eig, adm))
+
+
+@st.composite
+def in_range_designs(draw: st.DrawFn) -> dict[str, Any]:
+    """Designs whose c and theta meet Theorem 5's ranges (some reading, floats) and Lemma 3's Schur condition,
+    with one to three [[attack]] tables (every signal kind, both channels, their own starts)."""
+    graph = draw(strategies.digraphs(min_agents=2, max_agents=4))
+    model = draw(strategies.agent_models(n=(1, 2), m=(1, 1), kind="marginal"))
+    lhat = graph.normalized_laplacian(sparse=False)
+    eig = np.linalg.eigvals(lhat)
+    eig = eig[np.abs(eig) > 1e-12]
+    lam_m = float(np.min(eig.real))
+    spec = {"agents": {"A": model.A.tolist(), "B": model.B.tolist()},
+            "graph": {"edges": graph.edges(), "agents": graph.n},
+            "gain": {"Q": "identity", "R": "identity", "c": 1.0}}
+    design = Case.from_dict(spec).design
+    adm = [iv for iv in admissible_c(model.A, design.BK, list(eig)) if iv.high > 2 / lam_m]
+    assume(adm)
+    iv = draw(st.sampled_from(adm))
+    low, high = max(iv.low, 2 / lam_m), min(iv.high, 4 / float(np.min(np.abs(eig))))
+    assume(high > low)
+    c = round(low + (high - low) * draw(st.sampled_from([0.25, 0.5, 0.75])), 6)
+    theta = draw(st.sampled_from([0.05, 0.2, 0.4, 0.6]))
+    tables = draw(strategies.attacks(graph.n, model.n, model.m, graph=graph, A=model.A, max_attacked=2, max_tables=3))
+    out = {**spec, "gain": {**spec["gain"], "c": c}, "compensator": {"theta": theta}, "attack": tables}
+    assume(every_listed_agent_compromised(out))  # Def. 2: draw attacks that inject something
+    return out
+
+
+DARE_AND_COMPENSATOR = Hypothesis("K from (d7)-(d8) and a compensator",
+                                  lambda s: "Q" in s["gain"] and "compensator" in s)
+IN_RANGES = Hypothesis("c and theta in Theorem 5's ranges (some reading)", ranges_hold)
+
+
+THEOREM_5 = Claim(
+    id="theorem-5", where="Theorem 5 (eqs. d12-d12bb), Remark 7",
+    statement="Let the control protocol be developed as (d9)-(d10). Then, the agent's consensus errors defined in "
+              "(d12) are bounded, and the bound can be made arbitrarily small, despite the attack",
+    hypotheses=(
+        COMPROMISED,
+        DARE_AND_COMPENSATOR,
+        PROTOCOL,
+        IN_RANGES,
+    ),
+    check=check_theorem5,
+    paper_instances=lambda: [
+        Instance("paper: oscillators, u_2^a = sin(k) on agent 2, theta = 0.3 (theta and c not given)",
+                 compensated_oscillator_case(2, {"signal": "sin"})),
+        Instance("paper: oscillators, u_3^a = sin(k) on agent 3, theta = 0.3",
+                 compensated_oscillator_case(3, {"signal": "sin"})),
+        Instance("oscillators, constant actuator attack on agent 2 (root)",
+                 compensated_oscillator_case(2, {"signal": "const"})),
+    ],
+    strategy=in_range_designs,
+    failure_kinds=("unbounded", "not-small"),
+    not_reached=NOT_REACHED,
+    method="Exact boundedness of x - xhat on the resilient loop with every table's attack generator in the state "
+           "(superposed); the 'arbitrarily small' part numerically: the loop's gain at the attacks' frequencies, summed "
+           "over frequencies, over theta in "
+           f"{list(THETA_GRID)}. The paper's own instances meet the ranges under no reading (c = 1 < 2 / lambda_m), "
+           "so they are reported as vacuous: their behaviour is in the compensator check of certify.",
+)
+
+
+# --- step-q2-positive -------------------------------------------------------------------------
+
+
+def check_q2(g: Digraph) -> Outcome:
+    """``Q2 = c R2 Lhat`` is singular for every ``R2``: ``Lhat 1 = 0`` exactly."""
+    rows = exact_rows(g, np.arange(g.n))
+    sums = [sum(r.values()) for r in rows]
+    if all(s == 0 for s in sums):
+        return Outcome(Status.REFUTED,
+                       "Lhat 1 = 0 exactly, so Q2 = c R2 Lhat has Q2 1 = 0 for every R2: Q2 is singular and cannot be "
+                       "positive definite, as the proof of Theorem 5 requires.",
+                       -1.0, {"row_sums_of_Lhat": [str(s) for s in sums]}, digraph_case(g), "exact")
+    return Outcome(Status.INCONCLUSIVE, "Lhat 1 != 0?", 0.0, {}, None, "exact")
+
+
+def _no_r2_reason(Q: fmpq_mat) -> str | None:
+    """Why no ``R2 > 0`` makes ``R2 Q`` symmetric PD, for a rational Q, decided exactly.
+
+    Such R2 exists iff Q is diagonalizable with real positive eigenvalues: ``R2 Q = S > 0``
+    makes Q similar to ``R2^-1/2 S R2^-1/2``; conversely ``Q = V D V^-1`` gives
+    ``R2 = V^-T V^-1``.
+
+    Returns
+    -------
+    str or None
+        ``"complex"`` (the squarefree part of the charpoly has fewer real roots, counted
+        by Sturm, than its degree), ``"defective"`` (a rational eigenvalue of algebraic
+        multiplicity k with fewer than k independent eigenvectors), or None when neither
+        obstruction was found.
+    """
+    n = Q.nrows()
+    p = Q.charpoly()
+    g = p.gcd(p.derivative())
+    squarefree = sp.Poly([sympy_rational(c) for c in reversed((p / g).coeffs())], LAMBDA)
+    if squarefree.count_roots() < squarefree.degree():
+        return "complex"
+    identity = fmpq_mat(n, n, [int(i == j) for i in range(n) for j in range(n)])
+    for root, k in g.roots():  # a root of multiplicity k + 1 in p has multiplicity k in gcd(p, p')
+        if n - (Q - root * identity).rank() < k + 1:
+            return "defective"
+    return None
+
+
+def diagonal_certificate(shape: GraphShape) -> sp.Matrix | None:
+    """A diagonal ``R2 > 0`` with ``R2 Lhat`` symmetric PD for all positive weights, or None.
+
+    Parameters
+    ----------
+    shape : GraphShape
+        A leader shape (:func:`pinned_shapes`); Lhat is its pinned normalized Laplacian.
+
+    Returns
+    -------
+    sympy.Matrix or None
+        R2 as rational functions of the weights, verified symbolically; None when the
+        construction does not apply or a check is not established.
+
+    Notes
+    -----
+    ``R2 Lhat = diag(s) L`` with ``s_i = R2_ii / (1 + h_i)``. When the followers' edges come
+    in mutual pairs forming a forest, ``s_j = s_i l_ij / l_ji`` along each tree edge makes
+    it symmetric. Then symmetry, ``s_i > 0`` and Sylvester's leading minors
+    ``prod_{i<k} s_i * det L_k`` are verified by :func:`sign_for_positive`.
+    """
+    m = shape.n - 1
+    follower = {(j - 1, i - 1) for j, i in shape.edges if j > 0}
+    if any((i, j) not in follower for j, i in follower):
+        return None
+    w = shape.weights()
+    L, D = laplacian_factors(shape)
+    s: list[sp.Expr | None] = [None] * m
+    trees = 0
+    for start in range(m):
+        if s[start] is not None:
+            continue
+        trees += 1
+        s[start], stack = sp.Integer(1), [start]
+        while stack:
+            i = stack.pop()
+            for j in sorted(a for a, b in follower if b == i):
+                if s[j] is None:
+                    s[j] = sp.cancel(s[i] * L[i, j] / L[j, i])
+                    stack.append(j)
+    if len(follower) // 2 != m - trees:  # not a forest
+        return None
+    X = sp.diag(*s) * L
+    symmetric = all(sign_for_positive(X[i, j] - X[j, i], w) == 0 for i in range(m) for j in range(i + 1, m))
+    positive = all(sign_for_positive(x, w) == 1 for x in s)
+    minors = all(sign_for_positive(L[:k, :k].det(method="berkowitz"), w) == 1 for k in range(1, m + 1))
+    return sp.diag(*s) * D if symmetric and positive and minors else None
+
+
+def _matched_points(shape: GraphShape, values: Sequence[Any]) -> Iterable[list[Any]]:
+    """Weights near `values` at which Lhat has a repeated eigenvalue, found by matching.
+
+    Row i of Lhat depends only on the weights into node i. A follower on no cycle has the
+    eigenvalue ``d_i = h_i / (1 + h_i)`` and Lhat is block triangular around it, so the
+    other eigenvalues are those of Lhat without row and column i. For each rational one,
+    ``mu``, in (0, 1), the weights into i are scaled by one positive factor so that
+    ``h_i = mu / (1 - mu)``, i.e. ``d_i = mu``.
+    """
+    _, labels = shape.digraph().components
+    Q = exact_lhat(shape, values)
+    m = Q.nrows()
+    for node in range(1, shape.n):
+        if m == 1 or int((labels == labels[node]).sum()) > 1:
+            continue
+        keep = [k for k in range(m) if k != node - 1]
+        rest = fmpq_mat([[Q[a, b] for b in keep] for a in keep])
+        mus = [Fraction(int(mu.p), int(mu.q)) for mu, _ in rest.charpoly().roots()]
+        into = {e for e, (_, i) in enumerate(shape.edges) if i == node}
+        total = sum(Fraction(values[e]) for e in into)
+        for mu in (x for x in mus if 0 < x < 1):
+            scale = mu / (1 - mu) / total
+            yield [Fraction(v) * scale if k in into else v for k, v in enumerate(values)]
+
+
+def pinned_counterexample(shape: GraphShape) -> dict[str, Any] | None:
+    """Rational weights at which no ``R2 > 0`` makes ``R2 Lhat`` symmetric PD, or None.
+
+    Parameters
+    ----------
+    shape : GraphShape
+        A leader shape (:func:`pinned_shapes`).
+
+    Returns
+    -------
+    dict or None
+        ``graph`` (case format, leader 0), ``Lhat_followers`` (exact, as strings),
+        ``reason`` (``"complex"`` or ``"defective"``, decided exactly), ``charpoly`` and
+        ``eigenvalues_approx`` (floats, for reading only); None if the search found none.
+
+    Notes
+    -----
+    Tries every point of :data:`theorems.symbolic.GRID_WEIGHTS`, each followed by the points that
+    :func:`_matched_points` derives from it.
+    """
+    for grid_point in weight_grid(len(shape.edges)):
+        for values in itertools.chain([list(grid_point)], _matched_points(shape, grid_point)):
+            Q = exact_lhat(shape, values)
+            reason = _no_r2_reason(Q)
+            if reason is None:
+                continue
+            M = sympy_matrix(Q)
+            return {
+                "graph": shape.case_graph(values),
+                "Lhat_followers": matrix_text(M),
+                "reason": reason,
+                "charpoly": str(M.charpoly(LAMBDA).as_expr()),
+                "eigenvalues_approx": [complex(z) for z in np.linalg.eigvals(np.array(M.evalf(), dtype=float))],
+            }
+    return None
+
+
+def step_q2_positive_check(max_nodes: int = 3) -> SymbolicResult:
+    """Decide the proof step of Theorem 5: ``Q2 = c R2 Lhat`` symmetric PD for some ``R2 > 0``.
+
+    Parameters
+    ----------
+    max_nodes : int
+        Largest number of nodes of the leaderless family, and largest number of followers
+        of the pinned (leader-follower) family.
+
+    Returns
+    -------
+    SymbolicResult
+        Refuted for every graph: ``Lhat 1 = 0`` (verified symbolically on the family), so
+        ``Q2 1 = 0`` for every R2 and Q2 is singular. ``parts[0]`` decides the pinned
+        reading (followers' rows and columns of Lhat, nonsingular) per shape.
+
+    Notes
+    -----
+    Pinned reading: R2 exists iff the pinned Lhat is diagonalizable with real positive
+    eigenvalues. A shape is proved when a diagonal R2 is built and verified symbolically
+    (:func:`diagonal_certificate`); refuted when weights in :data:`theorems.symbolic.GRID_WEIGHTS`, or
+    weights matched to give a repeated eigenvalue (:func:`_matched_points`), give
+    non-real eigenvalues or a defective eigenvalue, decided exactly
+    (:func:`_no_r2_reason`). The reported counterexample is the first with non-real
+    eigenvalues if any shape has one (they persist under small weight changes), else the
+    first defective one.
+    """
+    shapes = spanning_tree_shapes(max_nodes)
+    null = sum(
+        all(sign_for_positive(v, s.weights()) == 0 for v in normalized_laplacian(s) * sp.ones(s.n, 1)) for s in shapes
+    )
+    first = shapes[0]
+    ones = [1] * len(first.edges)
+    counterexample = {
+        "graph": first.case_graph(ones),
+        "c": 1,
+        "R2": "any",
+        "x": [1] * first.n,
+        "Lhat_x": [plain_number(v) for v in normalized_laplacian(first, ones) * sp.ones(first.n, 1)],
+        "xT_Q2_x": 0,
+    }
+    pinned = pinned_shapes(max_nodes)
+    proved, refuted = 0, []
+    for shape in pinned:
+        if diagonal_certificate(shape) is not None:
+            proved += 1
+        elif (found := pinned_counterexample(shape)) is not None:
+            refuted.append(found)
+    kinds = {k: sum(c["reason"] == k for c in refuted) for k in ("complex", "defective")}
+    shown = sorted(refuted, key=lambda c: c["reason"] != "complex")
+    m = len(pinned)
+    part = SymbolicResult(
+        statement="for the pinned Lhat (followers' rows and columns, leader 0), some R2 > 0 makes R2 Lhat "
+        "symmetric positive definite, for all positive weights",
+        holds=False if refuted else (True if proved == m else None),
+        family=f"all {m} leader-follower digraphs with 1..{max_nodes} followers, every follower reachable from the "
+        "leader (up to isomorphism), every edge weight a positive symbol",
+        instances=m,
+        counterexample=shown[0] if refuted else None,
+        detail=f"R2 exists iff the pinned Lhat is diagonalizable with real positive eigenvalues. Proved for all "
+        f"weights on {proved}/{m} shapes (mutual follower edges forming a forest: a diagonal R2 built and verified "
+        f"symbolically); refuted on {len(refuted)}/{m} shapes ({kinds['complex']} by non-real eigenvalues, "
+        f"{kinds['defective']} by a defective eigenvalue, decided exactly at rational weights); "
+        f"{m - proved - len(refuted)} undecided.",
+    )
+    n = len(shapes)
+    return SymbolicResult(
+        statement="Q2 = c R2 Lhat can be chosen symmetric positive definite with R2 > 0 (proof of Theorem 5)",
+        holds=False if null == n else None,
+        family=f"every digraph and every R2; Lhat 1 = 0 verified symbolically on {spanning_tree_family(max_nodes, shapes)}",
+        instances=n,
+        counterexample=counterexample if null == n else None,
+        detail=f"Lhat 1 = 0 (rows of L sum to 0), so Q2 1 = c R2 Lhat 1 = 0 for every R2 and 1^T Q2 1 = 0: Q2 is "
+        f"singular, never positive definite. Lhat 1 = 0 verified identically on {null}/{n} shapes.",
+        parts=(part,),
+    )
+
+
+STEP_Q2_POSITIVE = graph_claim(
+    id="step-q2-positive",
+    where="proof of Theorem 5, before eq. (d16)",
+    statement="Define Q2 = Q2^T > 0 as Q2 = c R2 (I + H)^-1 L = c R2 Lhat with some positive definite R2",
+    check=check_q2,
+    max_agents=10,
+    method="Exact row sums of Lhat: Lhat 1 = 0 makes every c R2 Lhat singular; symbolically over every 2- and "
+           "3-node digraph, and for the pinned (leader-follower) reading.",
+    family=step_q2_positive_check,
+)
+
+
+# --- step-lyapunov-d16 ------------------------------------------------------------------------
+
+
+def check_d16(spec: dict[str, Any]) -> Outcome:
+    """(d16) positive definite? ``V(1 kron v, d = 0) = c (1^T R2 Lhat 1)(v^T P1 v) = 0`` for every R2."""
+    case = Case.from_dict(spec)
+    lhat = case.graph.normalized_laplacian(sparse=False)
+    flags = lyapunov_d16(case.design, lhat)
+    evidence = {"R2": "identity (for the flags)", **flags.__dict__,
+                "structural": "Lhat 1 = 0, so V vanishes at x - xhat = 1 kron v, d = 0 for every R2 > 0"}
+    if not flags.v_positive_definite:
+        return Outcome(Status.REFUTED,
+                       "V of (d16) is not positive definite: Lhat 1 = 0 makes it vanish on x - xhat = 1 kron v, "
+                       f"d = 0 (for every R2); with R2 = I it is {'non-increasing' if flags.v_nonincreasing else 'not non-increasing'} "
+                       "along the loop", -1.0, evidence, spec, "exact")
+    return Outcome(Status.HOLDS if flags.v_nonincreasing else Status.REFUTED,
+                   "V positive definite" + ("" if flags.v_nonincreasing else " but not decreasing along the loop"),
+                   0.0, evidence, spec, "exact")
+
+
+STEP_D16 = Claim(
+    id="step-lyapunov-d16", where="proof of Theorem 5, eqs. (d16)-(d26), (d12bb)",
+    statement="V(k) = x~^T (Q2 kron P1) x~ + theta^-2 d~^T (R2 kron Rbar1) d~ is a Lyapunov candidate with "
+              "Delta V <= 0 on the stated ranges of c and theta outside the ball (d12bb)",
+    hypotheses=(DARE_AND_COMPENSATOR, IN_RANGES),
+    check=check_d16,
+    paper_instances=lambda: [Instance("paper: oscillators, theta = 0.3, c = 1",
+                                      compensated_oscillator_case(2, {"signal": "sin"}))],
+    strategy=in_range_designs,
+    method="Exact definiteness (kernel) of the quadratic form V on (x - xhat, d) with R2 = I, and of V - V(M .) "
+           "along the attack-free loop; the structural zero Lhat 1 = 0 holds for every R2.",
+)
+
+
+CLAIMS = (LEMMA_3, STEP_EQ_D8, THEOREM_5, STEP_Q2_POSITIVE, STEP_D16)
