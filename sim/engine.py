@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from .case import Case, augmented_graph, check_resources
+from .graph import Digraph
 
 
 @dataclass(frozen=True)
@@ -106,6 +107,17 @@ def _events(case: Case) -> tuple[Event, ...]:
     return tuple(sorted(events, key=lambda e: e.step))
 
 
+#: Below this many agents the products with Lhat are dense whatever the graph.
+DENSE_BELOW = 48
+
+
+def _sparse_product(graph: Digraph) -> bool:
+    """Whether ``Lhat @ X`` is faster sparse: from :data:`DENSE_BELOW` agents on, unless dense
+    (a nonzero in more than one entry of 8, diagonal included)."""
+    n = graph.n
+    return n >= DENSE_BELOW and 8 * (graph.adjacency.nnz + n) < n * n
+
+
 def simulate(case: Case) -> Trajectory:
     """Run a case and return its :class:`Trajectory`.
 
@@ -127,7 +139,7 @@ def simulate(case: Case) -> Trajectory:
     graph = augmented_graph(case.graph, leader) if leader is not None else case.graph
     off = 1 if leader is not None else 0
     N, M = case.graph.n, graph.n
-    lhat = graph.normalized_laplacian()
+    lhat = graph.normalized_laplacian(sparse=_sparse_product(graph))
 
     rng = np.random.default_rng(run.seed)
     X = np.zeros((M, n))
@@ -160,6 +172,8 @@ def simulate(case: Case) -> Trajectory:
     x_leader = np.empty((len(recorded), n)) if leader is not None else None
     recv, send, _ = graph.edge_arrays
     slot = 0
+    # the predictor (d11a) feeds only the compensator and what is recorded of it
+    predict = comp is not None or bool(fields & {"xhat", "epshat"})
 
     with np.errstate(over="ignore", invalid="ignore"):
         for k in range(run.steps + 1):
@@ -174,7 +188,7 @@ def simulate(case: Case) -> Trajectory:
             else:
                 Xc = X
                 epsbar = eps = -(lhat @ X)
-            epshat = -(lhat @ Xhat)
+            epshat = -(lhat @ Xhat) if predict else None
 
             if slot < len(recorded) and recorded[slot] == k:
                 values = {"x": X, "xc": Xc, "eps": eps, "epsbar": epsbar, "epshat": epshat, "xhat": Xhat, "d": D}
@@ -190,21 +204,24 @@ def simulate(case: Case) -> Trajectory:
                 break
 
             U = epsbar @ cKT
-            Uhat = epshat @ cKT
+            Uhat = epshat @ cKT if predict else None
             active = comp is not None and k >= comp.start
             if active:
                 U -= D
             if leader is not None:
                 u0 = K0 @ X[0] + next(reference)
                 U[relay] += u0
-                Uhat[relay] += u0
-                U[0] = Uhat[0] = u0
+                U[0] = u0
+                if predict:
+                    Uhat[relay] += u0
+                    Uhat[0] = u0
             for rows, stream in actuator:
                 U[rows] += next(stream)
             if active:
                 D = comp.theta * ((epshat - epsbar) @ cKT + D)
             X = X @ AT + U @ BT
-            Xhat = Xhat @ AT + Uhat @ BT
+            if predict:
+                Xhat = Xhat @ AT + Uhat @ BT
 
     return Trajectory(
         k=np.array(recorded),

@@ -22,6 +22,7 @@ and arbitrary bounded inputs term by term (roots keyed exactly by their irreduci
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
 from enum import StrEnum
 from fractions import Fraction
@@ -133,8 +134,35 @@ class Mode:
     root: Root
 
 
+#: Most entries :func:`_modes` remembers: the same loop is decided many times (every statement
+#: of a figure, the re-check of a printed counterexample, the standard and resilient parts).
+MODES_CACHE_SIZE = 512
+_MODES_CACHE: OrderedDict[tuple[Any, ...], tuple[tuple[Mode, ...], int]] = OrderedDict()
+
+
+def _matrix_key(X: fmpq_mat) -> tuple[int, int, tuple[Any, ...]]:
+    return X.nrows(), X.ncols(), tuple(X.entries())
+
+
 def _modes(Ma: fmpq_mat, Z0: fmpq_mat, Ca: fmpq_mat, prec: int = 200) -> tuple[tuple[Mode, ...], int]:
-    """Keyed roots of the minimal polynomial of the part of ``Ma`` reached from ``Z0`` and seen by ``Ca``."""
+    """Keyed roots of the minimal polynomial of the part of ``Ma`` reached from ``Z0`` and seen by ``Ca``.
+
+    Remembered by the exact entries of the three matrices (the result is a function of
+    them alone), the last :data:`MODES_CACHE_SIZE` inputs.
+    """
+    key = (_matrix_key(Ma), _matrix_key(Z0), _matrix_key(Ca), prec)
+    if key in _MODES_CACHE:
+        _MODES_CACHE.move_to_end(key)
+        return _MODES_CACHE[key]
+    found = _decide_modes(Ma, Z0, Ca, prec)
+    _MODES_CACHE[key] = found
+    if len(_MODES_CACHE) > MODES_CACHE_SIZE:
+        _MODES_CACHE.popitem(last=False)
+    return found
+
+
+def _decide_modes(Ma: fmpq_mat, Z0: fmpq_mat, Ca: fmpq_mat, prec: int) -> tuple[tuple[Mode, ...], int]:
+    """:func:`_modes` computed: exact Krylov bases, the minimal polynomial, its roots located."""
     R = _krylov(Ma, Z0)
     if R.ncols() == 0:
         return (), 0

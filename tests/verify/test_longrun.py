@@ -142,3 +142,24 @@ def test_root_locations() -> None:
     M = np.diag([0.5, 2.0, -1.0])
     roots = {round(r.value.real, 6): r.location for r in response(M, np.zeros((3, 1)), np.eye(1), [0], np.eye(3)).roots}
     assert roots == {0.5: Location.INSIDE, 2.0: Location.OUTSIDE, -1.0: Location.ON}
+
+
+def test_the_modes_cache_answers_as_the_computation_and_stays_bounded(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A remembered answer is the computed one, for equal entries only; the cache keeps its size."""
+    import verify.longrun as lr
+
+    monkeypatch.setattr(lr, "MODES_CACHE_SIZE", 3)
+    monkeypatch.setattr(lr, "_MODES_CACHE", lr.OrderedDict())
+    calls = []
+    real = lr._decide_modes
+    monkeypatch.setattr(lr, "_decide_modes", lambda *a: calls.append(a) or real(*a))
+    M = fmpq_mat([[fmpq(1, 2), 1], [0, fmpq(-1, 3)]])
+    z, c = fmpq_mat([[0], [1]]), fmpq_mat([[1, 0]])
+    first = lr._modes(M, z, c)
+    again = lr._modes(fmpq_mat([[fmpq(2, 4), 1], [0, fmpq(-1, 3)]]), fmpq_mat([[0], [1]]), fmpq_mat([[1, 0]]))
+    assert again == first == real(M, z, c, 200) and len(calls) == 1  # equal entries: remembered
+    other = lr._modes(M, fmpq_mat([[1], [0]]), c)
+    assert other != first and len(calls) == 2  # a different start: computed
+    for k in range(3, 7):
+        lr._modes(fmpq_mat([[fmpq(1, k)]]), fmpq_mat([[1]]), fmpq_mat([[1]]))
+    assert len(lr._MODES_CACHE) == 3
