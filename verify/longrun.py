@@ -22,6 +22,7 @@ and arbitrary bounded inputs term by term (roots keyed exactly by their irreduci
 
 from __future__ import annotations
 
+import math
 from collections import OrderedDict
 from dataclasses import dataclass
 from enum import StrEnum
@@ -29,7 +30,7 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from flint import acb, acb_mat, arb, ctx, fmpq_mat, fmpq_poly
+from flint import acb, acb_mat, arb, ctx, fmpq_mat, fmpq_poly, fmpz_mat
 
 from .exact import block, column, eye, hstack, submatrix, to_float, to_fmpq, vstack, zeros
 from .kernel import to_fmpq_mat
@@ -78,27 +79,62 @@ class LongRun:
     detail: str
 
 
-def _column_basis(cols: fmpq_mat) -> fmpq_mat:
-    """A basis (as columns) of the column space, by reduced row echelon form of the transpose."""
-    if cols.ncols() == 0:
-        return cols
-    rref, rank = cols.transpose().rref()
-    return submatrix(rref, rows=range(rank)).transpose() if rank else fmpq_mat(cols.nrows(), 0)
+def _primitive_columns(X: fmpz_mat) -> fmpz_mat:
+    """Each column divided by the gcd of its entries (the same span, smaller integers)."""
+    rows = X.tolist()
+    for j in range(X.ncols()):
+        g = math.gcd(*(int(r[j]) for r in rows))
+        if g > 1:
+            for r in rows:
+                r[j] = int(r[j]) // g
+    return fmpz_mat(rows) if rows and X.ncols() else X
+
+
+def _pivot_columns(X: fmpz_mat) -> list[int]:
+    """The columns of ``X`` at the pivots of its reduced row echelon form: a basis of its column space."""
+    R, _, rank = X.rref()
+    pivots: list[int] = []
+    for j in range(X.ncols()):
+        if len(pivots) < rank and R[len(pivots), j] != 0:
+            pivots.append(j)
+    return pivots
+
+
+def _columns(X: fmpz_mat, cols: list[int]) -> fmpz_mat:
+    rows = X.tolist()
+    return fmpz_mat([[r[j] for j in cols] for r in rows]) if cols else fmpz_mat(X.nrows(), 0)
 
 
 def _krylov(M: fmpq_mat, start: fmpq_mat) -> fmpq_mat:
-    basis = _column_basis(start)
-    while True:
-        grown = _column_basis(hstack([basis, M * basis]))
-        if grown.ncols() == basis.ncols():
-            return basis
-        basis = grown
+    """A basis (as columns) of the span of ``M^k start``, k >= 0, exactly.
+
+    In integers: ``M`` times its common denominator has the same Krylov spaces, and the
+    basis keeps the Krylov vectors themselves (made primitive) at the pivots, so their
+    entries grow only linearly with k.
+    """
+    if start.ncols() == 0:
+        return start
+    Mi, _ = M.numer_denom()
+    S = _primitive_columns(start.numer_denom()[0])
+    basis = _columns(S, _pivot_columns(S))
+    new = basis
+    while new.ncols():
+        grown = _primitive_columns(Mi * new)
+        together = fmpz_mat([a + b for a, b in zip(basis.tolist(), grown.tolist())])
+        pivots = _pivot_columns(together)  # the old basis columns are independent: pivots, first
+        new = _columns(grown, [j - basis.ncols() for j in pivots if j >= basis.ncols()])
+        basis = _columns(together, pivots)
+    return fmpq_mat(basis)
 
 
 def _restrict(M: fmpq_mat, basis: fmpq_mat) -> fmpq_mat:
-    """``R`` with ``M basis = basis R`` (exact; the span of ``basis`` is M-invariant)."""
-    bt = basis.transpose()
-    return (bt * basis).solve(bt * (M * basis))
+    """``R`` with ``M basis = basis R`` (exact; the span of ``basis`` is M-invariant).
+
+    ``basis`` has full column rank, so on a set of rows where it is nonsingular (the pivots
+    of its transpose) ``R = basis_P^-1 (M basis)_P``.
+    """
+    rows = _pivot_columns(basis.transpose().numer_denom()[0])
+    return submatrix(basis, rows=rows).solve(submatrix(M * basis, rows=rows))
 
 
 def _modulus_location(z: acb, factor: fmpq_poly, others: list[acb]) -> tuple[Location, float, float]:

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from flint import fmpq, fmpq_mat
 
@@ -163,3 +167,28 @@ def test_the_modes_cache_answers_as_the_computation_and_stays_bounded(monkeypatc
     for k in range(3, 7):
         lr._modes(fmpq_mat([[fmpq(1, k)]]), fmpq_mat([[1]]), fmpq_mat([[1]]))
     assert len(lr._MODES_CACHE) == 3
+
+
+_ENTRIES = st.sampled_from([0, 0, 1, -1, 2, Fraction(1, 2), Fraction(-1, 3), Fraction(7, 5)])
+
+
+@given(data=st.data())
+def test_the_integer_krylov_basis_spans_the_krylov_space_and_restricts_exactly(data: st.DataObject) -> None:
+    """_krylov against the definition: the span of start, M start, ..., M^(n-1) start; _restrict solves M B = B R."""
+    from verify.exact import hstack, to_fmpq
+    from verify.longrun import _krylov, _restrict
+
+    n = data.draw(st.integers(1, 5))
+    k = data.draw(st.integers(1, 3))
+    M = fmpq_mat([[to_fmpq(data.draw(_ENTRIES)) for _ in range(n)] for _ in range(n)])
+    start = fmpq_mat([[to_fmpq(data.draw(_ENTRIES)) for _ in range(k)] for _ in range(n)])
+    powers, V = [], start
+    for _ in range(n):
+        powers.append(V)
+        V = M * V
+    reference = hstack(powers)
+    basis = _krylov(M, start)
+    assert basis.ncols() == reference.rank()
+    if basis.ncols():
+        assert basis.rank() == basis.ncols() and hstack([reference, basis]).rank() == basis.ncols()
+        assert M * basis == basis * _restrict(M, basis)
