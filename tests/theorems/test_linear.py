@@ -151,7 +151,7 @@ def attacked_cases(draw: st.DrawFn) -> Case:
     gain = draw(dare_gains(model))
     c = draw(coupling_gains(model, gain.K, graph, inside=True))
     fewest = draw(st.sampled_from((2, 1, 3)))
-    tables = draw(attacks(graph.n, model.n, model.m, graph, kinds=KINDS, A=model.A, min_tables=fewest, max_tables=3))
+    tables = draw(attacks(graph.n, model.n, model.m, graph=graph, kinds=KINDS, A=model.A, min_tables=fewest, max_tables=3))
     spec = {"agents": {"A": model.A.tolist(), "B": model.B.tolist()},
             "graph": {"edges": graph.edges(), "agents": graph.n} if graph.edges() else {"adjacency": [[0.0]]},
             "gain": {"K": gain.K.tolist(), "c": c}, "attack": tables,
