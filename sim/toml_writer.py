@@ -38,8 +38,8 @@ def _value(v: Any) -> str:
         return repr(v)
     if isinstance(v, str):
         # a JSON string with non-ASCII characters kept as they are (not as surrogate pairs) is a
-        # valid TOML basic string: JSON escapes the control characters TOML forbids
-        return json.dumps(v, ensure_ascii=False)
+        # valid TOML basic string: JSON escapes the control characters TOML forbids, but DEL
+        return json.dumps(v, ensure_ascii=False).replace("\x7f", "\\u007f")  # DEL: a control character TOML forbids
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_value(x) for x in v) + "]"
     if isinstance(v, dict):

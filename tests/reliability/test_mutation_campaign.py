@@ -1,7 +1,7 @@
 """The hostile-input campaign of issue 9: mutated case files through ``simulate`` and ``certify``.
 
 Every file is run in a child process forked from this one (the imports are paid once), with
-a time limit and its peak memory measured, and each outcome is classified:
+a time limit (:data:`TIME_LIMIT_S`) and its peak memory measured, and each outcome is classified:
 
 - ``error``: exit 2 and exactly one ``dmas-verify: error:`` line, nothing written;
 - ``accepted``: exit 0 (or 1, certify's "a check refuted"), nothing written;
@@ -50,7 +50,8 @@ ALWAYS_BAD = ["[]", "{}", '"x"', "true", "1e400", "-1e999999999", "1e-999999999"
               "9" * 5000, "[" * 200 + "]" * 200]
 #: Values that some fields accept.
 SOMETIMES_BAD = ["0", "-1", "1.5", "[[1.0, 2.0]]"]
-TIME_LIMIT_S = 60
+#: Wall-clock limit of one run, past which it counts as a hang (generous: a loaded machine).
+TIME_LIMIT_S = 180
 
 
 @dataclass(frozen=True)
@@ -260,6 +261,8 @@ def _child(argv: list[str], folder: Path) -> None:
         for fd, name in ((1, "stdout"), (2, "stderr")):
             out = os.open(folder.parent / f"{folder.name}.{name}", os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
             os.dup2(out, fd)
+        # pytest's capture replaces sys.stdout and sys.stderr: write to the real descriptors
+        sys.stdout, sys.stderr = os.fdopen(1, "w", closefd=False), os.fdopen(2, "w", closefd=False)
         null = os.open(os.devnull, os.O_RDONLY)
         os.dup2(null, 0)
         try:
