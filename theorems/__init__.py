@@ -4,7 +4,9 @@ The engine (:class:`Claim`, campaigns, the corpus, strategies, the symbolic and 
 engines) and, per paper, a package of claims (:mod:`theorems.papers`) that the registry
 (:mod:`theorems.registry`) holds. ``executable_claims()`` lists a paper's claims (default
 this suite's first subject, Mustafa & Modares); ``run_claim(claim, examples, seed)``
-decides one; ``check_case(claim, case, source)`` decides one on a user's case.
+decides one; ``check_case(claim, case, source)`` decides one on a user's case. An
+:class:`Outcome` says what it rests on by a :class:`verify.verdict.DecidedBy` or a
+:class:`Basis`; :func:`behaviour_status` turns exact long-run behaviours into a status.
 ``CATALOGUE_IDS`` is the default paper's catalogue, looked up on first use.
 """
 
@@ -13,7 +15,7 @@ from __future__ import annotations
 from typing import Any
 
 from .campaign import check_case, confirm, run_claim
-from .claim import Claim, Hypothesis, Instance, Outcome
+from .claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
 from .registry import (
     DEFAULT_PAPER,
     Paper,
@@ -29,6 +31,7 @@ from .registry import (
 
 __all__ = [
     "CATALOGUE_IDS",
+    "Basis",
     "Claim",
     "DEFAULT_PAPER",
     "Hypothesis",
@@ -38,6 +41,7 @@ __all__ = [
     "PaperError",
     "PaperFigure",
     "UnknownClaim",
+    "behaviour_status",
     "check_case",
     "confirm",
     "executable_claims",

@@ -27,7 +27,7 @@ from verify import Status, Verdict, combine_statuses
 from sim import Case, case_to_toml
 
 from . import corpus
-from .claim import Claim, Outcome
+from .claim import HYPOTHESES, Claim, Outcome
 from .corpus import canonical
 from .linear import cross_check
 from .registry import DEFAULT_PAPER, Paper, get_paper
@@ -74,7 +74,7 @@ def confirm(claim: Claim, outcome: Outcome) -> Outcome:
     failed = claim.failed_hypotheses(data)
     if failed:
         return Outcome(Status.INCONCLUSIVE, f"a counterexample breaks the hypothesis '{failed[0]}' on its printed values",
-                       0.0, {"first_found": outcome.summary}, printed, "hypotheses")
+                       0.0, {"first_found": outcome.summary}, printed, HYPOTHESES)
     again = claim.check(data)
     if again.status is not Status.REFUTED:
         return Outcome(Status.INCONCLUSIVE, f"a counterexample did not re-verify on its printed values: {again.summary}",
@@ -89,8 +89,8 @@ def confirm(claim: Claim, outcome: Outcome) -> Outcome:
     evidence = {**again.evidence, "simulation": check.to_dict()}
     if check.disagreements:
         return Outcome(Status.INCONCLUSIVE, "the exact decision and the simulator disagree on a counterexample: "
-                       + "; ".join(check.disagreements), 0.0, evidence, printed, again.decided_by + " vs simulation")
-    return replace(again, case=printed, evidence=evidence, decided_by=again.decided_by + ", simulation agrees")
+                       + "; ".join(check.disagreements), 0.0, evidence, printed, again.basis.cross_checked(False))
+    return replace(again, case=printed, evidence=evidence, decided_by=again.basis.cross_checked(True))
 
 
 @dataclass(frozen=True)
@@ -170,7 +170,7 @@ def _decide(claim: Claim, data: Any, failed: list[str] | None = None) -> Outcome
         return Outcome(Status.VACUOUS, f"hypotheses fail: {', '.join(failed)}",
                        evidence={"conclusion_without_the_hypotheses": None if anyway is None else
                                  {"status": anyway.status.value, "summary": anyway.summary}},
-                       decided_by="hypotheses")
+                       decided_by=HYPOTHESES)
     assert claim.check is not None
     return confirm(claim, claim.check(data))
 
@@ -202,7 +202,7 @@ def check_case(claim: Claim, case: dict[str, Any], source: str) -> Verdict:
         summary = f"The hypothesis '{failed}' fails on this case: the claim says nothing here."
     else:
         summary = outcome.summary
-    evidence = {"case_file": source, "hypotheses": table, "decided_by": outcome.decided_by, "kind": outcome.kind
+    evidence = {"case_file": source, "hypotheses": table, "decided_by": str(outcome.decided_by), "kind": outcome.kind
                 if outcome.status is Status.REFUTED else None, "conclusion": outcome.evidence, "method": claim.method,
                 "seconds": round(time.perf_counter() - start, 3)}
     return Verdict(outcome.status, claim.id, "claim", summary, evidence, cases=1,
@@ -265,7 +265,7 @@ def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, paper: Paper
         summary += f" Not reached by the search: {claim.not_reached}."
 
     def _entry(label: str, o: Outcome) -> dict[str, Any]:
-        return {"instance": label, "status": o.status.value, "summary": o.summary, "decided_by": o.decided_by,
+        return {"instance": label, "status": o.status.value, "summary": o.summary, "decided_by": str(o.decided_by),
                 "evidence": o.evidence}
 
     kinds: dict[str, int] = {}
@@ -274,12 +274,12 @@ def run_claim(claim: Claim, examples: int = 100, rng_seed: int = 0, paper: Paper
     evidence = {
         "paper_instances": [_entry(label, o) for label, o in paper_outcomes],
         "corpus": [_entry(label, o) for label, o in stored],
-        "families": [{"status": o.status.value, "summary": o.summary, "decided_by": o.decided_by, "evidence": o.evidence}
+        "families": [{"status": o.status.value, "summary": o.summary, "decided_by": str(o.decided_by), "evidence": o.evidence}
                      for o in families],
         "search": {"seed": rng_seed, "examples": examples, "tried": found.tried,
                    "hypotheses_failed": found.vacuous},
         "counterexamples": [{"source": f.source, "kind": f.outcome.kind, "summary": f.outcome.summary,
-                             "decided_by": f.outcome.decided_by, "case": f.outcome.case} for f in refuting],
+                             "decided_by": str(f.outcome.decided_by), "case": f.outcome.case} for f in refuting],
         "failure_kinds_found": kinds,
         "not_reached": claim.not_reached,
         "method": claim.method,

@@ -8,13 +8,16 @@ into the claim's :class:`verify.Verdict`. Statement lives here, decision in ``ve
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from hypothesis.strategies import SearchStrategy
 
 from verify import Status
+from verify.longrun import Behaviour
+from verify.verdict import DecidedBy
 
 
 @dataclass(frozen=True)
@@ -23,6 +26,82 @@ class Hypothesis:
 
     name: str
     holds: Callable[[Any], bool]
+
+
+class Simulated(enum.StrEnum):
+    """The reference simulator's cross-check of an outcome's exact decisions (:func:`theorems.campaign.confirm`)."""
+
+    AGREES = "simulation agrees"
+    """Every decision the simulator could tell agrees."""
+    DISAGREES = "vs simulation"
+    """Some decision and the simulator disagree: the outcome is ``inconclusive``."""
+
+
+@dataclass(frozen=True)
+class Basis:
+    """What an outcome's status rests on, when one :class:`verify.verdict.DecidedBy` does not say it all.
+
+    Attributes
+    ----------
+    base : DecidedBy
+        The trust base of the status.
+    secondary : DecidedBy or None
+        A second method the outcome also rests on (an eigenvalue enclosure beside an exact
+        sum, a numeric scan beside an exact decision); None when there is none.
+    words : str
+        How the reports name the basis when the base's text alone does not
+        (``"exact sum, eigenvalue enclosure"``, ``"hypotheses"``); empty: the base's text.
+    simulated : Simulated or None
+        The simulator's cross-check of the outcome's decisions; None when not cross-checked.
+
+    Notes
+    -----
+    ``str()`` is the text the reports and the JSON print: the words (or the base's text),
+    then ``", simulation agrees"`` or ``" vs simulation"``.
+    """
+
+    base: DecidedBy
+    secondary: DecidedBy | None = None
+    words: str = ""
+    simulated: Simulated | None = None
+
+    def __str__(self) -> str:
+        text = self.words or str(self.base)
+        if self.simulated is None:
+            return text
+        return f"{text}, {self.simulated}" if self.simulated is Simulated.AGREES else f"{text} {self.simulated}"
+
+    def cross_checked(self, agrees: bool) -> Basis:
+        """The same basis with the simulator's cross-check: it agrees, or it does not."""
+        return replace(self, simulated=Simulated.AGREES if agrees else Simulated.DISAGREES)
+
+
+#: The basis of an outcome decided by the claim's hypotheses (``vacuous``, or a counterexample
+#: whose printed form breaks one): the predicates of :mod:`theorems.predicates`, exact.
+HYPOTHESES = Basis(DecidedBy.EXACT, words="hypotheses")
+
+
+def behaviour_status(behaviours: Sequence[Behaviour], holds: bool, passed: Status = Status.PROVED) -> Status:
+    """The status of a conclusion decided from exact long-run behaviours (:mod:`verify.longrun`).
+
+    Parameters
+    ----------
+    behaviours : sequence of Behaviour
+        The behaviours the conclusion rests on; any ``UNDECIDED`` one leaves it undecided.
+    holds : bool
+        Whether the conclusion holds on them (read only when every one is decided).
+    passed : Status
+        The status of a conclusion that holds: ``PROVED`` (decided exactly) or ``HOLDS``
+        (a part rests on something weaker).
+
+    Returns
+    -------
+    Status
+        ``INCONCLUSIVE`` when a behaviour is undecided, else `passed` if `holds`, else ``REFUTED``.
+    """
+    if Behaviour.UNDECIDED in behaviours:
+        return Status.INCONCLUSIVE
+    return passed if holds else Status.REFUTED
 
 
 @dataclass(frozen=True)
@@ -44,9 +123,9 @@ class Outcome:
         What decided it.
     case : dict or None
         The instance as a case in the schema, for counterexamples.
-    decided_by : str
-        ``"exact"``, ``"ball arithmetic"``, ``"linear structure"``, ``"simulation"``,
-        ``"numeric"``... : which method decided.
+    decided_by : DecidedBy or Basis
+        What the status rests on: a trust base, or a :class:`Basis` for the compound forms
+        (a second method, the simulator's cross-check); :attr:`basis` is always a Basis.
     kind : str
         For a refutation, how the conclusion fails (one of the claim's
         ``failure_kinds``; ``"refuted"`` when the claim names none). Shrinking keeps it.
@@ -61,9 +140,14 @@ class Outcome:
     margin: float = 0.0
     evidence: dict[str, Any] = field(default_factory=dict)
     case: dict[str, Any] | None = None
-    decided_by: str = "numeric"
+    decided_by: DecidedBy | Basis = DecidedBy.NUMERIC
     kind: str = "refuted"
     decisions: tuple[Any, ...] = ()
+
+    @property
+    def basis(self) -> Basis:
+        """:attr:`decided_by` as a :class:`Basis`."""
+        return self.decided_by if isinstance(self.decided_by, Basis) else Basis(DecidedBy(self.decided_by))
 
 
 @dataclass(frozen=True)

@@ -3,11 +3,11 @@
 ``x(k+1) = A_c x(k) + (I kron B) f(k)`` (eqs. 13-14): an actuator attack enters as
 ``(e_a kron B) u^a``, a sensor attack as ``-c (Lhat e_a kron BK) x^a``. The error to the
 attack-free run, ``e = x - xhat`` (same initial state), obeys the same equation from
-``e(0) = 0``. Everything is built in exact rational arithmetic from the design's exact
-values (``A`` and ``B`` as written, ``K`` and ``c`` as their floats' values, ``Lhat``
-from the weights), so structural eigenvalues (A's own, on the consensus direction) stay
-exact; :mod:`verify.longrun` then decides, for any number of ``[[attack]]`` tables
-(:func:`attack_response`). :func:`simulated_behaviour` classifies the same output's trend
+``e(0) = 0``. The loops are :mod:`verify.systems`'s, built once, exactly, from the design's
+values as written and the exact ``Lhat`` (pinned with a leader), so structural eigenvalues
+(A's own, on the consensus direction) stay exact; :mod:`verify.longrun` then decides, for
+any number of ``[[attack]]`` tables (:func:`attack_response`, and :func:`resilient_response`
+for the resilient protocol). :func:`simulated_behaviour` classifies the same output's trend
 in the reference simulator, and :func:`agrees` compares the two.
 """
 
@@ -16,84 +16,39 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from flint import fmpq, fmpq_mat
+from flint import fmpq_mat
 
-from sim import Attack, Case, Signal, augmented_graph, simulate
+from sim import Attack, Case, Signal, simulate
 from verify import to_fmpq_mat
-from verify.consensus import exact_design_matrices
-from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED, LongRun, Sinusoid, superposed_response
-from verify.spectrum import exact_normalized_laplacian
+from verify.exact import block_diagonal, column, eye, hstack, kron, submatrix, to_float, vstack, zeros
+from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED, Behaviour, LongRun, Sinusoid, superposed_response
+from verify.systems import Loop, design_values, loop_laplacian, resilient_loop, standard_loop
 
 
-def exact_kron(X: fmpq_mat, Y: fmpq_mat) -> fmpq_mat:
-    """The Kronecker product ``X kron Y`` of exact rational matrices."""
-    out = fmpq_mat(X.nrows() * Y.nrows(), X.ncols() * Y.ncols())
-    for i in range(X.nrows()):
-        for j in range(X.ncols()):
-            if X[i, j] == 0:
-                continue
-            for a in range(Y.nrows()):
-                for b in range(Y.ncols()):
-                    out[i * Y.nrows() + a, j * Y.ncols() + b] = X[i, j] * Y[a, b]
-    return out
+def standard(case: Case) -> Loop:
+    """The case's standard protocol (3) under attack (:func:`verify.systems.standard_loop`).
 
-
-def exact_identity(n: int) -> fmpq_mat:
-    """The ``n x n`` identity as an exact rational matrix."""
-    return fmpq_mat([[1 if i == j else 0 for j in range(n)] for i in range(n)])
-
-
-def loop_laplacian(case: Case) -> fmpq_mat:
-    """Exact ``Lhat``; with a leader, the followers' block of the augmented graph (pinned).
-
-    With a leader whose input reaches every follower (``relay = "network"``), the
-    followers' errors to the leader, ``x_i - x_0``, obey the leaderless equations with
-    this pinned Laplacian; every function here then describes those errors.
+    On :func:`verify.systems.loop_laplacian`: with a leader whose input reaches every
+    follower (``relay = "network"``), the followers' errors to the leader, ``x_i - x_0``,
+    obey the leaderless equations with the pinned Laplacian; every function here then
+    describes those errors.
     """
-    if case.leader is None:
-        return exact_normalized_laplacian(case.graph)
-    full = exact_normalized_laplacian(augmented_graph(case.graph, case.leader))
-    N = case.graph.n
-    return fmpq_mat([[full[i, j] for j in range(1, N + 1)] for i in range(1, N + 1)])
-
-
-def closed_loop(case: Case) -> fmpq_mat:
-    """``A_c = I kron A - c Lhat kron BK``, exactly."""
-    A, BK, c = exact_design_matrices(case.design)
-    lhat = loop_laplacian(case)
-    return exact_kron(exact_identity(case.graph.n), A) - fmpq(c.numerator, c.denominator) * exact_kron(lhat, BK)
-
-
-def injection(case: Case, attack: Attack, direction: np.ndarray) -> fmpq_mat:
-    """The column ``x+ - A_c x`` that one unit of the attack along ``direction`` adds, exactly."""
-    A, BK, c = exact_design_matrices(case.design)
-    model = case.design.model
-    B = to_fmpq_mat(model.B_exact if model.B_exact is not None else model.B, "B")
-    sel = fmpq_mat([[1 if a in attack.agents else 0] for a in range(case.graph.n)])
-    v = to_fmpq_mat(np.asarray(direction, dtype=float).reshape(-1, 1), "direction")
-    if attack.channel == "actuator":
-        return exact_kron(sel, B * v)
-    lhat = loop_laplacian(case)
-    return -fmpq(c.numerator, c.denominator) * exact_kron(lhat * sel, BK * v)
+    return standard_loop(case.design, loop_laplacian(case))
 
 
 def agent_output(case: Case, i: int) -> fmpq_mat:
-    """``C`` selecting agent ``i``'s state."""
+    """``C`` selecting agent ``i``'s state (0-based): its rows of the loop's ``C_state``."""
     n = case.model.n
-    sel = fmpq_mat([[1 if j == i else 0 for j in range(case.graph.n)]])
-    return exact_kron(sel, exact_identity(n))
-
-
-def _hstack(cols: list[fmpq_mat]) -> fmpq_mat:
-    return fmpq_mat([[c[i, 0] for c in cols] for i in range(cols[0].nrows())])
+    return submatrix(eye(case.graph.n * n), rows=range(i * n, (i + 1) * n))
 
 
 def error_outputs(case: Case) -> fmpq_mat:
-    """Rows of the local errors ``eps_i`` (eq. 2): ``-(Lhat kron I) x``."""
-    return -exact_kron(loop_laplacian(case), exact_identity(case.model.n))
+    """Rows of the local errors ``eps_i`` (eq. 2): ``-(Lhat kron I) x``, the loop's ``C_eps``."""
+    return standard(case).C_eps
 
 
 def edge_differences(case: Case) -> fmpq_mat:
@@ -101,32 +56,12 @@ def edge_differences(case: Case) -> fmpq_mat:
     recv, send, _ = case.graph.edge_arrays
     N = case.graph.n
     rows = fmpq_mat([[1 if a == i else -1 if a == j else 0 for a in range(N)] for i, j in zip(recv, send)])
-    return exact_kron(rows, exact_identity(case.model.n))
+    return kron(rows, eye(case.model.n))
 
 
-def select_rows(C: fmpq_mat, rows: list[int]) -> fmpq_mat:
-    """The given rows of ``C``."""
-    return fmpq_mat([[C[r, j] for j in range(C.ncols())] for r in rows])
-
-
-def _exact_column(v: Any, name: str) -> fmpq_mat:
-    return to_fmpq_mat(np.asarray(v, dtype=float).reshape(-1, 1), name)
-
-
-def _vstack(blocks: list[fmpq_mat]) -> fmpq_mat:
-    return fmpq_mat([[b[i, j] for j in range(b.ncols())] for b in blocks for i in range(b.nrows())])
-
-
-def _block_diagonal(blocks: list[fmpq_mat]) -> fmpq_mat:
-    size = sum(b.nrows() for b in blocks)
-    out = fmpq_mat(size, size)
-    at = 0
-    for b in blocks:
-        for i in range(b.nrows()):
-            for j in range(b.ncols()):
-                out[at + i, at + j] = b[i, j]
-        at += b.nrows()
-    return out
+def _floats(C: Any) -> np.ndarray:
+    """An exact matrix (:func:`verify.exact.to_float`) or anything array-like as a 2-D float array."""
+    return to_float(C) if isinstance(C, fmpq_mat) else np.atleast_2d(np.asarray(C, dtype=float))
 
 
 @dataclass(frozen=True)
@@ -139,19 +74,24 @@ class _Exosystem:
     start: int
 
 
-def _exosystem(case: Case, atk: Attack) -> _Exosystem:
-    """A const (or frequency-0 sin, without its factor ``sin(phase)``) or imp table's exosystem."""
+def _injection(loop: Loop, atk: Attack, direction: np.ndarray) -> fmpq_mat:
+    """The column one unit of the table's attack along ``direction`` adds to the loop's state."""
+    return loop.injection(atk.channel, atk.agents, direction)
+
+
+def _exosystem(loop: Loop, atk: Attack) -> _Exosystem:
+    """A const (or frequency-0 sin, without its factor ``sin(phase)``) or imp table's exosystem on the loop."""
     s = atk.signal
     if s.kind == "imp":
         Cw = s.C if s.C is not None else np.eye(s.W.shape[0])
-        E = _hstack([injection(case, atk, s.amplitude * Cw[:, j]) for j in range(Cw.shape[1])])
-        return _Exosystem(E, to_fmpq_mat(s.W, "W"), _exact_column(s.f0, "f0"), s.start)
+        E = hstack([_injection(loop, atk, s.amplitude * Cw[:, j]) for j in range(Cw.shape[1])])
+        return _Exosystem(E, to_fmpq_mat(s.W, "W"), column(s.f0, "f0"), s.start)
     vec = s.vector if s.vector is not None else np.ones(s.dim)
-    return _Exosystem(injection(case, atk, s.amplitude * vec), exact_identity(1), exact_identity(1), s.start)
+    return _Exosystem(_injection(loop, atk, s.amplitude * vec), eye(1), eye(1), s.start)
 
 
-def _noise_columns(case: Case, tables: list[Attack]) -> fmpq_mat | None:
-    """Columns of the independent random sources: one per draw of each seed's stream.
+def _noise_columns(loop: Loop, tables: list[Attack]) -> fmpq_mat | None:
+    """Columns on the loop of the independent random sources: one per draw of each seed's stream.
 
     ``Signal.stream`` draws ``rows x dim`` values per step from ``(seed, k)``, so tables
     with the same seed share their first draws (the same numbers, in row-major order):
@@ -164,11 +104,11 @@ def _noise_columns(case: Case, tables: list[Attack]) -> fmpq_mat | None:
         for row, agent in enumerate(atk.agents):
             one = replace(atk, agents=(agent,))
             for j in range(s.dim):
-                col = injection(case, one, s.amplitude * np.eye(s.dim)[:, j])
+                col = _injection(loop, one, s.amplitude * np.eye(s.dim)[:, j])
                 p = row * s.dim + j
                 draws[p] = draws[p] + col if p in draws else col
     columns = [col for draws in sources.values() for col in draws.values()]
-    return _hstack(columns) if columns else None
+    return hstack(columns) if columns else None
 
 
 def attack_response(case: Case, C: fmpq_mat, from_rest: bool) -> LongRun:
@@ -202,7 +142,8 @@ def attack_response(case: Case, C: fmpq_mat, from_rest: bool) -> LongRun:
         transcendental unless zero: alone among the const and imp tables they are decided
         (the behaviour does not depend on a nonzero scale), else UNDECIDED.
     """
-    M = closed_loop(case)
+    loop = standard(case)
+    M = loop.M
     n = M.nrows()
     exos: list[_Exosystem] = []
     sinusoids: list[Sinusoid] = []
@@ -211,20 +152,20 @@ def attack_response(case: Case, C: fmpq_mat, from_rest: bool) -> LongRun:
     for atk in case.attacks:
         s = atk.signal
         if s.kind in ("const", "imp"):
-            exos.append(_exosystem(case, atk))
+            exos.append(_exosystem(loop, atk))
         elif s.kind == "random":
             random.append(atk)
         elif s.frequency != 0:
             vec = s.vector if s.vector is not None else np.ones(s.dim)
-            sinusoids.append(Sinusoid(injection(case, atk, s.amplitude * vec), s.frequency, s.phase, s.start))
+            sinusoids.append(Sinusoid(_injection(loop, atk, s.amplitude * vec), s.frequency, s.phase, s.start))
         elif s.amplitude != 0 and s.phase != 0:
             constant_sines.append(atk)
     if constant_sines:
         if exos or len(constant_sines) > 1:
             return LongRun(UNDECIDED, (), 0, "constant sin tables (frequency 0) with transcendental values "
                            "beside other constant or imp tables: a cancellation cannot be excluded exactly")
-        exos.append(_exosystem(case, constant_sines[0]))
-    noise = _noise_columns(case, random)
+        exos.append(_exosystem(loop, constant_sines[0]))
+    noise = _noise_columns(loop, random)
     if not exos:
         return superposed_response(M, C, fmpq_mat(n, 1) if from_rest else None, sinusoids=sinusoids, noise=noise)
     latest = max(e.start for e in exos)
@@ -240,9 +181,8 @@ def attack_response(case: Case, C: fmpq_mat, from_rest: bool) -> LongRun:
                 if state is not None:
                     x += e.E * state
         w = [e.W * state if state is not None else None for e, state in zip(exos, w)]
-    E = fmpq_mat([[e.E[i, j] for e in exos for j in range(e.E.ncols())] for i in range(n)])
-    return superposed_response(M, C, x if from_rest else None, E, _block_diagonal([e.W for e in exos]),
-                               _vstack(w), sinusoids, noise)
+    return superposed_response(M, C, x if from_rest else None, hstack([e.E for e in exos]),
+                               block_diagonal([e.W for e in exos]), vstack(w), sinusoids, noise)
 
 
 # ----------------------------------------------------------------- simulator cross-check
@@ -290,7 +230,7 @@ class Trend:
 
     Attributes
     ----------
-    behaviour : str
+    behaviour : Behaviour
         CONVERGES, BOUNDED, UNBOUNDED (or UNDECIDED when the horizon cannot tell).
     steps : int
         Steps simulated (0 when not simulated).
@@ -304,7 +244,7 @@ class Trend:
         ``late / early`` (``inf`` when ``early`` is 0 and ``late`` is not, 1 when both are).
     """
 
-    behaviour: str
+    behaviour: Behaviour
     steps: int
     start: int
     early: float
@@ -320,7 +260,7 @@ class SimulatedBehaviour:
 
     Attributes
     ----------
-    behaviour : str
+    behaviour : Behaviour
         The larger of the two parts' behaviours (the random part is independent of the
         rest, so nothing cancels it), or UNDECIDED when a part is.
     steps : int
@@ -330,17 +270,10 @@ class SimulatedBehaviour:
         (from rest); None when the part is absent (identically zero).
     """
 
-    behaviour: str
+    behaviour: Behaviour
     steps: int
     deterministic: Trend | None
     noise: Trend | None
-
-
-def float_matrix(C: Any) -> np.ndarray:
-    """An exact rational matrix (or anything array-like) as a 2-D float array."""
-    if isinstance(C, fmpq_mat):
-        return np.array([[float(C[i, j]) for j in range(C.ncols())] for i in range(C.nrows())])
-    return np.atleast_2d(np.asarray(C, dtype=float))
 
 
 def _circle_distance(a: float, b: float) -> float:
@@ -463,8 +396,8 @@ def simulated_behaviours(
         raise ValueError(f'leader.relay is {case.leader.relay!r}; expected "network" (the errors to the leader '
                          "then obey the leaderless equations that attack_response decides)")
     N, n = case.graph.n, case.model.n
-    loop = float_matrix(closed_loop(case))
-    Cs = [float_matrix(C) for C in outputs]
+    loop = to_float(standard(case).M)
+    Cs = [_floats(C) for C in outputs]
     for C in Cs:
         if C.shape[1] != N * n:
             raise ValueError(f"an output has {C.shape[1]} columns; expected {N * n} (N agents x n states)")
@@ -561,12 +494,12 @@ def simulated_behaviour(case: Case, C: Any, from_rest: bool, steps: int | None =
     return simulated_behaviours(case, [C], from_rest, steps)[0]
 
 
-def agrees(exact: LongRun | str, simulated: SimulatedBehaviour) -> bool:
+def agrees(exact: LongRun | Behaviour, simulated: SimulatedBehaviour) -> bool:
     """Whether a decided exact behaviour and a decided simulated one are the same.
 
     Parameters
     ----------
-    exact : LongRun or str
+    exact : LongRun or Behaviour
         :func:`attack_response`'s result, or its ``behaviour``.
     simulated : SimulatedBehaviour
 
@@ -591,14 +524,14 @@ class Decision:
         The output ``y = C x``.
     from_rest : bool
         The attack's effect from ``x(0) = 0``, or every initial state.
-    behaviour : str
-        The exact decision (a :mod:`verify.longrun` constant).
+    behaviour : Behaviour
+        The exact decision.
     """
 
     label: str
     C: Any
     from_rest: bool
-    behaviour: str
+    behaviour: Behaviour
 
 
 def decide(case: Case, C: fmpq_mat, from_rest: bool, label: str) -> Decision:
@@ -657,43 +590,32 @@ def cross_check(case: Case, decisions: Sequence[Decision]) -> CrossCheck:
 
 # ------------------------------------------------------------- the resilient protocol (d9)-(d11a)
 #
-# With a [compensator], ``z = (x - xhat, d)`` obeys (verify/loop.py)
+# With a [compensator], ``z = (x - xhat, d)`` obeys (:func:`verify.systems.resilient_loop`)
 #     z+ = M z + [I kron B; 0] u^a + [-c (Lhat kron BK); theta c (Lhat kron K)] x^a,
 #     M  = [[A_c, -I kron B], [theta c Lhat kron K, theta I]],
 # from z = 0 (the predictor starts where the agents do, d(0) = 0), and before the
-# compensator's ``start`` the standard protocol runs (d stays 0, no d-input). The top block
-# of every input column is the standard protocol's :func:`injection`; for a sensor attack
-# the bottom block is ``-theta (I kron T0)`` times it, with ``T0 B K = K`` exactly (T0
-# exists whenever B is injective on the range of K: always for a B of full column rank
-# and for a DARE gain's exact value). So the tables go through the same helpers as
-# :func:`attack_response` (:func:`_exosystem`, :func:`_noise_columns`), lifted to ``z``.
+# compensator's ``start`` the standard protocol runs (d stays 0, no d-input: the loop with
+# ``active=False``). The tables go through the same helpers as :func:`attack_response`
+# (:func:`_exosystem`, :func:`_noise_columns`), on these loops. A sensor attack is decided
+# only when some ``T0`` has ``T0 B K = K`` exactly (B injective on the range of K: always for
+# a B of full column rank and for a DARE gain's exact value), the condition under which the
+# compensator's sensor input is the standard injection lifted by ``-theta (I kron T0)``.
 
 
-def _particular_left_solution(X: fmpq_mat, Y: fmpq_mat) -> fmpq_mat | None:
-    """Some ``T`` with ``T X = Y`` exactly (free unknowns set to 0), or None when there is none."""
-    rows, cols = X.ncols(), Y.nrows()  # solve X^T T^T = Y^T
-    aug = fmpq_mat([[X[j, i] for j in range(X.nrows())] + [Y[r, i] for r in range(cols)] for i in range(rows)])
-    rref, rank = aug.rref()
-    n_unknowns = X.nrows()
-    T = fmpq_mat(cols, n_unknowns)
-    for i in range(rank):
-        pivot = next(j for j in range(aug.ncols()) if rref[i, j] != 0)
-        if pivot >= n_unknowns:
-            return None  # inconsistent
-        for r in range(cols):
-            T[r, pivot] = rref[i, n_unknowns + r]
-    return T
+def _sensor_lift_exists(BK: fmpq_mat, K: fmpq_mat) -> bool:
+    """Whether some ``T0`` has ``T0 B K = K`` exactly: every row of ``K`` a combination of the rows of ``B K``."""
+    return vstack([BK, K]).rank() == BK.rank()
 
 
 @dataclass(frozen=True, eq=False)
 class ResilientInputs:
-    """The exact resilient error loop of a compensated case and its tables, lifted to ``z``.
+    """The exact resilient error loop of a compensated case and its tables on ``z``.
 
     Attributes
     ----------
     M : fmpq_mat
         The loop on ``z = (x - xhat, d)`` (``N n`` then ``N m`` rows), exactly as written
-        (:func:`verify.loop.exact_resilient_loop` on the exact ``Lhat``).
+        (:func:`verify.systems.resilient_loop` on the exact ``Lhat``).
     standard : fmpq_mat
         The loop before the compensator's start: ``[[A_c, 0], [0, 0]]``.
     states : int
@@ -707,7 +629,7 @@ class ResilientInputs:
     noise : fmpq_mat or None
         Columns on ``z`` of the independent random sources (as :func:`_noise_columns`).
     detail : str
-        Why the lift failed (``T0`` missing), else empty; then the collections are empty.
+        Why a sensor attack is not decided (no ``T0``), else empty; then the collections are empty.
     """
 
     M: fmpq_mat
@@ -719,9 +641,13 @@ class ResilientInputs:
     detail: str = ""
 
 
-def _lift(top: fmpq_mat, bottom: fmpq_mat | None, d_rows: int) -> fmpq_mat:
-    """``[top; bottom]`` (``bottom`` zero when None)."""
-    return _vstack([top, bottom if bottom is not None else fmpq_mat(d_rows, top.ncols())])
+def _with_theta(case: Case, theta: Any) -> Case:
+    """The case with another theta (a float counts as the decimal it prints as); None: as it is."""
+    if theta is None:
+        return case
+    comp = case.design.compensator
+    exact = theta if isinstance(theta, Fraction) else Fraction(repr(float(theta)))
+    return replace(case, design=replace(case.design, compensator=replace(comp, theta=float(exact), theta_exact=exact)))
 
 
 def resilient_inputs(case: Case, theta: Any = None) -> ResilientInputs:
@@ -735,38 +661,16 @@ def resilient_inputs(case: Case, theta: Any = None) -> ResilientInputs:
         Another theta for the same case (a float counts as the decimal it prints as);
         default the compensator's own value as written.
     """
-    from fractions import Fraction
-
-    from verify.loop import exact_resilient_loop
-
-    comp = case.design.compensator
-    if comp is None:
+    if case.design.compensator is None:
         raise ValueError("resilient_inputs needs a [compensator] (the resilient protocol's theta)")
-    design = case.design
-    if theta is not None:
-        exact = theta if isinstance(theta, Fraction) else Fraction(repr(float(theta)))
-        design = replace(design, compensator=replace(comp, theta=float(exact), theta_exact=exact))
-    th = design.compensator.theta_exact if design.compensator.theta_exact is not None else Fraction(design.compensator.theta)
-    loop = exact_resilient_loop(design, loop_laplacian(case))
-    M = to_fmpq_mat(loop.M, "M")
-    N, n, m = case.graph.n, case.model.n, case.model.m
-    Nn, Nm = N * n, N * m
-    standard = fmpq_mat(Nn + Nm, Nn + Nm)
-    Ac = closed_loop(case)
-    for i in range(Nn):
-        for j in range(Nn):
-            standard[i, j] = Ac[i, j]
-    _, BK, _ = exact_design_matrices(case.design)
-    K = to_fmpq_mat(case.design.K_exact if case.design.K_exact is not None else case.design.K, "K")
-    T0 = _particular_left_solution(BK, K) if any(a.channel == "sensor" for a in case.attacks) else None
-    if T0 is None and any(a.channel == "sensor" for a in case.attacks):
-        return ResilientInputs(M, standard, Nn, (), (), None, "no T0 with T0 B K = K (B not injective on the range "
+    design = _with_theta(case, theta).design
+    lhat = loop_laplacian(case)
+    on, before = resilient_loop(design, lhat), resilient_loop(design, lhat, active=False)
+    Nn = case.graph.n * case.model.n
+    values = design_values(design)
+    if any(a.channel == "sensor" for a in case.attacks) and not _sensor_lift_exists(values.BK, values.K):
+        return ResilientInputs(on.M, before.M, Nn, (), (), None, "no T0 with T0 B K = K (B not injective on the range "
                                "of K): the compensator's sensor input is not lifted from the standard injection")
-    to_d = None if T0 is None else -fmpq(th.numerator, th.denominator) * exact_kron(exact_identity(N), T0)
-
-    def on_z(channel: str, top: fmpq_mat) -> fmpq_mat:
-        return _lift(top, to_d * top if channel == "sensor" else None, Nm)
-
     exos: list[tuple[Attack, _Exosystem, _Exosystem]] = []
     sinusoids: list[tuple[Attack, Sinusoid]] = []
     random: list[Attack] = []
@@ -775,21 +679,12 @@ def resilient_inputs(case: Case, theta: Any = None) -> ResilientInputs:
         if s.kind == "random":
             random.append(atk)
             continue
-        exo = _exosystem(case, atk)  # for sin: its column (amplitude and vector) as a const table's
+        exo = _exosystem(on, atk)  # for sin: its column (amplitude and vector) as a const table's
         if s.kind == "sin" and s.frequency != 0:
-            sinusoids.append((atk, Sinusoid(on_z(atk.channel, exo.E), s.frequency, s.phase, s.start)))
+            sinusoids.append((atk, Sinusoid(exo.E, s.frequency, s.phase, s.start)))
         elif s.kind != "sin" or (s.amplitude != 0 and s.phase != 0):
-            exos.append((atk, replace(exo, E=on_z(atk.channel, exo.E)), replace(exo, E=_lift(exo.E, None, Nm))))
-    noise = None
-    for channel in sorted({a.channel for a in random}):
-        # one call per channel, the other channel's tables silenced: the sources and draws keep
-        # their order (it depends on seeds, agents and dimensions only), so the columns align
-        tables = [a if a.channel == channel else replace(a, signal=replace(a.signal, amplitude=0.0)) for a in random]
-        cols = _noise_columns(case, tables)
-        if cols is not None:
-            lifted = on_z(channel, cols)
-            noise = lifted if noise is None else noise + lifted
-    return ResilientInputs(M, standard, Nn, tuple(exos), tuple(sinusoids), noise)
+            exos.append((atk, exo, _exosystem(before, atk)))
+    return ResilientInputs(on.M, before.M, Nn, tuple(exos), tuple(sinusoids), _noise_columns(on, random))
 
 
 def resilient_response(case: Case, C: Any = None, theta: Any = None) -> LongRun:
@@ -822,10 +717,10 @@ def resilient_response(case: Case, C: Any = None, theta: Any = None) -> LongRun:
     lifted = resilient_inputs(case, theta)
     M, Nn = lifted.M, lifted.states
     size = M.nrows()
-    Cx = exact_identity(Nn) if C is None else to_fmpq_mat(C, "C") if not isinstance(C, fmpq_mat) else C
+    Cx = eye(Nn) if C is None else to_fmpq_mat(C, "C") if not isinstance(C, fmpq_mat) else C
     if Cx.ncols() != Nn:
         raise ValueError(f"C has {Cx.ncols()} columns; expected {Nn} (x - xhat: N agents x n states)")
-    Ca = fmpq_mat([[Cx[i, j] if j < Nn else 0 for j in range(size)] for i in range(Cx.nrows())])
+    Ca = hstack([Cx, zeros(Cx.nrows(), size - Nn)])
     if lifted.detail:
         return LongRun(UNDECIDED, (), 0, lifted.detail)
     constant_sines = [a for a, _, _ in lifted.exosystems if a.signal.kind == "sin"]
@@ -857,9 +752,8 @@ def resilient_response(case: Case, C: Any = None, theta: Any = None) -> LongRun:
             if state is not None:
                 z += (on.E if k >= s else before.E) * state
         w = [on.W * state if state is not None else None for (on, _), state in zip(exos, w)]
-    E = fmpq_mat([[on.E[i, j] for on, _ in exos for j in range(on.E.ncols())] for i in range(size)])
-    return superposed_response(M, Ca, z, E, _block_diagonal([on.W for on, _ in exos]), _vstack(w), sinusoids,
-                               lifted.noise)
+    return superposed_response(M, Ca, z, hstack([on.E for on, _ in exos]), block_diagonal([on.W for on, _ in exos]),
+                               vstack(w), sinusoids, lifted.noise)
 
 
 def _run_resilient(case: Case, attacks: Sequence[Attack], steps: int) -> np.ndarray:
@@ -928,11 +822,11 @@ def simulated_resilient_behaviours(
     if comp is None:
         raise ValueError("simulated_resilient_behaviours needs a [compensator]; use simulated_behaviours")
     Nn = case.graph.n * case.model.n
-    Cs = [np.eye(Nn)] if outputs is None else [float_matrix(C) for C in outputs]
+    Cs = [np.eye(Nn)] if outputs is None else [_floats(C) for C in outputs]
     for C in Cs:
         if C.shape[1] != Nn:
             raise ValueError(f"an output has {C.shape[1]} columns; expected {Nn} (x - xhat: N agents x n states)")
-    loop = float_matrix(resilient_inputs(case).M)
+    loop = to_float(resilient_loop(case.design, loop_laplacian(case)).M)
     unstable = bool(np.any(np.abs(np.linalg.eigvals(loop)) > 1 + MARGINAL_TOLERANCE))
 
     def run(attacks: list[Attack], total: int, noise: bool) -> np.ndarray:
@@ -964,5 +858,5 @@ class ResilientDecision(Decision):
 
 def decide_resilient(case: Case, C: Any = None, label: str = "x - xhat") -> ResilientDecision:
     """:func:`resilient_response` on one output (rows over ``x - xhat``; default the identity)."""
-    Cx = exact_identity(case.graph.n * case.model.n) if C is None else C
+    Cx = eye(case.graph.n * case.model.n) if C is None else C
     return ResilientDecision(label, Cx, True, resilient_response(case, Cx).behaviour)

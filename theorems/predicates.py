@@ -33,16 +33,13 @@ from flint import fmpq, fmpq_mat
 
 from sim import Case, Digraph
 from sim.values import exact_scalar
-from verify.consensus import exact_design_matrices
+from verify.exact import block_diagonal, eye, fraction, hstack, submatrix, to_fmpq, to_fmpq_mat, vstack
 from verify.spectrum import exact_normalized_laplacian
+from verify.systems import design_values, loop_laplacian
 
 
-def _q(x: Fraction) -> fmpq:
-    return fmpq(x.numerator, x.denominator)
-
-
-def _mat(rows: list[list[Fraction]]) -> fmpq_mat:
-    return fmpq_mat([[_q(v) for v in row] for row in rows])
+def _column(values: list[Fraction]) -> fmpq_mat:
+    return to_fmpq_mat([[x] for x in values], "vector")
 
 
 def _exact_rows(value: Any, field: str) -> list[list[Fraction]]:
@@ -83,19 +80,17 @@ def table_term(table: dict[str, Any], G: fmpq_mat, weight: Fraction = Fraction(1
     kind = get("signal")
     vec = _exact_list(get("vector"), f"{field}.vector") if "vector" in table else [Fraction(1)] * dim
     if kind == "random":
-        return Term("random", start, h=G * _q(amp))
+        return Term("random", start, h=G * to_fmpq(amp))
     if kind == "sin":
-        v = G * _mat([[x] for x in vec]) * _q(amp)
+        v = G * _column(vec) * to_fmpq(amp)
         return Term("sin", start, frequency=exact_scalar(get("frequency", 1), f"{field}.frequency"),
                     phase=exact_scalar(get("phase", 0), f"{field}.phase"), h=v)
     if kind == "const":
-        return Term("exo", start, H=G * _mat([[x] for x in vec]) * _q(amp), W=_mat([[Fraction(1)]]),
-                    w0=_mat([[Fraction(1)]]))
-    W = _mat(_exact_rows(table["W"], f"{field}.W"))
-    C = _mat(_exact_rows(table["C"], f"{field}.C")) if "C" in table else fmpq_mat(
-        [[1 if i == j else 0 for j in range(W.nrows())] for i in range(W.nrows())])
-    f0 = _mat([[x] for x in _exact_list(table["f0"], f"{field}.f0")])
-    return Term("exo", start, H=G * C * _q(amp), W=W, w0=f0)
+        return Term("exo", start, H=G * _column(vec) * to_fmpq(amp), W=eye(1), w0=eye(1))
+    W = to_fmpq_mat(_exact_rows(table["W"], f"{field}.W"), f"{field}.W")
+    C = to_fmpq_mat(_exact_rows(table["C"], f"{field}.C"), f"{field}.C") if "C" in table else eye(W.nrows())
+    f0 = _column(_exact_list(table["f0"], f"{field}.f0"))
+    return Term("exo", start, H=G * C * to_fmpq(amp), W=W, w0=f0)
 
 
 def _is_zero(M: fmpq_mat) -> bool:
@@ -142,19 +137,8 @@ def _tail_vanishes(terms: list[Term], s: int) -> bool:
             for _ in range(s - t.start):
                 w = t.W * w
             states.append(w)
-        q = sum(t.W.nrows() for t in exo)
-        Wb, w, H = fmpq_mat(q, q), fmpq_mat(q, 1), fmpq_mat(exo[0].H.nrows(), q)
-        at = 0
-        for t, st in zip(exo, states):
-            d = t.W.nrows()
-            for i in range(d):
-                w[at + i, 0] = st[i, 0]
-                for j in range(d):
-                    Wb[at + i, at + j] = t.W[i, j]
-                for r in range(H.nrows()):
-                    H[r, at + i] = t.H[r, i]
-            at += d
-        for _ in range(q):
+        Wb, w, H = block_diagonal([t.W for t in exo]), vstack(states), hstack([t.H for t in exo])
+        for _ in range(Wb.nrows()):
             if not _is_zero(H * w):
                 return False
             w = Wb * w
@@ -183,13 +167,6 @@ def identically_zero(terms: list[Term]) -> bool:
     return all(_vanishes_at(terms, k) for k in range(first, last)) and _tail_vanishes(terms, last)
 
 
-def exact_input_matrix(case: Case) -> fmpq_mat:
-    """The agents' ``B`` as written (decimals exact, floats as their binary values)."""
-    model = case.model
-    return fmpq_mat([[_q(exact_scalar(v, "agents.B")) for v in row]
-                     for row in (model.B_exact if model.B_exact is not None else model.B.tolist())])
-
-
 def attack_tables(spec: dict[str, Any]) -> list[dict[str, Any]]:
     """The ``[[attack]]`` tables of a case dict (one table written as a dict counts as a list of one)."""
     raw = spec.get("attack", [])
@@ -210,8 +187,7 @@ def listed_agents(spec: dict[str, Any]) -> tuple[int, ...]:
 def agent_terms(spec: dict[str, Any], agent: int, channel: str, case: Case | None = None) -> list[Term]:
     """The exact terms of every table on one agent's channel (actuator through ``B``)."""
     case = case or Case.from_dict(spec)
-    G = exact_input_matrix(case) if channel == "actuator" else fmpq_mat(
-        [[1 if i == j else 0 for j in range(case.model.n)] for i in range(case.model.n)])
+    G = design_values(case.design).B if channel == "actuator" else eye(case.model.n)
     return [table_term(t, G, field=f"attack[{i + 1}]") for i, t in enumerate(attack_tables(spec))
             if t.get("channel", "actuator") == channel and agent in table_agents(t)]
 
@@ -236,12 +212,9 @@ def injected_agents(spec: dict[str, Any]) -> tuple[int, ...]:
     intact agent); Def. 2's reading is :func:`compromised_agents`. They differ only under
     sensor attacks.
     """
-    from .linear import loop_laplacian
-
     case = Case.from_dict(spec)
-    A, BK, c = exact_design_matrices(case.design)
+    v = design_values(case.design)
     L = loop_laplacian(case)
-    B = exact_input_matrix(case)
     tables = attack_tables(spec)
     out = []
     for i in range(case.graph.n):
@@ -250,11 +223,11 @@ def injected_agents(spec: dict[str, Any]) -> tuple[int, ...]:
             field = f"attack[{t_i + 1}]"
             if t.get("channel", "actuator") == "actuator":
                 if i in table_agents(t):
-                    terms.append(table_term(t, B, field=field))
+                    terms.append(table_term(t, v.B, field=field))
                 continue
             for j in table_agents(t):
                 if L[i, j] != 0:
-                    terms.append(table_term(t, BK * (-_q(c) * L[i, j]), field=field))
+                    terms.append(table_term(t, v.BK * (-to_fmpq(v.c) * L[i, j]), field=field))
         if not identically_zero(terms):
             out.append(i)
     return tuple(out)
@@ -279,7 +252,7 @@ def exact_left_null_vector(g: Digraph) -> list[fmpq]:
     """
     L = exact_normalized_laplacian(g)
     n = g.n
-    system = fmpq_mat([[L[j, i] for j in range(n)] for i in range(n - 1)] + [[fmpq(1)] * n])
+    system = vstack([submatrix(L.transpose(), rows=range(n - 1)), fmpq_mat([[1] * n])])
     rhs = fmpq_mat([[0]] * (n - 1) + [[1]])
     solution = system.solve(rhs)
     return [solution[i, 0] for i in range(n)]
@@ -321,14 +294,12 @@ def marginally_stable(A: Any) -> bool:
     minimal polynomial not squarefree) makes ``A^k`` grow. ``A``: exact entries
     (Fractions, decimals) or floats (their binary values).
     """
-    from verify import to_fmpq_mat
-
     Ax = to_fmpq_mat(A, "A")
     minimal = Ax.minpoly()
     if minimal.gcd(minimal.derivative()).degree() > 0:
         return False
     for factor, _ in Ax.charpoly().factor()[1]:
-        coeffs = [Fraction(int(c.p), int(c.q)) for c in factor.coeffs()]
+        coeffs = [fraction(c) for c in factor.coeffs()]
         if len(coeffs) == 2:
             if abs(-coeffs[0] / coeffs[1]) != 1:
                 return False

@@ -31,6 +31,7 @@ import sympy as sp
 from flint import fmpq, fmpq_mat
 
 from sim import Digraph
+from verify.exact import to_fmpq
 from verify.verdict import to_jsonable
 
 __all__ = [
@@ -262,7 +263,7 @@ def exact_lhat(shape: GraphShape, values: Sequence[Any]) -> fmpq_mat:
 
     For a leader shape, the followers' rows and columns (see :func:`laplacian_factors`).
     """
-    rows, h = _parts(shape, [fmpq(Fraction(v).numerator, Fraction(v).denominator) for v in values], fmpq(0))
+    rows, h = _parts(shape, [to_fmpq(Fraction(v)) for v in values], fmpq(0))
     return fmpq_mat([[x / (1 + hi) for x in row] for row, hi in zip(rows, h)])
 
 

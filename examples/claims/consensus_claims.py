@@ -44,6 +44,8 @@ from theorems.predicates import exact_left_null_vector
 from theorems.strategies import digraphs
 from verify import Status
 from verify.consensus import consensus_verdict
+from verify.exact import fraction
+from verify.verdict import DecidedBy
 
 #: The step sizes the search draws: (0, 1], and a few outside it that the hypotheses reject.
 STEPS = ("0.25", "0.5", "0.75", "1", "1.5")
@@ -79,24 +81,24 @@ HYPOTHESES = (
 def check_consensus(case: dict[str, Any]) -> Outcome:
     """Consensus, decided rigorously by the engine's consensus check."""
     verdict = consensus_verdict(Case.from_dict(case).design)
-    return Outcome(verdict.status, verdict.summary, evidence=dict(verdict.evidence), case=case, decided_by="ball arithmetic")
+    return Outcome(verdict.status, verdict.summary, evidence=dict(verdict.evidence), case=case, decided_by=DecidedBy.BALL_ARITHMETIC)
 
 
 def check_average(case: dict[str, Any]) -> Outcome:
     """The agreement value ``r^T x(0)`` is the average for every ``x(0)`` iff ``r = 1/N``, exactly."""
     graph = Case.from_dict(case).graph
-    r = [Fraction(int(v.p), int(v.q)) for v in exact_left_null_vector(graph)]
+    r = [fraction(v) for v in exact_left_null_vector(graph)]
     off = [(i + 1, v) for i, v in enumerate(r) if v != Fraction(1, graph.n)]
     if not off:
         return Outcome(Status.PROVED, f"r = 1/{graph.n} exactly: the agents agree on the average", case=case,
-                       decided_by="exact")
+                       decided_by=DecidedBy.EXACT)
     agent, weight = off[0]
     return Outcome(
         Status.REFUTED,
         f"r_{agent} = {weight} != 1/{graph.n}: from x(0) = e_{agent} the agents agree on {weight}, not on the "
         f"average 1/{graph.n}",
         margin=-float(abs(weight - Fraction(1, graph.n))),
-        evidence={"r": [str(v) for v in r]}, case=case, decided_by="exact")
+        evidence={"r": [str(v) for v in r]}, case=case, decided_by=DecidedBy.EXACT)
 
 
 def _paper_instances() -> list[Instance]:

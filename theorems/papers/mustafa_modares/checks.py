@@ -18,32 +18,26 @@ corrupted measurement keeps a nonzero true ``eps_i``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from flint import fmpq, fmpq_mat
+from flint import fmpq_mat
 
 from sim import Case, Digraph, simulate
 from theorems import strategies
-from theorems.claim import Claim, Instance, Outcome
-from theorems.linear import (
-    Decision,
-    agent_output,
-    decide,
-    edge_differences,
-    error_outputs,
-    resilient_response,
-    select_rows,
-)
+from theorems.claim import Claim, Instance, Outcome, behaviour_status
+from theorems.linear import Decision, agent_output, decide, edge_differences, error_outputs, resilient_response
 from theorems.predicates import exact_left_null_vector, graph_of
 from theorems.symbolic import SymbolicResult
 from verify import Status, schur_certificate
-from verify.consensus import exact_design_matrices
-from verify.longrun import CONVERGES
-from verify.spectrum import exact_rows
+from verify.exact import eye, kron, submatrix
+from verify.longrun import CONVERGES, Behaviour
+from verify.spectrum import exact_normalized_laplacian
+from verify.systems import closed_loop
+from verify.verdict import DecidedBy
 
 from .fixtures import graph_case, paper_graphs
 from .hypotheses import READINGS, SPANNING_TREE, compromised_by_reading, reading_kind
@@ -60,24 +54,11 @@ def check_theorem1(spec: dict[str, Any]) -> Outcome:
     """
     case = Case.from_dict(spec)
     g = case.graph
-    A, BK, c = exact_design_matrices(case.design)
-    n, N = A.nrows(), g.n
-    rows = exact_rows(g, np.arange(N))
-    L = fmpq_mat([[fmpq(r[j].numerator, r[j].denominator) if j in r else fmpq(0) for j in range(N)] for r in rows])
+    n, N = case.model.n, g.n
+    Ac = closed_loop(case.design, exact_normalized_laplacian(g))
     r = exact_left_null_vector(g)
-    I_n = fmpq_mat([[1 if i == j else 0 for j in range(n)] for i in range(n)])
-    Ac = fmpq_mat(N * n, N * n)
-    Pi = fmpq_mat(N * n, N * n)
-    cq = fmpq(c.numerator, c.denominator)
-    for i in range(N):
-        for j in range(N):
-            block = (A if i == j else fmpq_mat(n, n)) - cq * L[i, j] * BK
-            for a in range(n):
-                for b in range(n):
-                    Ac[i * n + a, j * n + b] = block[a, b]
-                    Pi[i * n + a, j * n + b] = r[j] * I_n[a, b]
-    ident = fmpq_mat([[1 if i == j else 0 for j in range(N * n)] for i in range(N * n)])
-    cert = schur_certificate(Ac * (ident - Pi), name="A_c (I - Pi)")
+    Pi = kron(fmpq_mat([[1]] * N) * fmpq_mat([r]), eye(n))
+    cert = schur_certificate(Ac * (eye(N * n) - Pi), name="A_c (I - Pi)")
     traj = simulate(Case.from_dict({**spec, "run": {"steps": 60, "seed": 5}}))
     Ak = np.linalg.matrix_power(case.model.A, 60)
     predicted = Ak @ (np.array([float(x) for x in r]) @ traj.x[0])
@@ -86,12 +67,12 @@ def check_theorem1(spec: dict[str, Any]) -> Outcome:
                 "simulation_error_at_k60": sim_error}
     if cert.certified:
         return Outcome(Status.PROVED, "x(k) - (r^T kron A^k) x(0) -> 0 for every x(0) (exact certificate).",
-                       1 - cert.radius_upper, evidence, spec, "exact linear structure")
+                       1 - cert.radius_upper, evidence, spec, DecidedBy.LINEAR_STRUCTURE)
     if cert.refuted:
         return Outcome(Status.REFUTED, "the agents do not all approach (r^T kron A^k) x(0)", 1 - cert.radius_lower,
-                       evidence, spec, "exact linear structure")
+                       evidence, spec, DecidedBy.LINEAR_STRUCTURE)
     return Outcome(Status.INCONCLUSIVE, "the disagreement dynamics lie within the margin of the unit circle",
-                   0.0, evidence, spec, "exact linear structure")
+                   0.0, evidence, spec, DecidedBy.LINEAR_STRUCTURE)
 
 
 # --- eps and Gamma under each reading of "compromised" ---------------------------------------
@@ -109,14 +90,16 @@ def eps_rows(case: Case, agents: list[int]) -> list[int]:
     return [i * n + a for i in agents for a in range(n)]
 
 
-def exact_outcome(ok: bool, undecided: bool, good: str, bad: str, evidence: dict[str, Any], spec: dict[str, Any],
-                  decisions: tuple[Decision, ...] = ()) -> Outcome:
-    """A conclusion decided from the exact linear structure: proved, refuted, or inconclusive when undecided."""
-    if undecided:
-        return Outcome(Status.INCONCLUSIVE, "a long-run behaviour is undecided", 0.0, evidence, spec, "exact linear structure")
-    if ok:
-        return Outcome(Status.PROVED, good, 1.0, evidence, spec, "exact linear structure", decisions=decisions)
-    return Outcome(Status.REFUTED, bad, -1.0, evidence, spec, "exact linear structure", decisions=decisions)
+def exact_outcome(ok: bool, behaviours: Sequence[Behaviour], good: str, bad: str, evidence: dict[str, Any],
+                  spec: dict[str, Any], decisions: tuple[Decision, ...] = ()) -> Outcome:
+    """A conclusion decided from the exact linear structure: proved, refuted, or inconclusive when one of the
+    `behaviours` it rests on is undecided (:func:`theorems.claim.behaviour_status`)."""
+    status = behaviour_status(behaviours, ok)
+    if status is Status.INCONCLUSIVE:
+        return Outcome(status, "a long-run behaviour is undecided", 0.0, evidence, spec, DecidedBy.LINEAR_STRUCTURE)
+    proved = status is Status.PROVED
+    return Outcome(status, good if proved else bad, 1.0 if proved else -1.0, evidence, spec, DecidedBy.LINEAR_STRUCTURE,
+                   decisions=decisions)
 
 
 def eps_and_gamma(spec: dict[str, Any]) -> tuple[dict[str, Decision], Decision, dict[int, Decision]]:
@@ -128,7 +111,7 @@ def eps_and_gamma(spec: dict[str, Any]) -> tuple[dict[str, Decision], Decision, 
     intact_by = _intact(case, spec)
     for r, intact in intact_by.items():
         same = next((d for q, d in eps_by.items() if intact_by[q] == intact), None)
-        eps_by[r] = same or (decide(case, select_rows(eps, eps_rows(case, intact)), False,
+        eps_by[r] = same or (decide(case, submatrix(eps, rows=eps_rows(case, intact)), False,
                                     f"eps of the intact agents ({r})") if intact else none)
     gamma_b = decide(case, edge_differences(case), False, "edge differences (Gamma)") if case.graph.adjacency.nnz else none
     states = {i: decide(case, agent_output(case, i), False, f"x_{i + 1}") for i in range(case.graph.n)}
@@ -144,11 +127,12 @@ def distinct_decisions(*decisions: Decision) -> tuple[Decision, ...]:
     return tuple(out)
 
 
-def outcome_by_reading(ok: dict[str, bool], undecided: bool, good: str, bad: dict[str, str], evidence: dict[str, Any],
-                       spec: dict[str, Any], decisions: tuple[Decision, ...]) -> Outcome:
-    """One outcome from the conclusion under each reading; the kind names the readings it fails under."""
+def outcome_by_reading(ok: dict[str, bool], behaviours: Sequence[Behaviour], good: str, bad: dict[str, str],
+                       evidence: dict[str, Any], spec: dict[str, Any], decisions: tuple[Decision, ...]) -> Outcome:
+    """One outcome from the conclusion under each reading (as :func:`exact_outcome`); the kind names the readings
+    it fails under."""
     failed = [r for r in READINGS if not ok[r]]
-    out = exact_outcome(not failed, undecided, good, bad[failed[0]] + f" ({reading_kind(failed)})" if failed else "",
+    out = exact_outcome(not failed, behaviours, good, bad[failed[0]] + f" ({reading_kind(failed)})" if failed else "",
                         evidence, spec, decisions)
     return replace(out, kind=reading_kind(failed)) if failed and out.status is Status.REFUTED else out
 
@@ -156,7 +140,7 @@ def outcome_by_reading(ok: dict[str, bool], undecided: bool, good: str, bad: dic
 # --- the resilient protocol -------------------------------------------------------------------
 
 
-def resilient_behaviour(case: Case, theta: float) -> str:
+def resilient_behaviour(case: Case, theta: float) -> Behaviour:
     """The exact behaviour of x - xhat at ``theta`` (the decimal it prints as), every table at once."""
     return resilient_response(case, theta=theta).behaviour
 
@@ -184,7 +168,7 @@ def symbolic_outcome(result: SymbolicResult) -> Outcome:
             case = {**case, "agents": _plain(ce["agents"]),
                     "gain": {k: v for k, v in _plain(ce["gain"]).items() if k in ("K", "Q", "R", "c")}}
     summary = f"{result.statement}: {'proved' if result.holds else 'refuted' if result.holds is False else 'undecided'} over {result.family}. {result.detail}"
-    return Outcome(status, summary, 0.0, result.to_dict(), case, "symbolic (sympy, exact)")
+    return Outcome(status, summary, 0.0, result.to_dict(), case, DecidedBy.SYMBOLIC)
 
 
 def graph_claim(id: str, where: str, statement: str, check: Callable[[Digraph], Outcome], max_agents: int,

@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 from theorems.claim import Claim, Instance, Outcome
-from verify.longrun import CONVERGES, UNBOUNDED, UNDECIDED
+from verify.longrun import CONVERGES, UNBOUNDED
 
 from .checks import distinct_decisions, eps_and_gamma, outcome_by_reading
 from .fixtures import ROTATION, attacked_designs, example_1_case, oscillator_case
@@ -23,7 +23,7 @@ def check_corollary1(spec: dict[str, Any]) -> Outcome:
     states = {i: d.behaviour for i, d in made.items()}
     lost = gamma_b != CONVERGES or UNBOUNDED in states.values()
     evidence = {"eps_intact": eps_b, "edge_differences": gamma_b, "states": {str(i + 1): b for i, b in states.items()}}
-    return outcome_by_reading({r: eps_b[r] == CONVERGES and lost for r in READINGS}, UNDECIDED in (*eps_b.values(), gamma_b),
+    return outcome_by_reading({r: eps_b[r] == CONVERGES and lost for r in READINGS}, (*eps_b.values(), gamma_b),
                               "the intact local errors tend to 0 (an H-infinity design on eps sees nothing) while consensus is lost",
                               {r: (f"under this IMP-based attack the intact agents' local errors do not tend to 0 (they are "
                                    f"{eps_b[r]}), so an eps-based H-infinity protocol still sees it (edge differences: {gamma_b})")

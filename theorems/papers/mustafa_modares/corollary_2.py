@@ -12,7 +12,7 @@ from typing import Any
 from sim import Case
 from theorems.claim import Claim, Hypothesis, Instance, Outcome
 from theorems.linear import agent_output, decide, edge_differences, error_outputs
-from verify.longrun import CONVERGES, UNBOUNDED, UNDECIDED
+from verify.longrun import CONVERGES, UNBOUNDED
 
 from .checks import distinct_decisions, eps_and_gamma, exact_outcome, outcome_by_reading
 from .fixtures import ROTATION, attacked_designs, design_specs, example_1_case, oscillator_case, paper_designs
@@ -37,7 +37,7 @@ def check_corollary21(spec: dict[str, Any]) -> Outcome:
     """Without attack, every ``eps_i`` and the edge differences behind Gamma tend to 0 (every initial state)."""
     e, g, _ = eps_and_gamma({**spec, "attack": []})
     eps_b, gamma_b = e[DEF2].behaviour, g.behaviour  # no attack: every agent intact under both readings
-    return exact_outcome(eps_b == CONVERGES and gamma_b == CONVERGES, UNDECIDED in (eps_b, gamma_b),
+    return exact_outcome(eps_b == CONVERGES and gamma_b == CONVERGES, (eps_b, gamma_b),
                          "without attack Gamma and every eps_i tend to 0", f"eps: {eps_b}; Gamma: {gamma_b}",
                          {"eps": eps_b, "edge_differences": gamma_b}, spec, distinct_decisions(e[DEF2], g))
 
@@ -46,7 +46,7 @@ def check_corollary22(spec: dict[str, Any]) -> Outcome:
     e, g, _ = eps_and_gamma(spec)
     eps_b, gamma_b = {r: d.behaviour for r, d in e.items()}, g.behaviour
     return outcome_by_reading({r: eps_b[r] == CONVERGES and gamma_b != CONVERGES for r in READINGS},
-                              UNDECIDED in (*eps_b.values(), gamma_b), "intact eps_i -> 0 while Gamma does not",
+                              (*eps_b.values(), gamma_b), "intact eps_i -> 0 while Gamma does not",
                               {r: "under this IMP-based attack on a non-root node "
                                   + (f"the intact agents' local errors are {eps_b[r]}, not tending to 0" if eps_b[r] != CONVERGES
                                      else "Gamma tends to 0 as well") for r in READINGS},
@@ -60,7 +60,7 @@ def check_corollary23(spec: dict[str, Any]) -> Outcome:
             *(decide(case, agent_output(case, i), False, f"x_{i + 1}") for i in range(case.graph.n)))
     eps_b, gamma_b, states = made[0].behaviour, made[1].behaviour, [d.behaviour for d in made[2:]]
     ok = eps_b == CONVERGES and gamma_b == CONVERGES and all(b == UNBOUNDED for b in states)
-    return exact_outcome(ok, UNDECIDED in (eps_b, gamma_b, *states),
+    return exact_outcome(ok, (eps_b, gamma_b, *states),
                          "every eps_i and Gamma tend to 0 while every state grows without bound",
                          f"under this IMP-based attack on a root node the local errors are {eps_b} and Gamma's edge "
                          f"differences {gamma_b} (not both tending to 0), with the states {sorted({str(b) for b in states})}",

@@ -10,6 +10,7 @@ from sim import Case, simulate
 from theorems.claim import Claim, Hypothesis, Instance, Outcome
 from theorems.predicates import exact_left_null_vector
 from verify import Status
+from verify.verdict import DecidedBy
 
 from .fixtures import example_1_case
 
@@ -33,9 +34,9 @@ def check_example1(spec: dict[str, Any]) -> Outcome:
         return Outcome(Status.PROVED,
                        f"The consensus coordinate r^T x grows by r_1 f = {float(r1) * f:g} each step: every agent "
                        "diverges (the simulation shows the same growth).",
-                       abs(float(r1) * f), evidence, spec, "exact linear structure")
+                       abs(float(r1) * f), evidence, spec, DecidedBy.LINEAR_STRUCTURE)
     return Outcome(Status.REFUTED, "r_1 f = 0: the attack does not make the states diverge", 0.0, evidence, spec,
-                   "exact linear structure")
+                   DecidedBy.LINEAR_STRUCTURE)
 
 
 EXAMPLE_1 = Claim(

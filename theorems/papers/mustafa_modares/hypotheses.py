@@ -13,7 +13,7 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Any
 
-from flint import fmpq, fmpq_mat
+from flint import fmpq_mat
 
 from sim import Case
 from theorems.claim import Hypothesis
@@ -21,7 +21,6 @@ from theorems.predicates import (
     attack_tables,
     compromised_agents,
     every_listed_agent_compromised,
-    exact_input_matrix,
     exact_left_null_vector,
     graph_of,
     identically_zero,
@@ -31,8 +30,10 @@ from theorems.predicates import (
     table_term,
 )
 from verify import Status
-from verify.consensus import consensus_verdict, exact_design_matrices
+from verify.consensus import consensus_verdict
+from verify.exact import eye, fraction, to_fmpq
 from verify.imp import classify_signal
+from verify.systems import design_values
 
 #: The two readings of "compromised" (they differ only under sensor attacks): Def. 2's agents
 #: whose own channel is attacked, and the proofs' agents with a nonzero injection f_i (eq. 10).
@@ -73,8 +74,7 @@ def s_identically_zero(spec: dict[str, Any], r: list[Fraction]) -> bool:
     actuator tables contribute: ``S(k) = sum_j r_j u_j^a(k)``.
     """
     case = Case.from_dict(spec)
-    I = fmpq_mat([[1 if i == j else 0 for j in range(case.model.m)] for i in range(case.model.m)])
-    terms = [table_term(t, I, weight=r[a], field=f"attack[{i + 1}]")
+    terms = [table_term(t, eye(case.model.m), weight=r[a], field=f"attack[{i + 1}]")
              for i, t in enumerate(attack_tables(spec)) if t.get("channel", "actuator") == "actuator"
              for a in table_agents(t) if r[a] != 0]
     return identically_zero(terms)
@@ -83,15 +83,14 @@ def s_identically_zero(spec: dict[str, Any], r: list[Fraction]) -> bool:
 def s_nonzero(spec: dict[str, Any]) -> bool:
     """``S(k) != 0`` (eq. 20c): not identically zero, exactly (see :func:`s_identically_zero`)."""
     r = exact_left_null_vector(graph_of(spec))
-    return not s_identically_zero(spec, [Fraction(int(x.p), int(x.q)) for x in r])
+    return not s_identically_zero(spec, [fraction(x) for x in r])
 
 
 def single_integrators_unit_gain(spec: dict[str, Any]) -> bool:
     """``A = B = [1]`` and ``c K = 1`` exactly: the dynamics (si_1)-(si_2), ``u = -Lhat x + f``."""
-    case = Case.from_dict(spec)
-    A, BK, c = exact_design_matrices(case.design)
+    v = design_values(Case.from_dict(spec).design)
     one = fmpq_mat([[1]])
-    return A == one and exact_input_matrix(case) == one and BK * fmpq(c.numerator, c.denominator) == one
+    return v.A == one and v.B == one and v.BK * to_fmpq(v.c) == one
 
 
 def protocol_certified(spec: dict[str, Any]) -> bool:

@@ -27,6 +27,7 @@ from theorems.symbolic import (
 )
 from verify import Status
 from verify.spectrum import laplacian_modes
+from verify.verdict import DecidedBy
 
 from .checks import graph_claim
 from .fixtures import digraph_case
@@ -143,13 +144,13 @@ def check_spectrum(g: Digraph) -> Outcome:
     margin = 1 - float(worst) ** 0.5
     if lm.zero_simple and worst < 1:
         return Outcome(Status.PROVED, "0 is simple and every other eigenvalue lies in |lambda - 1| < 1.", margin,
-                       {"method": lm.method, "max_distance_from_1": float(worst) ** 0.5}, case, "ball arithmetic")
+                       {"method": lm.method, "max_distance_from_1": float(worst) ** 0.5}, case, DecidedBy.BALL_ARITHMETIC)
     if "Gershgorin" in lm.method:
-        return Outcome(Status.HOLDS if worst < 1 else Status.INCONCLUSIVE, "coarse enclosure", margin, {}, case, "numeric")
+        return Outcome(Status.HOLDS if worst < 1 else Status.INCONCLUSIVE, "coarse enclosure", margin, {}, case, DecidedBy.NUMERIC)
     refuted_disk = any(min((1 - re) ** 2 + im**2 for re, im in m.vertices()) >= 1 and m.half_width == 0 for m in lm.modes)
     status = Status.REFUTED if refuted_disk else Status.INCONCLUSIVE
     return Outcome(status, "an eigenvalue of Lhat lies outside |lambda - 1| < 1 or 0 is not simple", margin,
-                   {"zero_simple": lm.zero_simple}, case, "ball arithmetic")
+                   {"zero_simple": lm.zero_simple}, case, DecidedBy.BALL_ARITHMETIC)
 
 
 LAPLACIAN_SPECTRUM = graph_claim(
@@ -238,9 +239,9 @@ def check_lemma1(g: Digraph) -> Outcome:
     margin = min(float(r[i]) for i in roots) if roots else 0.0
     if bad:
         return Outcome(Status.REFUTED, f"p_i has the wrong sign for agents {bad}", -1.0, {"r": [str(x) for x in r]},
-                       digraph_case(g), "exact")
+                       digraph_case(g), DecidedBy.EXACT)
     return Outcome(Status.PROVED, "p_i > 0 exactly on the root set and 0 elsewhere.", margin,
-                   {"r": [str(x) for x in r], "roots": sorted(a + 1 for a in roots)}, digraph_case(g), "exact")
+                   {"r": [str(x) for x in r], "roots": sorted(a + 1 for a in roots)}, digraph_case(g), DecidedBy.EXACT)
 
 
 LEMMA_1 = graph_claim(

@@ -31,7 +31,9 @@ from theorems.symbolic import (
     weight_grid,
 )
 from verify import Status, is_positive_semidefinite_exact
+from verify.exact import fraction, symmetric_part, to_float, to_fmpq
 from verify.spectrum import exact_normalized_laplacian
+from verify.verdict import DecidedBy
 
 from .checks import graph_claim
 from .fixtures import digraph_case
@@ -44,11 +46,10 @@ def _quadratic(x: Sequence[fmpq], M: fmpq_mat) -> fmpq:
 
 def _witness_vector(S: fmpq_mat, M: fmpq_mat) -> list[fmpq] | None:
     """A rational x with ``x^T M x > 0``, rounded from the top eigenvector of symmetric S."""
-    _, vecs = np.linalg.eigh(np.array([[float(S[i, j]) for j in range(S.ncols())] for i in range(S.nrows())]))
+    _, vecs = np.linalg.eigh(to_float(S))
     v = vecs[:, -1] / np.max(np.abs(vecs[:, -1]))
     for denominator in (10, 100, 10**4, 10**8):
-        x = [Fraction(float(c)).limit_denominator(denominator) for c in v]
-        xq = [fmpq(c.numerator, c.denominator) for c in x]
+        xq = [to_fmpq(Fraction(float(c)).limit_denominator(denominator)) for c in v]
         if _quadratic(xq, M) > 0:
             return xq
     return None
@@ -59,7 +60,7 @@ def _lemma2_counterexample(shape: GraphShape) -> dict[str, Any] | None:
     for values in weight_grid(len(shape.edges)):
         lhat = exact_lhat(shape, values)
         M = lhat.transpose() * lhat - 2 * lhat
-        S = (M + M.transpose()) * fmpq(1, 2)
+        S = symmetric_part(M)
         if is_positive_semidefinite_exact(-S):
             continue
         x = _witness_vector(S, M)
@@ -68,8 +69,8 @@ def _lemma2_counterexample(shape: GraphShape) -> dict[str, Any] | None:
             "Lhat": matrix_text(sympy_matrix(lhat)),
             "symmetric_part": matrix_text(sympy_matrix(S)),
             "symmetric_part_eigenvalues": [str(e) for e in sympy_matrix(S).eigenvals(multiple=True)],
-            "x": None if x is None else [Fraction(int(c.p), int(c.q)) for c in x],
-            "xT_M_x": None if x is None else Fraction(int(_quadratic(x, M).p), int(_quadratic(x, M).q)),
+            "x": None if x is None else [fraction(c) for c in x],
+            "xT_M_x": None if x is None else fraction(_quadratic(x, M)),
         }
     return None
 
@@ -164,7 +165,7 @@ def check_lemma2(g: Digraph) -> Outcome:
     """
     L = exact_normalized_laplacian(g)
     M = L.transpose() * L - 2 * L
-    sym = (M + M.transpose()) * fmpq(1, 2)
+    sym = symmetric_part(M)
     nsd = is_positive_semidefinite_exact(-sym, "-(Lhat^T Lhat - 2 Lhat)_sym")
     Lf = g.normalized_laplacian(sparse=False)
     Mf = Lf.T @ Lf - 2 * Lf
@@ -174,11 +175,11 @@ def check_lemma2(g: Digraph) -> Outcome:
                 "reading": "x^T M x <= 0 for all x (the quadratic form Theorem 4's Lyapunov argument needs)"}
     if nsd:
         return Outcome(Status.PROVED, "Lhat^T Lhat - 2 Lhat is negative semidefinite (exact).", -top, evidence,
-                       digraph_case(g), "exact")
+                       digraph_case(g), DecidedBy.EXACT)
     return Outcome(Status.REFUTED,
                    f"x^T (Lhat^T Lhat - 2 Lhat) x > 0 for some x on this {g.n}-agent digraph: the symmetric part has "
                    f"eigenvalue {top:.4g} > 0 (exact check); its eigenvalues have real parts <= {spectral:.3g}.",
-                   -top, evidence, digraph_case(g), "exact")
+                   -top, evidence, digraph_case(g), DecidedBy.EXACT)
 
 
 LEMMA_2 = graph_claim(

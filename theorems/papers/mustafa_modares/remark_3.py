@@ -12,18 +12,25 @@ from typing import Any
 import numpy as np
 from scipy.sparse.csgraph import shortest_path
 
+from flint import fmpq_mat
+
 from sim import Case
-from theorems.claim import Claim, Hypothesis, Instance, Outcome
-from theorems.linear import closed_loop
+from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome
+from theorems.linear import standard
 from theorems.predicates import exact_left_null_vector, model_marginally_stable
 from verify import Status
+from verify.exact import kron, to_float
 from verify.kernel import schur_certificate
+from verify.systems import design_values
+from verify.verdict import DecidedBy
 
 from .fixtures import attacked_designs, example_1_case, oscillator_case
 from .hypotheses import COMPROMISED, PROTOCOL, SINGLE_ATTACK, s_nonzero
 
 #: Two steady deviations this close (relative) count as equal, for the strict reading of "more".
 REMARK3_RTOL = 1e-9
+#: The basis of every outcome: floating-point steady-state gains of the exact loop.
+STEADY_GAINS = Basis(DecidedBy.NUMERIC, words="numeric (steady-state gains of the exact loop)")
 
 
 def _steady(case: Case, i: int) -> float:
@@ -34,19 +41,16 @@ def _steady(case: Case, i: int) -> float:
     the attack does not drive the consensus direction (``S(k) = 0``) or ``A`` is Schur, the
     steady response is ``(z I - M')^-1 E``, defined for a marginally stable ``A`` too.
     """
-    M = closed_loop(case)
-    n = M.nrows()
-    Mf = np.array([[float(M[a, b]) for b in range(n)] for a in range(n)])
+    loop = standard(case)
+    M = loop.M
     if not _schur_agent(case):
-        r = np.array([float(x) for x in exact_left_null_vector(case.graph)])
-        Mf = Mf - np.kron(np.outer(np.ones(case.graph.n), r), case.model.A)
+        one_r = fmpq_mat([[1]] * case.graph.n) * fmpq_mat([exact_left_null_vector(case.graph)])
+        M = M - kron(one_r, design_values(case.design).A)
+    n, nn = M.nrows(), case.model.n
     atk = case.attacks[0]
     s = atk.signal
-    nn = case.model.n
-    sel = np.zeros(case.graph.n)
-    sel[list(atk.agents)] = 1.0
     vec = s.vector if s.vector is not None else np.ones(s.dim)
-    E = np.kron(sel, case.model.B @ (s.amplitude * vec))
+    Mf, E = to_float(M), to_float(loop.injection(atk.channel, atk.agents, s.amplitude * vec))[:, 0]
     z = 1.0 if s.kind == "const" else np.exp(1j * s.frequency)
     G = np.linalg.solve(z * np.eye(n) - Mf, E)
     return float(np.linalg.norm(G[i * nn : (i + 1) * nn]))
@@ -79,18 +83,17 @@ def check_remark3(spec: dict[str, Any]) -> Outcome:
     evidence = {"distance": {str(i + 1): float(dist[i]) for i in intact},
                 "steady_deviation": {str(i + 1): size[i] for i in intact},
                 "readings": {"weak (never less)": not more, "strict (always more)": not more and not equal}}
-    how = "numeric (steady-state gains of the exact loop)"
     if more:
         i, j = more[0]
         return Outcome(Status.REFUTED, f"agent {j} is farther from the attacked agent than agent {i} but deviates more "
                        f"({size[j - 1]:.4g} > {size[i - 1]:.4g}): false under both readings of 'the closer, the more'",
-                       -1.0, evidence, spec, how, kind="farther-deviates-more")
+                       -1.0, evidence, spec, STEADY_GAINS, kind="farther-deviates-more")
     if equal:
         i, j = equal[0]
         return Outcome(Status.REFUTED, f"agent {j} is farther from the attacked agent than agent {i} and deviates exactly "
                        f"as much ({size[j - 1]:.4g}): false under the strict reading of 'the more', true under the weak one",
-                       -0.5, evidence, spec, how, kind="equal-deviation")
-    return Outcome(Status.HOLDS, "deviation decreases strictly with distance here", 1.0, evidence, spec, how)
+                       -0.5, evidence, spec, STEADY_GAINS, kind="equal-deviation")
+    return Outcome(Status.HOLDS, "deviation decreases strictly with distance here", 1.0, evidence, spec, STEADY_GAINS)
 
 
 REMARK_3 = Claim(

@@ -12,18 +12,22 @@ follower graphs. Each figure's statement is decided from the exact linear struct
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from sim import AgentModel, Case, Digraph, augmented_graph, dare_gain
-from theorems.claim import Claim, Hypothesis, Instance, Outcome
-from theorems.linear import agent_output, attack_response, error_outputs, select_rows
+from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
+from theorems.linear import agent_output, attack_response, error_outputs
 from theorems.predicates import graph_of
 from verify import Status
 from verify.consensus import consensus_verdict
-from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED
+from verify.exact import submatrix
+from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, Behaviour
 from verify.region import admissible_c
+from verify.spectrum import nonzero_eigenvalues
+from verify.verdict import DecidedBy
 
 from .checks import eps_rows, resilient_behaviour
 from .fixtures import SIN_K, five_agent_graphs
@@ -32,19 +36,31 @@ from .fixtures import SIN_K, five_agent_graphs
 SIN_ACTUATOR = {"channel": "actuator", **SIN_K}
 
 
-def attack_behaviour(case: Case, C: Any, from_rest: bool = False) -> str:
+#: What a figure statement's status reads as in the evidence and the tally.
+_WORDS = {Status.PROVED: "holds", Status.REFUTED: "fails", Status.INCONCLUSIVE: "undecided"}
+#: The basis of a follower graph on which no c certifies every pinned mode.
+CERTIFIED_MODES = Basis(DecidedBy.BALL_ARITHMETIC, words="certified modes")
+
+
+def attack_behaviour(case: Case, C: Any, from_rest: bool = False) -> Behaviour:
     """The exact long-run behaviour of the output ``C`` under the standard protocol and the case's attacks."""
     return attack_response(case, C, from_rest).behaviour
+
+
+def _word(behaviours: Sequence[Behaviour], ok: bool) -> str:
+    """``"holds"``, ``"fails"`` or ``"undecided"``: a statement on exact behaviours (:func:`theorems.claim.behaviour_status`)."""
+    return _WORDS[behaviour_status(behaviours, ok)]
 
 
 # --- sim-leaderless ---------------------------------------------------------------------------
 
 
 def _c_for(graph: Digraph) -> float | None:
+    if not graph.has_spanning_tree:
+        return None
     model = AgentModel.named("oscillator")
     K = dare_gain(model).K
-    eig = np.linalg.eigvals(graph.normalized_laplacian(sparse=False))
-    eig = eig[np.abs(eig) > 1e-12]
+    eig = nonzero_eigenvalues(graph)
     intervals = admissible_c(model.A, model.B @ K, list(eig), samples=400)
     if not intervals:
         return None
@@ -65,37 +81,33 @@ def check_leaderless(graph: Digraph) -> Outcome:
     """Figs. s3a, s3b, s1, s2 on one consistent graph (see the module docstring)."""
     c = _c_for(graph)
     if c is None:
-        return Outcome(Status.INCONCLUSIVE, "no coupling gain makes A - c lambda_i BK Schur", 0.0, {}, None, "numeric")
+        return Outcome(Status.INCONCLUSIVE, "no coupling gain makes A - c lambda_i BK Schur", 0.0, {}, None, DecidedBy.NUMERIC)
     results: dict[str, str] = {}
     s3a = Case.from_dict(_leaderless_spec(graph, c, 2, False))
     states = [attack_behaviour(s3a, agent_output(s3a, i)) for i in range(5)]
-    results["s3a: the attack on agent 2 destabilizes the entire network"] = (
-        "holds" if all(b == UNBOUNDED for b in states) else "fails" if UNDECIDED not in states else "undecided")
+    results["s3a: the attack on agent 2 destabilizes the entire network"] = _word(states, all(b == UNBOUNDED for b in states))
     s3b = Case.from_dict(_leaderless_spec(graph, c, 2, True))
     err = resilient_behaviour(s3b, 0.3)
-    results["s3b: with the compensator the states achieve the desired consensus"] = (
-        "holds" if err == CONVERGES else "fails" if err != UNDECIDED else "undecided")
+    results["s3b: with the compensator the states achieve the desired consensus"] = _word([err], err == CONVERGES)
     s1 = Case.from_dict(_leaderless_spec(graph, c, 3, False))
     dev = [attack_behaviour(s1, agent_output(s1, i), from_rest=True) for i in (3, 4)]
-    eps = attack_behaviour(s1, select_rows(error_outputs(s1), eps_rows(s1, [0, 1, 3, 4])))
-    results["s1a: agents 4 and 5 do not converge to the desired consensus value"] = (
-        "holds" if all(b in (BOUNDED, UNBOUNDED) for b in dev) else "fails" if UNDECIDED not in dev else "undecided")
-    results["s1b: the local errors of the intact agents go to zero"] = (
-        "holds" if eps == CONVERGES else "fails" if eps != UNDECIDED else "undecided")
+    eps = attack_behaviour(s1, submatrix(error_outputs(s1), rows=eps_rows(s1, [0, 1, 3, 4])))
+    results["s1a: agents 4 and 5 do not converge to the desired consensus value"] = _word(
+        dev, all(b in (BOUNDED, UNBOUNDED) for b in dev))
+    results["s1b: the local errors of the intact agents go to zero"] = _word([eps], eps == CONVERGES)
     s2 = Case.from_dict(_leaderless_spec(graph, c, 3, True))
     err3 = resilient_behaviour(s2, 0.3)
-    results["s2: with the compensator the states achieve the desired consensus"] = (
-        "holds" if err3 == CONVERGES else "fails" if err3 != UNDECIDED else "undecided")
+    results["s2: with the compensator the states achieve the desired consensus"] = _word([err3], err3 == CONVERGES)
     failed = [k for k, v in results.items() if v == "fails"]
     evidence = {"c": c, "theta": 0.3, "statements": results}
     case = _leaderless_spec(graph, c, 2, False)
     if failed:
         return Outcome(Status.REFUTED, "fails on the graph " + str(graph.edges()) + ": " + "; ".join(failed), -len(failed),
-                       evidence, case, "exact linear structure")
+                       evidence, case, DecidedBy.LINEAR_STRUCTURE)
     if "undecided" in results.values():
-        return Outcome(Status.INCONCLUSIVE, "some statement undecided", 0.0, evidence, case, "exact linear structure")
+        return Outcome(Status.INCONCLUSIVE, "some statement undecided", 0.0, evidence, case, DecidedBy.LINEAR_STRUCTURE)
     return Outcome(Status.PROVED, "every statement of Figs. s1-s3 holds on this graph", 1.0, evidence, case,
-                   "exact linear structure")
+                   DecidedBy.LINEAR_STRUCTURE)
 
 
 def tally(outcomes: list[Outcome]) -> str:
@@ -150,7 +162,9 @@ def _auv_spec(graph: Digraph, c: float, attack: dict[str, Any] | None, agent: in
 def _auv_c(graph: Digraph) -> float | None:
     base = Case.from_dict(_auv_spec(graph, 1.0, None, 1, False))
     aug = augmented_graph(base.graph, base.leader)
-    eig = np.linalg.eigvals(aug.normalized_laplacian(sparse=False)[1:, 1:])
+    if not aug.has_spanning_tree:
+        return None
+    eig = nonzero_eigenvalues(aug)  # the pinned Laplacian's: the leader's zero removed exactly
     intervals = admissible_c(base.model.A, base.design.BK, list(eig), samples=400)
     for iv in intervals:
         high = iv.high if np.isfinite(iv.high) else 2 * iv.low + 1
@@ -166,38 +180,34 @@ def check_leader_follower(graph: Digraph) -> Outcome:
     c = _auv_c(graph)
     if c is None:
         return Outcome(Status.VACUOUS, "no c makes every pinned mode A - c lambda_i BK Schur for the AUV on this graph",
-                       0.0, {"graph": graph.edges()}, None, "certified modes")
+                       0.0, {"graph": graph.edges()}, None, CERTIFIED_MODES)
     results: dict[str, str] = {}
-
-    def word(ok: bool, undecided: bool) -> str:
-        return "undecided" if undecided else "holds" if ok else "fails"
-
     healthy = Case.from_dict(_auv_spec(graph, c, None, 1, False))
     track = [attack_behaviour(healthy, agent_output(healthy, i)) for i in range(5)]  # x_i - x_0 from every start
-    results["lf1: in healthy mode the agents follow the leader"] = word(all(b == CONVERGES for b in track), UNDECIDED in track)
+    results["lf1: in healthy mode the agents follow the leader"] = _word(track, all(b == CONVERGES for b in track))
     for tags, attack, agent in ((("lf2a", "lf2b", "lf4"), AUV_SIN, 3), (("lf6a", None, "lf6b"), AUV_CONST, 2)):
         case = Case.from_dict(_auv_spec(graph, c, attack, agent, False))
         attacked = {agent - 1}
         reach = sorted({int(i) for i in graph.reachable_from(agent - 1)} - attacked)
         dev = [attack_behaviour(case, agent_output(case, i), from_rest=True) for i in reach]
-        results[f"{tags[0]}: agents reachable from AUV {agent} deviate"] = word(all(b != CONVERGES for b in dev), UNDECIDED in dev)
+        results[f"{tags[0]}: agents reachable from AUV {agent} deviate"] = _word(dev, all(b != CONVERGES for b in dev))
         if tags[1] is not None:
             intact = [i for i in range(5) if i not in attacked]
-            eps = attack_behaviour(case, select_rows(error_outputs(case), eps_rows(case, intact)))
-            results[f"{tags[1]}: the intact agents' local errors go to zero"] = word(eps == CONVERGES, eps == UNDECIDED)
+            eps = attack_behaviour(case, submatrix(error_outputs(case), rows=eps_rows(case, intact)))
+            results[f"{tags[1]}: the intact agents' local errors go to zero"] = _word([eps], eps == CONVERGES)
         comp = Case.from_dict(_auv_spec(graph, c, attack, agent, True))
         err = resilient_behaviour(comp, 0.3)
-        results[f"{tags[2]}: with the compensator the agents achieve the desired behaviour"] = word(err == CONVERGES, err == UNDECIDED)
+        results[f"{tags[2]}: with the compensator the agents achieve the desired behaviour"] = _word([err], err == CONVERGES)
     failed = [k for k, v in results.items() if v == "fails"]
     evidence = {"c": c, "theta": 0.3, "listeners": [int(a) + 1 for a in graph.root_set], "statements": results}
     case = _auv_spec(graph, c, AUV_SIN, 3, False)
     if failed:
         return Outcome(Status.REFUTED, "fails on " + str(graph.edges()) + ": " + "; ".join(failed), -len(failed),
-                       evidence, case, "exact linear structure")
+                       evidence, case, DecidedBy.LINEAR_STRUCTURE)
     if "undecided" in results.values():
-        return Outcome(Status.INCONCLUSIVE, "some statement undecided", 0.0, evidence, case, "exact linear structure")
+        return Outcome(Status.INCONCLUSIVE, "some statement undecided", 0.0, evidence, case, DecidedBy.LINEAR_STRUCTURE)
     return Outcome(Status.PROVED, "every statement of Figs. lf1-lf6 holds on this graph", 1.0, evidence, case,
-                   "exact linear structure")
+                   DecidedBy.LINEAR_STRUCTURE)
 
 
 SIM_LEADER_FOLLOWER = Claim(

@@ -11,7 +11,6 @@ sides exact.
 
 from __future__ import annotations
 
-from dataclasses import replace
 from fractions import Fraction
 from typing import Any
 
@@ -21,17 +20,19 @@ from flint import fmpq, fmpq_mat
 from hypothesis import strategies as st
 
 from sim import Case
-from theorems.claim import Claim, Hypothesis, Instance, Outcome
-from theorems.linear import agent_output, closed_loop, decide, exact_identity, exact_kron
+from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
+from theorems.linear import agent_output, decide, standard
 from theorems.predicates import compromised_agents
 from theorems.symbolic import GraphShape, SymbolicResult, matrix_text, normalized_laplacian
-from verify import Status, to_fmpq_mat
-from verify.consensus import exact_design_matrices
+from verify import Status
+from verify.exact import column, eye, fraction, kron, to_float, to_fmpq, zeros
 from verify.kernel import eigenvalue_enclosures
-from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED, response
+from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, response
 from verify.spectrum import exact_normalized_laplacian
+from verify.systems import design_values
+from verify.verdict import DecidedBy
 
-from .checks import check_theorem1, exact_outcome, symbolic_outcome
+from .checks import check_theorem1, outcome_by_reading, symbolic_outcome
 from .fixtures import attacked_designs, design_specs, example_1_case, oscillator_case, paper_designs
 from .hypotheses import (
     ASSUMPTION_1,
@@ -41,14 +42,18 @@ from .hypotheses import (
     READINGS_NOTE,
     SINGLE_ATTACK,
     compromised_by_reading,
-    reading_kind,
     reading_kinds,
 )
+
+#: The bases of the step between (15a) and (15b): the sum exact, ``|lambda_min(A_c)|`` enclosed
+#: rigorously (a refutation compares exact squares with the enclosure's lower end).
+SUM_BOUND_REFUTED = Basis(DecidedBy.EXACT, DecidedBy.BALL_ARITHMETIC, "exact sum, rigorous eigenvalue enclosure")
+SUM_BOUND_HOLDS = Basis(DecidedBy.EXACT, DecidedBy.BALL_ARITHMETIC, "exact sum, eigenvalue enclosure")
 
 
 def _nonsingular(spec: dict[str, Any]) -> bool:
     """A_c nonsingular, exactly: (15b) and the step before it divide by ``|lambda_min(A_c)|``."""
-    return closed_loop(Case.from_dict(spec)).det() != 0
+    return standard(Case.from_dict(spec)).M.det() != 0
 
 
 # --- theorem-2.1 --------------------------------------------------------------------------------
@@ -82,19 +87,15 @@ def check_theorem22(spec: dict[str, Any]) -> Outcome:
             for i in sorted(set().union(*reach.values()))}
     found = {i: d.behaviour for i, d in made.items()}
     calm = {r: [i + 1 for i in reach[r] if found[i] == CONVERGES] for r in READINGS}
-    failed = [r for r in READINGS if calm[r]]
     evidence = {"deviation": {str(i + 1): b for i, b in found.items()},
                 "readings": {r: {"compromised": [a + 1 for a in readings[r]], "intact_reachable": [i + 1 for i in reach[r]],
                                  "not_deviating": calm[r]} for r in READINGS}}
-    if UNDECIDED in found.values():
-        return exact_outcome(True, True, "", "", evidence, spec)
-    if not failed:
-        return exact_outcome(True, False, "every intact agent reachable from a compromised one deviates from the "
-                             "attack-free run (both readings of 'compromised')", "", evidence, spec, tuple(made.values()))
-    r = failed[0]
-    return replace(exact_outcome(False, False, "", f"intact agents {calm[r]} are reachable from a compromised agent but "
-                                 f"do not deviate, with compromised read as in {r} ({reading_kind(failed)})", evidence,
-                                 spec, tuple(made.values())), kind=reading_kind(failed))
+    return outcome_by_reading({r: not calm[r] for r in READINGS}, tuple(found.values()),
+                              "every intact agent reachable from a compromised one deviates from the attack-free run "
+                              "(both readings of 'compromised')",
+                              {r: f"intact agents {calm[r]} are reachable from a compromised agent but do not deviate, "
+                                  f"with compromised read as in {r}" for r in READINGS},
+                              evidence, spec, tuple(made.values()))
 
 
 THEOREM_22 = Claim(
@@ -116,8 +117,7 @@ THEOREM_22 = Claim(
 
 
 def _a_invertible(spec: dict[str, Any]) -> bool:
-    A, _, _ = exact_design_matrices(Case.from_dict(spec).design)
-    return A.det() != 0
+    return design_values(Case.from_dict(spec).design).A.det() != 0
 
 
 def check_binomial(spec: dict[str, Any]) -> Outcome:
@@ -128,12 +128,12 @@ def check_binomial(spec: dict[str, Any]) -> Outcome:
     commute. Decided in exact rationals on the design's values (a DARE gain as its float).
     """
     case = Case.from_dict(spec)
-    A, BK, c = exact_design_matrices(case.design)
+    v = design_values(case.design)
+    A, BK = v.A, v.BK
     L = exact_normalized_laplacian(case.graph)
     N, n = case.graph.n, A.nrows()
-    eye = fmpq_mat([[1 if i == j else 0 for j in range(N * n)] for i in range(N * n)])
-    X = exact_kron(fmpq_mat([[1 if i == j else 0 for j in range(N)] for i in range(N)]), A)
-    Y = eye - fmpq(c.numerator, c.denominator) * exact_kron(L, A.inv() * BK)
+    X = kron(eye(N), A)
+    Y = eye(N * n) - to_fmpq(v.c) * kron(L, A.inv() * BK)
     Ac = X * Y
     commute = X * Y == Y * X
     agree = [Ac**p == X**p * Y**p for p in range(1, 4)]
@@ -143,10 +143,11 @@ def check_binomial(spec: dict[str, Any]) -> Outcome:
         return Outcome(Status.PROVED if commute else Status.HOLDS,
                        "the factorization of eq. (16) holds here" + (" (the factors commute, so for every power)"
                                                                      if commute else " for p <= 3"),
-                       1.0, evidence, spec, "exact")
+                       1.0, evidence, spec, DecidedBy.EXACT)
     p = 1 + agree.index(False)
     return Outcome(Status.REFUTED, f"A_c^{p} != (I kron A)^{p} (I - c Lhat kron A^-1 BK)^{p} exactly: the factors of eq. (16) "
-                   "do not commute (A BK != BK A), so the expansion (18) gives a wrong x(k)", -1.0, evidence, spec, "exact")
+                   "do not commute (A BK != BK A), so the expansion (18) gives a wrong x(k)", -1.0, evidence, spec,
+                   DecidedBy.EXACT)
 
 
 def _noncommutative_gap() -> bool:
@@ -291,17 +292,14 @@ STEP_BINOMIAL = Claim(
 def _injections(case: Case, k: int) -> list[fmpq_mat]:
     """``(I kron B) f(p)`` for ``p = 0..k``, exactly from the attack's values (floats as their values)."""
     atk = case.attacks[0]
-    N, n = case.graph.n, case.model.n
-    Bq = to_fmpq_mat(case.model.B_exact if case.model.B_exact is not None else case.model.B, "B")
+    loop = standard(case)
     values = atk.signal.values(k, rows=len(atk.agents))
     out = []
     for p in range(k + 1):
-        col = fmpq_mat(N * n, 1)
+        col = zeros(loop.M.nrows(), 1)
         for r, a in enumerate(atk.agents):
             u = values[p][r] if values[p].ndim == 2 else values[p]
-            Bu = Bq * to_fmpq_mat(np.asarray(u, dtype=float).reshape(-1, 1), "f")
-            for i in range(n):
-                col[a * n + i, 0] += Bu[i, 0]
+            col += loop.attack_input("actuator", [a]) * column(u, "f")
         out.append(col)
     return out
 
@@ -314,7 +312,7 @@ def check_sum_bound(spec: dict[str, Any]) -> Outcome:
     symmetric), so a refutation compares exact squares with that bound.
     """
     case = Case.from_dict(spec)
-    M = closed_loop(case)
+    M = standard(case).M
     k = case.run.steps
     f = _injections(case, k)
     total = fmpq_mat(M.nrows(), 1)
@@ -329,12 +327,10 @@ def check_sum_bound(spec: dict[str, Any]) -> Outcome:
                 "lambda_min_modulus": [lam_lo, lam_hi]}
     if lam_lo > 0:
         lam = Fraction(lam_lo)
-        refuted = Fraction(int(lhs2.p), int(lhs2.q)) * lam * lam > Fraction(int(rhs_num2.p), int(rhs_num2.q))
-        if refuted:
+        if fraction(lhs2) * lam * lam > fraction(rhs_num2):
             return Outcome(Status.REFUTED, f"at k = {k} the sum has norm {float(lhs2) ** 0.5:.4g} but the bound gives "
-                           f"{float(rhs_num2) ** 0.5 / lam_lo:.4g} or less", -1.0, evidence, spec,
-                           "exact sum, rigorous eigenvalue enclosure")
-    return Outcome(Status.HOLDS, "the inequality holds at this k", 1.0, evidence, spec, "exact sum, eigenvalue enclosure")
+                           f"{float(rhs_num2) ** 0.5 / lam_lo:.4g} or less", -1.0, evidence, spec, SUM_BOUND_REFUTED)
+    return Outcome(Status.HOLDS, "the inequality holds at this k", 1.0, evidence, spec, SUM_BOUND_HOLDS)
 
 
 def sum_bound_case(k: int, amplitude: float, agent: int = 1, c: float = 0.5) -> dict[str, Any]:
@@ -381,25 +377,25 @@ def _bounded_attack(spec: dict[str, Any]) -> bool:
 def check_theorem23(spec: dict[str, Any]) -> Outcome:
     """The bound (15b) from rest: ``||x(k)|| <= N_f ||B|| b_f / |lambda_min(A_c)|`` for every k."""
     case = Case.from_dict(spec)
-    M = closed_loop(case)
+    M = standard(case).M
     n = M.nrows()
-    Mf = np.array([[float(M[i, j]) for j in range(n)] for i in range(n)])
-    lam = float(np.min(np.abs(np.linalg.eigvals(Mf))))
+    lam = float(np.min(np.abs(np.linalg.eigvals(to_float(M)))))
     # b_f: the largest |f_i(k)| over the tables, measured on the signals' first 400 values (an estimate; any
     # finite value serves, since the refutation is an unbounded ||x(k)|| against a finite right side)
     b_f = max(float(np.max(np.linalg.norm(a.signal.values(400, rows=len(a.agents)), axis=-1))) for a in case.attacks)
     n_f = len(compromised_agents(spec))
     bound = n_f * float(np.linalg.norm(case.model.B, 2)) * b_f / lam if lam > 0 else float("inf")
-    run = decide(case, exact_identity(n), True, "x")
+    run = decide(case, eye(n), True, "x")
     evidence = {"bound_15b": bound, "N_f": n_f, "b_f_estimate": b_f, "x_behaviour_from_rest": run.behaviour,
                 "lambda_min_modulus": lam}
-    if run.behaviour == UNBOUNDED and np.isfinite(bound):
-        return Outcome(Status.REFUTED, f"||x(k)|| grows without bound (exact) while (15b) bounds it by {bound:.4g}",
-                       -1.0, evidence, spec, "exact linear structure", decisions=(run,))
-    if run.behaviour == UNDECIDED:
-        return Outcome(Status.INCONCLUSIVE, "undecided", 0.0, evidence, spec, "exact linear structure")
-    return Outcome(Status.HOLDS, "x stays bounded; (15b) not contradicted in the long run", 1.0, evidence, spec,
-                   "exact linear structure", decisions=(run,))
+    status = behaviour_status([run.behaviour], not (run.behaviour == UNBOUNDED and np.isfinite(bound)), Status.HOLDS)
+    if status is Status.REFUTED:
+        return Outcome(status, f"||x(k)|| grows without bound (exact) while (15b) bounds it by {bound:.4g}",
+                       -1.0, evidence, spec, DecidedBy.LINEAR_STRUCTURE, decisions=(run,))
+    if status is Status.INCONCLUSIVE:
+        return Outcome(status, "undecided", 0.0, evidence, spec, DecidedBy.LINEAR_STRUCTURE)
+    return Outcome(status, "x stays bounded; (15b) not contradicted in the long run", 1.0, evidence, spec,
+                   DecidedBy.LINEAR_STRUCTURE, decisions=(run,))
 
 
 THEOREM_23 = Claim(

@@ -11,10 +11,11 @@ from __future__ import annotations
 from typing import Any
 
 from sim import Case
-from theorems.claim import Claim, Hypothesis, Instance, Outcome
+from theorems.claim import Claim, Hypothesis, Instance, Outcome, behaviour_status
 from theorems.linear import Decision, agent_output, decide
 from verify import Status
-from verify.longrun import CONVERGES, UNBOUNDED, UNDECIDED
+from verify.longrun import CONVERGES, UNBOUNDED
+from verify.verdict import DecidedBy
 
 from .fixtures import ROTATION, SIN_K, attacked_designs, example_1_case, oscillator_case
 from .hypotheses import (
@@ -48,16 +49,17 @@ def check_theorem31(spec: dict[str, Any]) -> Outcome:
     decisions = tuple(_agent_behaviours(case))
     found = [d.behaviour for d in decisions]
     evidence = {"agent_behaviour": {str(i + 1): b for i, b in enumerate(found)}}
-    if all(b == UNBOUNDED for b in found):
-        return Outcome(Status.PROVED, "every agent's state grows without bound (exact linear structure).", 1.0,
-                       evidence, spec, "exact linear structure", decisions=decisions)
-    if UNDECIDED in found:
-        return Outcome(Status.INCONCLUSIVE, "some agent's long-run behaviour is undecided", 0.0, evidence, spec,
-                       "exact linear structure")
+    status = behaviour_status(found, all(b == UNBOUNDED for b in found))
+    if status is Status.PROVED:
+        return Outcome(status, "every agent's state grows without bound (exact linear structure).", 1.0,
+                       evidence, spec, DecidedBy.LINEAR_STRUCTURE, decisions=decisions)
+    if status is Status.INCONCLUSIVE:
+        return Outcome(status, "some agent's long-run behaviour is undecided", 0.0, evidence, spec,
+                       DecidedBy.LINEAR_STRUCTURE)
     calm = [i + 1 for i, b in enumerate(found) if b != UNBOUNDED]
     return Outcome(Status.REFUTED,
                    f"an IMP-based attack on a root node leaves agents {calm} bounded: it does not destabilize the "
-                   "complete network", -1.0, evidence, spec, "exact linear structure", decisions=decisions)
+                   "complete network", -1.0, evidence, spec, DecidedBy.LINEAR_STRUCTURE, decisions=decisions)
 
 
 THEOREM_31 = Claim(
@@ -93,25 +95,25 @@ def check_theorem32(spec: dict[str, Any]) -> Outcome:
              for r, hit in readings.items()}
     evidence = {"agent_behaviour": {str(i + 1): b for i, b in enumerate(bounded)},
                 "intact_reachable_from_compromised": {r: [i + 1 for i in reach[r]] for r in READINGS}}
-    if UNDECIDED in bounded:
-        return Outcome(Status.INCONCLUSIVE, "some agent's long-run behaviour is undecided", 0.0, evidence, spec,
-                       "exact linear structure")
     grown = [i + 1 for i, b in enumerate(bounded) if b == UNBOUNDED]
+    calm = {r: [i + 1 for i in reach[r] if deviation[i] == CONVERGES] for r in READINGS}
+    failed = [r for r in READINGS if calm[r]]
+    if behaviour_status(bounded, not grown and not failed) is Status.INCONCLUSIVE:
+        return Outcome(Status.INCONCLUSIVE, "some agent's long-run behaviour is undecided", 0.0, evidence, spec,
+                       DecidedBy.LINEAR_STRUCTURE)
     if grown:
         kinds = "/".join(sorted({a.signal.kind for a in case.attacks}))
         return Outcome(Status.REFUTED,
                        f"a {kinds} attack on agent(s) {[a + 1 for a in readings[DEF2]]} makes agents {grown} "
-                       "unbounded: it does cause instability", -1.0, evidence, spec, "exact linear structure",
+                       "unbounded: it does cause instability", -1.0, evidence, spec, DecidedBy.LINEAR_STRUCTURE,
                        kind="instability", decisions=decisions)
-    calm = {r: [i + 1 for i in reach[r] if deviation[i] == CONVERGES] for r in READINGS}
-    failed = [r for r in READINGS if calm[r]]
     if failed:
         return Outcome(Status.REFUTED, f"intact agents {calm[failed[0]]} are reachable from a compromised agent but do "
                        f"not deviate, with compromised read as in {failed[0]} ({reading_kind(failed)})",
-                       -0.5, evidence, spec, "exact linear structure", kind=reading_kind(failed, "no deviation, "),
+                       -0.5, evidence, spec, DecidedBy.LINEAR_STRUCTURE, kind=reading_kind(failed, "no deviation, "),
                        decisions=decisions)
     return Outcome(Status.PROVED, "every state stays bounded and every reachable agent deviates (exact).", 1.0,
-                   evidence, spec, "exact linear structure", decisions=decisions)
+                   evidence, spec, DecidedBy.LINEAR_STRUCTURE, decisions=decisions)
 
 
 THEOREM_32 = Claim(

@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from theorems.claim import Claim, Hypothesis, Instance, Outcome
-from verify.longrun import CONVERGES, UNDECIDED
+from verify.longrun import CONVERGES
 
 from .checks import distinct_decisions, eps_and_gamma, outcome_by_reading
 from .fixtures import attacked_designs, example_1_case
@@ -23,7 +23,7 @@ def check_theorem4(spec: dict[str, Any]) -> Outcome:
     eps_b, gamma_b = {r: d.behaviour for r, d in e.items()}, g.behaviour
     evidence = {"eps_intact": eps_b, "edge_differences": gamma_b}
     return outcome_by_reading({r: eps_b[r] == CONVERGES and gamma_b != CONVERGES for r in READINGS},
-                              UNDECIDED in (*eps_b.values(), gamma_b),
+                              (*eps_b.values(), gamma_b),
                               "the intact agents' local errors tend to 0 while the agents do not reach consensus",
                               {r: f"under this constant attack the intact agents' local errors are {eps_b[r]}"
                                   + (", not tending to 0" if eps_b[r] != CONVERGES else "")

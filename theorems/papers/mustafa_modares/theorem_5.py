@@ -1,7 +1,7 @@
 """Sec. IV: Lemma 3 (the predictor), the gain design (d7)-(d8), Theorem 5 and the steps of its proof.
 
 Theorem 5 (the resilient protocol (d9)-(d11a) under sensor and actuator attacks): the
-error loop ``z = (x - xhat, d)`` of :mod:`verify.loop`, built exactly, with the attack
+error loop ``z = (x - xhat, d)`` of :func:`verify.systems.resilient_loop`, built exactly, with the attack
 generators in the state, decides boundedness for any number of ``[[attack]]`` tables
 (:func:`theorems.linear.resilient_response`: the superposition of
 :func:`theorems.linear.attack_response`, by :func:`verify.longrun.superposed_response`).
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable, Sequence
+from dataclasses import replace
 from fractions import Fraction
 from typing import Any
 
@@ -30,10 +31,10 @@ from flint import fmpq_mat
 from hypothesis import assume
 from hypothesis import strategies as st
 
-from sim import Case, Digraph
+from sim import Case, Digraph, augmented_graph
 from theorems import strategies
-from theorems.claim import Claim, Hypothesis, Instance, Outcome
-from theorems.linear import ResilientDecision, exact_identity, float_matrix, resilient_inputs, resilient_response
+from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
+from theorems.linear import ResilientDecision, resilient_inputs, resilient_response
 from theorems.predicates import every_listed_agent_compromised
 from theorems.symbolic import (
     LAMBDA,
@@ -54,10 +55,13 @@ from theorems.symbolic import (
 )
 from verify import Status
 from verify.dare import solve_riccati
+from verify.exact import eye, fraction, submatrix, to_float
 from verify.longrun import UNBOUNDED, UNDECIDED
 from verify.region import admissible_c
-from verify.spectrum import exact_rows
-from verify.theorem5 import lyapunov_d16, theorem5_readings
+from verify.spectrum import exact_rows, nonzero_eigenvalues
+from verify.systems import loop_laplacian
+from verify.theorem5 import Theorem5Reading, lyapunov_d16, theorem5_readings
+from verify.verdict import DecidedBy
 
 from .checks import check_theorem1, graph_claim, resilient_behaviour
 from .fixtures import compensated_oscillator_case, design_specs, digraph_case, paper_designs
@@ -75,6 +79,11 @@ LEMMA_3 = Claim(
 
 
 # --- step-eq-d8 -------------------------------------------------------------------------------
+
+#: The refutation of (d8) as printed: the standard DARE's residual within tolerance (numeric),
+#: then the printed form needs ``-Q1 = Q1`` (exact algebra).
+D8_ALGEBRA = Basis(DecidedBy.EXACT, DecidedBy.NUMERIC,
+                   "exact algebra (the standard DARE holds; then the printed one needs Q1 = 0)")
 
 
 def check_d8(spec: dict[str, Any]) -> Outcome:
@@ -94,8 +103,8 @@ def check_d8(spec: dict[str, Any]) -> Outcome:
         return Outcome(Status.REFUTED,
                        "The P1 of (d7) solves A^T P A - P - A^T P B Rbar^-1 B^T P A = -Q1, not = Q1 as (d8) prints: "
                        f"the printed form is off by 2 Q1 (residual {gap:.4g}); the sign of Q1 in (d8) is a typo.",
-                       -gap, evidence, spec, "exact algebra (the standard DARE holds; then the printed one needs Q1 = 0)")
-    return Outcome(Status.INCONCLUSIVE, "the DARE solution could not be confirmed", 0.0, evidence, spec, "numeric")
+                       -gap, evidence, spec, D8_ALGEBRA)
+    return Outcome(Status.INCONCLUSIVE, "the DARE solution could not be confirmed", 0.0, evidence, spec, DecidedBy.NUMERIC)
 
 
 @st.composite
@@ -137,6 +146,11 @@ _SAME_POINT = 1e-12
 NOT_REACHED = ("agents with several inputs (m > 1) and agents whose A is not marginally stable: the search draws "
                "n <= 2, m = 1 and marginally stable A")
 
+#: The bases of Theorem 5's outcomes past boundedness: x - xhat bounded (exact linear structure),
+#: and its steady size over theta (numeric scan).
+BOUNDED_AND_SMALL = Basis(DecidedBy.LINEAR_STRUCTURE, DecidedBy.NUMERIC, "exact linear structure + numeric theta scan")
+BOUNDED_NOT_SMALL = Basis(DecidedBy.LINEAR_STRUCTURE, DecidedBy.NUMERIC, "exact boundedness + numeric theta scan")
+
 STEADY_SIZE_METHOD = (
     "steady size of x - xhat under all tables at once: at each frequency point z, the 2-norm of the loop's gain "
     "(zI - M)^-1 restricted to x - xhat applied to the inputs at z (const tables and same-frequency sin tables as "
@@ -155,7 +169,7 @@ def steady_size(case: Case, theta: float) -> float:
     lifted = resilient_inputs(case, theta)
     if lifted.detail:
         return float("inf")
-    Mf = float_matrix(lifted.M)
+    Mf = to_float(lifted.M)
     Nn = lifted.states
     phasors: dict[tuple[float, float], tuple[complex, np.ndarray]] = {}
 
@@ -169,14 +183,14 @@ def steady_size(case: Case, theta: float) -> float:
     gains: list[tuple[complex, np.ndarray]] = []
     for atk, on, _ in lifted.exosystems:
         s = atk.signal
-        E = float_matrix(on.E).astype(complex)
+        E = to_float(on.E).astype(complex)
         if s.kind == "imp":
-            for z in np.linalg.eigvals(float_matrix(on.W)):
+            for z in np.linalg.eigvals(to_float(on.W)):
                 gains.append((complex(z), E))
         else:  # const (w = 1), or a constant sin table: its value is sin(phase) times the column
             add_phasor(1.0 + 0j, E[:, :1] * (np.sin(s.phase) if s.kind == "sin" else 1.0))
     for _, sn in lifted.sinusoids:
-        w, phi, col = sn.frequency, sn.phase, float_matrix(sn.column).reshape(-1, 1).astype(complex)
+        w, phi, col = sn.frequency, sn.phase, to_float(sn.column).reshape(-1, 1).astype(complex)
         if w < 0:  # sin(-w k + phi) = -sin(w k - phi)
             w, phi, col = -w, -phi, -col
         add_phasor(complex(np.exp(1j * w)), np.exp(1j * phi) * col)
@@ -196,11 +210,28 @@ def steady_size(case: Case, theta: float) -> float:
     try:
         total = sum(gain(z, np.hstack(cols)) for z, cols in groups)
         if lifted.noise is not None:
-            Nf = float_matrix(lifted.noise).astype(complex)
+            Nf = to_float(lifted.noise).astype(complex)
             total += max(gain(z, Nf) for z in _CIRCLE)
     except np.linalg.LinAlgError:
         return float("inf")
     return float(total)
+
+
+def loop_readings(case: Case) -> list[Theorem5Reading]:
+    """Theorem 5's readings (:func:`verify.theorem5.theorem5_readings`) on the Laplacian of the case's loop.
+
+    As the certify check evaluates them: on the graph, or with a leader on its augmented
+    graph (the pinned Laplacian, which the resilient loop uses), with the nonzero
+    eigenvalues of :func:`verify.spectrum.nonzero_eigenvalues` (the zero removed exactly)
+    and the admissible ``c`` of Lemma 3. Empty when that graph has no spanning tree (no
+    mode to read the ranges from).
+    """
+    graph = augmented_graph(case.graph, case.leader) if case.leader is not None else case.graph
+    if not graph.has_spanning_tree:
+        return []
+    eig = nonzero_eigenvalues(graph)
+    adm = admissible_c(case.model.A, case.design.BK, list(eig))
+    return theorem5_readings(replace(case.design, graph=graph), eig, adm)
 
 
 def _theta_bound(case: Case) -> float:
@@ -209,11 +240,7 @@ def _theta_bound(case: Case) -> float:
     Floating point on purpose (``theta_bound``, ``c_ok``): it only chooses the grid of the
     numeric theta scan; the hypotheses themselves are decided exactly (:func:`ranges_hold`).
     """
-    lhat = case.graph.normalized_laplacian(sparse=False)
-    eig = np.linalg.eigvals(lhat)
-    eig = eig[np.abs(eig) > 1e-12]
-    adm = admissible_c(case.model.A, case.design.BK, list(eig))
-    return max((r.theta_bound for r in theorem5_readings(case.design, eig, adm) if r.c_ok), default=0.0)
+    return max((r.theta_bound for r in loop_readings(case) if r.c_ok), default=0.0)
 
 
 def check_theorem5(spec: dict[str, Any]) -> Outcome:
@@ -230,16 +257,17 @@ def check_theorem5(spec: dict[str, Any]) -> Outcome:
     theta = case.design.compensator.theta
     run = resilient_response(case)
     bounded = run.behaviour
-    decisions = (ResilientDecision("x - xhat", exact_identity(case.graph.n * case.model.n), True, bounded),)
+    decisions = (ResilientDecision("x - xhat", eye(case.graph.n * case.model.n), True, bounded),)
     evidence: dict[str, Any] = {"x_minus_xhat": bounded, "theta": theta, "tables": len(case.attacks),
                                 "long_run": run.detail}
-    if bounded == UNDECIDED:
-        return Outcome(Status.INCONCLUSIVE, "the long-run behaviour is undecided", 0.0, evidence, spec,
-                       "exact linear structure", decisions=decisions)
-    if bounded == UNBOUNDED:
-        return Outcome(Status.REFUTED,
+    status = behaviour_status([bounded], bounded != UNBOUNDED)
+    if status is Status.INCONCLUSIVE:
+        return Outcome(status, "the long-run behaviour is undecided", 0.0, evidence, spec,
+                       DecidedBy.LINEAR_STRUCTURE, decisions=decisions)
+    if status is Status.REFUTED:
+        return Outcome(status,
                        f"with the compensator (theta = {theta:g}), {_describe(case)} drives x - xhat without bound",
-                       -2.0, evidence, spec, "exact linear structure", kind="unbounded", decisions=decisions)
+                       -2.0, evidence, spec, DecidedBy.LINEAR_STRUCTURE, kind="unbounded", decisions=decisions)
     limit = _theta_bound(case)
     grid = [t for t in THETA_GRID if t < limit] or [theta]
     stable = [t for t in grid if t == theta or resilient_behaviour(case, t) not in (UNBOUNDED, UNDECIDED)]
@@ -252,13 +280,13 @@ def check_theorem5(spec: dict[str, Any]) -> Outcome:
     small = min(sizes) <= 1e-3 * max(max(sizes), 1e-300) or max(sizes) < 1e-12
     if small:
         return Outcome(Status.HOLDS, "x - xhat stays bounded (exact) and its steady size shrinks with theta (numeric).",
-                       1.0, evidence, spec, "exact linear structure + numeric theta scan", decisions=decisions)
+                       1.0, evidence, spec, BOUNDED_AND_SMALL, decisions=decisions)
     best = min(scan, key=lambda t: scan[t])
     return Outcome(Status.REFUTED,
                    f"x - xhat stays bounded here (theta = {theta:g}), but its steady size cannot be made small through "
                    f"theta: it is {scan[best]:.3g} at best (theta = {best:g}), over the allowed thetas {list(scan)} at "
                    "which the loop keeps it bounded (numeric gain of the exact loop)",
-                   -min(sizes), evidence, spec, "exact boundedness + numeric theta scan", kind="not-small",
+                   -min(sizes), evidence, spec, BOUNDED_NOT_SMALL, kind="not-small",
                    decisions=decisions)
 
 
@@ -269,12 +297,7 @@ def ranges_hold(spec: dict[str, Any]) -> bool:
     undecided comparison means the hypothesis does not hold, so a counterexample always
     meets the hypotheses exactly.
     """
-    case = Case.from_dict(spec)
-    lhat = case.graph.normalized_laplacian(sparse=False)
-    eig = np.linalg.eigvals(lhat)
-    eig = eig[np.abs(eig) > 1e-12]
-    adm = admissible_c(case.model.A, case.design.BK, list(eig))
-    return any(r.c_decided is True and r.theta_decided is True for r in theorem5_readings(case.design, eig, adm))
+    return any(r.c_decided is True and r.theta_decided is True for r in loop_readings(Case.from_dict(spec)))
 
 
 @st.composite
@@ -283,9 +306,7 @@ def in_range_designs(draw: st.DrawFn) -> dict[str, Any]:
     with one to three [[attack]] tables (every signal kind, both channels, their own starts)."""
     graph = draw(strategies.digraphs(min_agents=2, max_agents=4))
     model = draw(strategies.agent_models(n=(1, 2), m=(1, 1), kind="marginal"))
-    lhat = graph.normalized_laplacian(sparse=False)
-    eig = np.linalg.eigvals(lhat)
-    eig = eig[np.abs(eig) > 1e-12]
+    eig = nonzero_eigenvalues(graph)
     lam_m = float(np.min(eig.real))
     spec = {"agents": {"A": model.A.tolist(), "B": model.B.tolist()},
             "graph": {"edges": graph.edges(), "agents": graph.n},
@@ -350,8 +371,8 @@ def check_q2(g: Digraph) -> Outcome:
         return Outcome(Status.REFUTED,
                        "Lhat 1 = 0 exactly, so Q2 = c R2 Lhat has Q2 1 = 0 for every R2: Q2 is singular and cannot be "
                        "positive definite, as the proof of Theorem 5 requires.",
-                       -1.0, {"row_sums_of_Lhat": [str(s) for s in sums]}, digraph_case(g), "exact")
-    return Outcome(Status.INCONCLUSIVE, "Lhat 1 != 0?", 0.0, {}, None, "exact")
+                       -1.0, {"row_sums_of_Lhat": [str(s) for s in sums]}, digraph_case(g), DecidedBy.EXACT)
+    return Outcome(Status.INCONCLUSIVE, "Lhat 1 != 0?", 0.0, {}, None, DecidedBy.EXACT)
 
 
 def _no_r2_reason(Q: fmpq_mat) -> str | None:
@@ -375,9 +396,8 @@ def _no_r2_reason(Q: fmpq_mat) -> str | None:
     squarefree = sp.Poly([sympy_rational(c) for c in reversed((p / g).coeffs())], LAMBDA)
     if squarefree.count_roots() < squarefree.degree():
         return "complex"
-    identity = fmpq_mat(n, n, [int(i == j) for i in range(n) for j in range(n)])
     for root, k in g.roots():  # a root of multiplicity k + 1 in p has multiplicity k in gcd(p, p')
-        if n - (Q - root * identity).rank() < k + 1:
+        if n - (Q - root * eye(n)).rank() < k + 1:
             return "defective"
     return None
 
@@ -447,8 +467,8 @@ def _matched_points(shape: GraphShape, values: Sequence[Any]) -> Iterable[list[A
         if m == 1 or int((labels == labels[node]).sum()) > 1:
             continue
         keep = [k for k in range(m) if k != node - 1]
-        rest = fmpq_mat([[Q[a, b] for b in keep] for a in keep])
-        mus = [Fraction(int(mu.p), int(mu.q)) for mu, _ in rest.charpoly().roots()]
+        rest = submatrix(Q, keep, keep)
+        mus = [fraction(mu) for mu, _ in rest.charpoly().roots()]
         into = {e for e, (_, i) in enumerate(shape.edges) if i == node}
         total = sum(Fraction(values[e]) for e in into)
         for mu in (x for x in mus if 0 < x < 1):
@@ -589,18 +609,17 @@ STEP_Q2_POSITIVE = graph_claim(
 def check_d16(spec: dict[str, Any]) -> Outcome:
     """(d16) positive definite? ``V(1 kron v, d = 0) = c (1^T R2 Lhat 1)(v^T P1 v) = 0`` for every R2."""
     case = Case.from_dict(spec)
-    lhat = case.graph.normalized_laplacian(sparse=False)
-    flags = lyapunov_d16(case.design, lhat)
+    flags = lyapunov_d16(case.design, loop_laplacian(case))
     evidence = {"R2": "identity (for the flags)", **flags.__dict__,
                 "structural": "Lhat 1 = 0, so V vanishes at x - xhat = 1 kron v, d = 0 for every R2 > 0"}
     if not flags.v_positive_definite:
         return Outcome(Status.REFUTED,
                        "V of (d16) is not positive definite: Lhat 1 = 0 makes it vanish on x - xhat = 1 kron v, "
                        f"d = 0 (for every R2); with R2 = I it is {'non-increasing' if flags.v_nonincreasing else 'not non-increasing'} "
-                       "along the loop", -1.0, evidence, spec, "exact")
+                       "along the loop", -1.0, evidence, spec, DecidedBy.EXACT)
     return Outcome(Status.HOLDS if flags.v_nonincreasing else Status.REFUTED,
                    "V positive definite" + ("" if flags.v_nonincreasing else " but not decreasing along the loop"),
-                   0.0, evidence, spec, "exact")
+                   0.0, evidence, spec, DecidedBy.EXACT)
 
 
 STEP_D16 = Claim(

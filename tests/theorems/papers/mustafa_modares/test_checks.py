@@ -19,7 +19,8 @@ from theorems.papers.mustafa_modares.checks import (
 from theorems.papers.mustafa_modares.fixtures import example_1_case, paper_designs
 from theorems.symbolic import SymbolicResult
 from verify import Status
-from verify.longrun import CONVERGES
+from verify.longrun import BOUNDED, CONVERGES, UNDECIDED
+from verify.verdict import DecidedBy
 
 
 @pytest.mark.parametrize("claim_id", ["theorem-1", "theorem-2.1", "lemma-3"])
@@ -28,9 +29,10 @@ def test_theorem_1_check_serves_every_claim_that_concludes_consensus(claim_id: s
 
 
 def test_exact_outcomes_and_readings() -> None:
-    assert exact_outcome(True, True, "g", "b", {}, {}).status is Status.INCONCLUSIVE  # undecided wins
-    assert exact_outcome(True, False, "g", "b", {}, {}).status is Status.PROVED
-    refuted = outcome_by_reading({"Def. 2": False, "eq. (10)": True}, False, "g", {"Def. 2": "bad", "eq. (10)": ""},
+    assert exact_outcome(True, (CONVERGES, UNDECIDED), "g", "b", {}, {}).status is Status.INCONCLUSIVE  # undecided wins
+    proved = exact_outcome(True, (CONVERGES, BOUNDED), "g", "b", {}, {})
+    assert proved.status is Status.PROVED and proved.summary == "g" and proved.decided_by is DecidedBy.LINEAR_STRUCTURE
+    refuted = outcome_by_reading({"Def. 2": False, "eq. (10)": True}, (BOUNDED,), "g", {"Def. 2": "bad", "eq. (10)": ""},
                                  {}, {}, ())
     assert refuted.status is Status.REFUTED and refuted.kind == "Def. 2 reading only"
     assert refuted.summary == "bad (Def. 2 reading only)"
@@ -47,7 +49,8 @@ def test_eps_and_gamma_without_attack_converge() -> None:
 def test_a_symbolic_counterexample_becomes_a_case() -> None:
     result = SymbolicResult("s", False, "f", 1, {"graph": {"edges": [[1, 2, Fraction(1, 2)]], "agents": 2}}, "d")
     out = symbolic_outcome(result)
-    assert out.status is Status.REFUTED and out.decided_by == "symbolic (sympy, exact)"
+    assert out.status is Status.REFUTED and out.decided_by is DecidedBy.SYMBOLIC
+    assert str(out.decided_by) == "symbolic (sympy, exact)"
     assert out.case["graph"] == {"edges": [[1, 2, 0.5]], "agents": 2}
     Case.from_dict(out.case)  # a case simulate and certify accept
     assert symbolic_outcome(SymbolicResult("s", None, "f", 1, None, "d")).status is Status.INCONCLUSIVE

@@ -8,7 +8,7 @@ from paper_helpers import assert_decisions_agree_with_simulator
 from sim import Case, simulate
 from theorems.papers.mustafa_modares.corollary_1 import COROLLARY_1, check_corollary1
 from theorems.papers.mustafa_modares.fixtures import ROTATION, oscillator_case
-from verify import Status
+from verify.verdict import RIGOROUS
 from verify.longrun import CONVERGES
 
 
@@ -18,7 +18,7 @@ def test_the_outcome_on_the_rotation_attack_matches_a_simulation() -> None:
     spec = oscillator_case(3, ROTATION)
     assert COROLLARY_1.failed_hypotheses(spec) == []
     out = check_corollary1(spec)
-    assert out.status in (Status.PROVED, Status.REFUTED)
+    assert out.status in RIGOROUS
     traj = simulate(Case.from_dict({**spec, "run": {"steps": 500, "seed": 1}}))
     intact = [0, 1, 3, 4]
     late = np.abs(traj.eps[-50:, intact]).max()
