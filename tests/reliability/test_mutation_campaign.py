@@ -1,12 +1,14 @@
 """The hostile-input campaign of issue 9: mutated case files through ``simulate`` and ``certify``.
 
-Every file is run in a child process forked from this one (the imports are paid once), with
+Every file is run in a child process forked from a clean server process (``multiprocessing``'s
+forkserver, with the CLI preloaded: the imports are paid once, and no solver or BLAS thread
+of this process, which may have run checks already, is inherited half-held), with
 a time limit (:data:`TIME_LIMIT_S`) and its peak memory measured, and each outcome is classified:
 
 - ``error``: exit 2 and exactly one ``dmas-verify: error:`` line, nothing written;
 - ``accepted``: exit 0 (or 1, certify's "a check refuted"), nothing written;
 - ``traceback``, ``internal`` (exit 3), ``hang`` (past the time limit), ``memory`` (a peak
-  above :data:`sim.case.MEMORY_BUDGET_BYTES` over the parent's), ``wrote`` (a file appeared),
+  above :data:`sim.case.MEMORY_BUDGET_BYTES` over what the child started with), ``wrote`` (a file appeared),
   ``other`` (any other status or stderr): each a failure.
 
 A mutation whose result is invalid by construction (an unknown key, a bad encoding, NaN, an
@@ -24,6 +26,8 @@ from __future__ import annotations
 
 import copy
 import json
+import multiprocessing
+import multiprocessing.connection
 import os
 import random
 import resource
@@ -35,6 +39,7 @@ from collections import Counter
 from dataclasses import dataclass
 from decimal import Decimal
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -251,9 +256,17 @@ def _prepare(m: Mutation, folder: Path) -> Path:
     return path
 
 
+_CONTEXT = multiprocessing.get_context("forkserver")
+_CONTEXT.set_forkserver_preload(["reports.cli"])
+
+
 def _child(argv: list[str], folder: Path) -> None:
-    """Run the CLI in this (forked) process and exit with its status; never returns."""
+    """Run the CLI in this (forked) process and exit with its status; never returns.
+
+    Writes its peak memory at the start and the end (``.rss``) beside its output.
+    """
     code = 97
+    start = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     try:
         signal.signal(signal.SIGALRM, signal.SIG_DFL)
         signal.alarm(TIME_LIMIT_S)
@@ -274,39 +287,46 @@ def _child(argv: list[str], folder: Path) -> None:
             code = 99
         sys.stdout.flush()
         sys.stderr.flush()
+        end = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        (folder.parent / f"{folder.name}.rss").write_text(f"{start} {end}")
     finally:
         os._exit(code)
 
 
 def run_campaign(muts: list[Mutation], root: Path, workers: int = 2) -> list[Outcome]:
     """Run every mutation through both commands, ``workers`` children at a time."""
-    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     jobs = [(m, c) for m in muts for c in COMMANDS]
-    running: dict[int, tuple[Mutation, str, Path, set[str]]] = {}
+    running: list[tuple[Any, Mutation, str, Path, set[str]]] = []
     outcomes: list[Outcome] = []
-    sys.stdout.flush()
-    sys.stderr.flush()
-    for i, (m, command) in enumerate(jobs):
+    for m, command in jobs:
         while len(running) >= workers:
-            outcomes.append(_reap(running, base))
+            outcomes.append(_reap(running))
         folder = root / f"{m.name}-{command}"
         path = _prepare(m, folder)
         before = {p.name for p in folder.iterdir()} if folder.is_dir() else set()
-        pid = os.fork()
-        if pid == 0:
-            _child([command, str(path)], folder)
-        running[pid] = (m, command, folder, before)
+        child = _CONTEXT.Process(target=_child, args=([command, str(path)], folder))
+        child.start()
+        running.append((child, m, command, folder, before))
     while running:
-        outcomes.append(_reap(running, base))
+        outcomes.append(_reap(running))
     return outcomes
 
 
-def _reap(running: dict[int, tuple[Mutation, str, Path, set[str]]], base: int) -> Outcome:
-    pid, status, usage = os.wait4(-1, 0)
-    m, command, folder, before = running.pop(pid)
-    peak = max(0, usage.ru_maxrss * 1024 - base)
+def _reap(running: list[tuple[Any, Mutation, str, Path, set[str]]]) -> Outcome:
+    """Wait for the first child of ``running`` to end, remove it, and classify what it did."""
+    while True:
+        done = next((job for job in running if not job[0].is_alive()), None)
+        if done is not None:
+            break
+        multiprocessing.connection.wait([job[0].sentinel for job in running], timeout=1.0)
+    running.remove(done)
+    child, m, command, folder, before = done
+    child.join()
+    rss = folder.parent / f"{folder.name}.rss"
+    start, end = (int(v) for v in rss.read_text().split()) if rss.exists() else (0, 0)
+    peak = max(0, end - start) * 1024
     err = (folder.parent / f"{folder.name}.stderr").read_text(errors="replace")
-    code = os.waitstatus_to_exitcode(status)
+    code = child.exitcode
     after = {p.name for p in folder.iterdir()}
     lines = err.strip().splitlines()
     if code == -signal.SIGALRM:
@@ -346,7 +366,7 @@ def _report(outcomes: list[Outcome]) -> str:
     files = len({o.mutation.name for o in outcomes})
     peak = max(o.peak_bytes for o in outcomes)
     lines = [f"{files} files, {len(outcomes)} runs: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())),
-             f"silent acceptances: {len(silent)}; largest peak above the parent: {peak / 2**20:.0f} MiB",
+             f"silent acceptances: {len(silent)}; largest peak above a child's start: {peak / 2**20:.0f} MiB",
              "accepted maybe-valid mutations:"] + [f"  {k}: {v}" for k, v in sorted(maybe.items())]
     for o in [o for o in outcomes if o.status in FAILURES] + silent:
         lines.append(f"  {o.status}: {o.command} {o.mutation.name} ({o.mutation.kind}): exit {o.exit_code}: {o.stderr[-200:]}")
