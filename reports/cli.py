@@ -190,6 +190,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     if args.examples < 0:
         raise UsageError(f"--examples: expected an integer >= 0; found {args.examples}")
+    if args.save and paper.corpus is None:
+        raise UsageError(f"--save: expected a paper with a corpus folder; paper {paper.id!r} keeps none (Paper.corpus)")
     if args.case is not None:
         if args.save:
             raise UsageError("--save: stores what a search finds; it does not go with --case")
@@ -217,8 +219,6 @@ def _save_counterexamples(verdicts: list[Any], paper: Any) -> list[Path]:
     in the paper's corpus folder."""
     from theorems import corpus
 
-    if paper.corpus is None:
-        raise UsageError(f"--save: expected a paper with a corpus folder; paper {paper.id!r} keeps none (Paper.corpus)")
     saved = []
     for v in verdicts:
         found = v.evidence.get("counterexamples", [])

@@ -23,7 +23,7 @@ import numpy as np
 from .attack import SIGNAL_KEYS, Attack, Signal
 from .design import Design
 from .errors import CaseError
-from .graph import Digraph
+from .graph import Digraph, _exact_entries
 from .model import NAMED_MODELS, AgentModel
 from .values import (
     MAX_DIGITS,
@@ -261,7 +261,7 @@ def augmented_graph(graph: Digraph, leader: Leader) -> Digraph:
         adj[i + 1, 0] = w
         if leader.exact_weights is not None:
             exact[(i + 1, 0)] = leader.exact_weights[k]
-    return Digraph(sp.csr_matrix(adj), exact_weights={k: q for k, q in exact.items() if Fraction(float(q)) != q} or None)
+    return Digraph(sp.csr_matrix(adj), exact_weights=_exact_entries(exact.items()))
 
 
 def _run(spec: dict[str, Any], n_agents: int, n: int, seed: int) -> RunSettings:

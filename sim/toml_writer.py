@@ -25,9 +25,7 @@ def _value(v: Any) -> str:
         if not v.is_finite():
             raise ValueError(f"cannot write the non-finite number {v} as a case value")
         if v and abs(v.adjusted()) > 15:  # an exponent keeps 1E+300 short (and within the digit limit)
-            digits = v.as_tuple().digits
-            mantissa = str(digits[0]) + ("." + "".join(map(str, digits[1:])) if len(digits) > 1 else "")
-            return f"{'-' if v.is_signed() else ''}{mantissa}e{v.adjusted()}"
+            return format(v, "e")  # every digit as written, e.g. 1.50e+20
         text = format(v, "f")  # the exact decimal
         return text if "." in text else text + ".0"
     if isinstance(v, np.floating):
