@@ -14,7 +14,7 @@ claims over other data (a digraph alone) name their own. The check returns an
 from __future__ import annotations
 
 import enum
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, Generic, TypeVar
 
@@ -214,6 +214,12 @@ class Claim(Generic[T]):
     not_reached : str
         The part of the class the paper states that the search cannot draw, said in the
         evidence and the report (empty when the whole class is reached).
+    identity : callable or None
+        ``(T) -> hashable``: an exact key of a typed instance, equal for two instances only
+        when the hypotheses and the check cannot tell them apart (every value they read,
+        exactly). When a refuted instance's printed case types to an instance with the same
+        key, :func:`theorems.campaign.confirm` takes the first check as the check of the
+        printed case instead of running it again. None (the default): always run again.
     """
 
     id: str
@@ -230,6 +236,7 @@ class Claim(Generic[T]):
     to_case: Callable[[T], dict[str, Any] | None] = CaseInstance.to_case  # type: ignore[assignment]
     failure_kinds: tuple[str, ...] = ("refuted",)
     not_reached: str = ""
+    identity: Callable[[T], Hashable] | None = None
 
     def failed_hypotheses(self, data: T) -> list[str]:
         """The first hypothesis ``data`` does not satisfy, as a one-element list (empty if all hold).

@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 from theorems import Claim, Hypothesis, Instance, Outcome, Paper, check_case, run_claim
 from theorems import corpus
 
+from inline_pool import InlineExecutor
 from planted_claims import planted_paper, without_seconds
 from verify import Status
 
@@ -213,3 +214,39 @@ def test_ctrl_c_keeps_the_shards_that_finished(monkeypatch) -> None:
     assert v.evidence["search"]["interrupted"] == {"shards_done": 1, "shards": 3}
     assert v.summary.startswith("Interrupted (Ctrl-C) after 1 of 3 search shards")
     assert v.status is Status.REFUTED  # what the first shard found stands
+
+
+def test_a_printed_case_of_the_same_identity_is_not_checked_twice() -> None:
+    checks: list[int] = []
+
+    def counted(n: int) -> Outcome:
+        checks.append(n)
+        return _below_500(n)
+
+    paper = [Instance("n = 600", {"n": 600})]
+    plain = Claim(id="planted-recheck", where="planted", statement="every n is below 500", hypotheses=(), check=counted,
+                  paper_instances=lambda: paper, strategy=None, method="comparison", **NUMBERS)
+    assert run_claim(plain, examples=0).status is Status.REFUTED
+    assert checks == [600, 600]  # no identity: the printed case is checked again
+    checks.clear()
+    keyed = Claim(id="planted-recheck", where="planted", statement="every n is below 500", hypotheses=(), check=counted,
+                  paper_instances=lambda: paper, strategy=None, method="comparison", identity=lambda n: n, **NUMBERS)
+    v = run_claim(keyed, examples=0)
+    assert v.status is Status.REFUTED and v.counterexample == {"n": 600} and checks == [600]
+    checks.clear()
+    rounded = Claim(id="planted-recheck", where="planted", statement="every n is below 500", hypotheses=(), check=counted,
+                    paper_instances=lambda: paper, strategy=None, method="comparison", identity=lambda n: n,
+                    prepare=lambda c: int(c["n"]), to_case=lambda n: {"n": n + 1})  # the printed case is another one
+    assert run_claim(rounded, examples=0).status is Status.REFUTED and checks == [600, 601]
+
+
+def test_every_search_shard_is_submitted_before_the_known_cases(tmp_path) -> None:
+    from theorems import load_paper, run_claims
+
+    paper = load_paper(planted_paper(tmp_path))
+    claims = list(paper.claims().values())
+    pool = InlineExecutor()
+    there = run_claims(claims, examples=600, rng_seed=2, paper=paper, pool=pool)
+    assert pool.ran == ["_shard_task"] * 6 + ["_known_task"] * 2  # 3 shards of each claim, then what is known
+    here = run_claims(claims, examples=600, rng_seed=2, paper=paper)
+    assert [without_seconds(v.to_json()) for v in there] == [without_seconds(v.to_json()) for v in here]

@@ -133,17 +133,23 @@ def coupling_gains(
 
     if not spans:
         return st.nothing()
+    return _gain_in(spans, A, BK, lambdas, inside)
 
-    @st.composite
-    def draw_gain(draw: st.DrawFn) -> float:
-        low, high = draw(st.sampled_from(spans))
-        t = draw(st.sampled_from((0.5, 0.25, 0.75, 0.125, 0.875)))
-        c = _short(low + t * (high - low), (high - low) / 16)
-        rho = float(np.max(spectral_radius_grid(A, BK, c * lambdas))) if lambdas.size else 0.0
-        assume(rho < 1 - COUPLING_MARGIN if inside else rho > 1 + COUPLING_MARGIN)
-        return c
 
-    return draw_gain()
+@st.composite
+def _gain_in(draw: st.DrawFn, spans: list[tuple[float, float]], A: np.ndarray, BK: np.ndarray, lambdas: np.ndarray,
+             inside: bool) -> float:
+    """A short decimal ``c`` in the middle part of one of ``spans``, Schur (``inside``) or not with the margin.
+
+    At module level: hypothesis inspects a composite's source once, where it is defined
+    (in :func:`coupling_gains` that was once per draw).
+    """
+    low, high = draw(st.sampled_from(spans))
+    t = draw(st.sampled_from((0.5, 0.25, 0.75, 0.125, 0.875)))
+    c = _short(low + t * (high - low), (high - low) / 16)
+    rho = float(np.max(spectral_radius_grid(A, BK, c * lambdas))) if lambdas.size else 0.0
+    assume(rho < 1 - COUPLING_MARGIN if inside else rho > 1 + COUPLING_MARGIN)
+    return c
 
 
 def _short(x: float, slack: float) -> float:

@@ -2,7 +2,7 @@
 
 - :func:`check_theorem1`: Theorem 1's consensus, which Theorem 2 part 1, Corollary 2 part 1
   and Lemma 3 (the predictor is the attack-free protocol) conclude too;
-- :func:`eps_and_gamma`, :func:`outcome_by_reading`, :func:`exact_outcome`,
+- :func:`eps_and_gamma`, :func:`state_decisions`, :func:`outcome_by_reading`, :func:`exact_outcome`,
   :func:`distinct_decisions`, :func:`eps_rows`: the long-run decisions of the local errors
   ``eps_i`` (eq. 2) and of the edge differences behind ``Gamma`` (eq. d71), and the outcome
   under each reading of "compromised" (Theorems 2 and 4, Corollaries 1 and 2, Sec. V);
@@ -102,8 +102,8 @@ def exact_outcome(ok: bool, behaviours: Sequence[Behaviour], good: str, bad: str
                    decisions=decisions)
 
 
-def eps_and_gamma(inst: CaseInstance) -> tuple[dict[str, Decision], Decision, dict[int, Decision]]:
-    """The intact agents' eps (per reading), the edge differences and each state, every initial state (exact)."""
+def eps_and_gamma(inst: CaseInstance) -> tuple[dict[str, Decision], Decision]:
+    """The intact agents' eps (per reading) and the edge differences, every initial state (exact)."""
     case = inst.case
     eps = inst.loop.C_eps  # the local errors eps_i (eq. 2), :func:`theorems.linear.error_outputs`
     none = Decision("none", None, False, CONVERGES)
@@ -114,8 +114,13 @@ def eps_and_gamma(inst: CaseInstance) -> tuple[dict[str, Decision], Decision, di
         eps_by[r] = same or (decide(case, submatrix(eps, rows=eps_rows(case, intact)), False,
                                     f"eps of the intact agents ({r})") if intact else none)
     gamma_b = decide(case, edge_differences(case), False, "edge differences (Gamma)") if case.graph.adjacency.nnz else none
-    states = {i: decide(case, agent_output(case, i), False, f"x_{i + 1}") for i in range(case.graph.n)}
-    return eps_by, gamma_b, states
+    return eps_by, gamma_b
+
+
+def state_decisions(inst: CaseInstance) -> dict[int, Decision]:
+    """Each agent's state ``x_i`` (0-based ``i``), every initial state (exact)."""
+    case = inst.case
+    return {i: decide(case, agent_output(case, i), False, f"x_{i + 1}") for i in range(case.graph.n)}
 
 
 def distinct_decisions(*decisions: Decision) -> tuple[Decision, ...]:

@@ -10,14 +10,15 @@ from theorems.claim import Claim, Instance, Outcome
 from theorems.instances import CaseInstance
 from verify.longrun import CONVERGES, UNBOUNDED
 
-from .checks import distinct_decisions, eps_and_gamma, outcome_by_reading
+from .checks import distinct_decisions, eps_and_gamma, outcome_by_reading, state_decisions
 from .fixtures import ROTATION, attacked_designs, example_1_case, oscillator_case
 from .hypotheses import COMPROMISED, IMP_BASED, MARGINAL, PROTOCOL, READINGS, READINGS_NOTE, reading_kinds
 
 
 def check_corollary1(inst: CaseInstance) -> Outcome:
     """Under an IMP attack the intact local errors vanish while consensus is lost (x or Gamma)."""
-    e, g, made = eps_and_gamma(inst)
+    e, g = eps_and_gamma(inst)
+    made = state_decisions(inst)
     eps_b, gamma_b = {r: d.behaviour for r, d in e.items()}, g.behaviour
     states = {i: d.behaviour for i, d in made.items()}
     lost = gamma_b != CONVERGES or UNBOUNDED in states.values()

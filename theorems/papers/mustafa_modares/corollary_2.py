@@ -9,10 +9,10 @@ from __future__ import annotations
 
 from theorems.claim import Claim, Hypothesis, Instance, Outcome
 from theorems.instances import CaseInstance
-from theorems.linear import agent_output, decide, edge_differences
+from theorems.linear import decide, edge_differences
 from verify.longrun import CONVERGES, UNBOUNDED
 
-from .checks import distinct_decisions, eps_and_gamma, exact_outcome, outcome_by_reading
+from .checks import distinct_decisions, eps_and_gamma, exact_outcome, outcome_by_reading, state_decisions
 from .fixtures import ROTATION, attacked_designs, design_specs, example_1_case, oscillator_case, paper_designs
 from .hypotheses import (
     ASSUMPTION_1,
@@ -33,7 +33,7 @@ NON_ROOT = Hypothesis("on a non-root node (S(k) = 0, exact)", lambda inst: not s
 
 def check_corollary21(inst: CaseInstance) -> Outcome:
     """Without attack, every ``eps_i`` and the edge differences behind Gamma tend to 0 (every initial state)."""
-    e, g, _ = eps_and_gamma(inst.without_attacks())
+    e, g = eps_and_gamma(inst.without_attacks())
     eps_b, gamma_b = e[DEF2].behaviour, g.behaviour  # no attack: every agent intact under both readings
     return exact_outcome(eps_b == CONVERGES and gamma_b == CONVERGES, (eps_b, gamma_b),
                          "without attack Gamma and every eps_i tend to 0", f"eps: {eps_b}; Gamma: {gamma_b}",
@@ -41,7 +41,7 @@ def check_corollary21(inst: CaseInstance) -> Outcome:
 
 def check_corollary22(inst: CaseInstance) -> Outcome:
     """The intact agents' ``eps_i`` tend to 0 while the edge differences do not, under each reading."""
-    e, g, _ = eps_and_gamma(inst)
+    e, g = eps_and_gamma(inst)
     eps_b, gamma_b = {r: d.behaviour for r, d in e.items()}, g.behaviour
     return outcome_by_reading({r: eps_b[r] == CONVERGES and gamma_b != CONVERGES for r in READINGS},
                               (*eps_b.values(), gamma_b), "intact eps_i -> 0 while Gamma does not",
@@ -54,8 +54,7 @@ def check_corollary23(inst: CaseInstance) -> Outcome:
     """Every ``eps_i`` and the edge differences tend to 0 while every state grows without bound."""
     case = inst.case
     made = (decide(case, inst.loop.C_eps, False, "eps of every agent"),
-            decide(case, edge_differences(case), False, "edge differences (Gamma)"),
-            *(decide(case, agent_output(case, i), False, f"x_{i + 1}") for i in range(case.graph.n)))
+            decide(case, edge_differences(case), False, "edge differences (Gamma)"), *state_decisions(inst).values())
     eps_b, gamma_b, states = made[0].behaviour, made[1].behaviour, [d.behaviour for d in made[2:]]
     ok = eps_b == CONVERGES and gamma_b == CONVERGES and all(b == UNBOUNDED for b in states)
     return exact_outcome(ok, (eps_b, gamma_b, *states),

@@ -60,6 +60,13 @@ class Choice:
     c: float | None
 
 
+def choice_identity(choice: Choice) -> tuple[Any, ...]:
+    """The exact key of a choice (:attr:`theorems.claim.Claim.identity`): the graph's agents, edges and exact
+    weights, and ``c``; the checks read nothing else."""
+    g = choice.graph
+    return g.n, tuple(map(tuple, g.edges())), tuple(sorted((g.exact_weights or {}).items())), choice.c
+
+
 #: Hypothesis of both claims: the graph is one the text allows.
 CONSISTENT = Hypothesis("consistent with the text: 2 a root, 3 not, 4 and 5 reachable from 3",
                         lambda choice: consistent_with_text(choice.graph))
@@ -173,6 +180,7 @@ SIM_LEADERLESS = Claim(
     aggregate=tally,
     prepare=leaderless_choice,
     to_case=leaderless_case,
+    identity=choice_identity,
     method="Every unit-weight 5-agent digraph with at most 5 edges consistent with the text; c the midpoint of the "
            "admissible interval containing 1, theta = 0.3; attack u^a = sin(k) from k = 0; each figure's statement "
            "decided from the exact linear structure (with the compensator: x - xhat -> 0).",
@@ -267,6 +275,7 @@ SIM_LEADER_FOLLOWER = Claim(
     aggregate=tally,
     prepare=leader_follower_choice,
     to_case=leader_follower_case,
+    identity=choice_identity,
     method="Every follower tree consistent with the text (unit weights, 4 edges: the exact AUV loops are costly, so "
            "the sparsest choices), the leader sending to the "
            "followers' root set, its input relayed to every follower, u0 = -K0 x0 + r (the printed sign makes the "

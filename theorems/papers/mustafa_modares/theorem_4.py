@@ -18,7 +18,7 @@ from .hypotheses import COMPROMISED, READINGS, READINGS_NOTE, SINGLE_INTEGRATORS
 
 def check_theorem4(inst: CaseInstance) -> Outcome:
     """``eps_i -> 0`` for intact agents (every initial state) while the agents do not reach consensus."""
-    e, g, _ = eps_and_gamma(inst)
+    e, g = eps_and_gamma(inst)
     eps_b, gamma_b = {r: d.behaviour for r, d in e.items()}, g.behaviour
     evidence = {"eps_intact": eps_b, "edge_differences": gamma_b}
     return outcome_by_reading({r: eps_b[r] == CONVERGES and gamma_b != CONVERGES for r in READINGS},

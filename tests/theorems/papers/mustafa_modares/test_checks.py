@@ -12,6 +12,7 @@ from theorems.instances import CaseInstance
 from theorems.papers.mustafa_modares.checks import (
     check_theorem1,
     eps_and_gamma,
+    state_decisions,
     eps_rows,
     exact_outcome,
     outcome_by_reading,
@@ -41,12 +42,14 @@ def test_exact_outcomes_and_readings() -> None:
 
 def test_eps_and_gamma_without_attack_converge() -> None:
     inst = CaseInstance.parse(paper_designs()[0].case)
-    eps, gamma, states = eps_and_gamma(inst)
+    eps, gamma = eps_and_gamma(inst)
     assert {d.behaviour for d in eps.values()} == {CONVERGES} and gamma.behaviour is CONVERGES
-    assert len(states) == inst.case.graph.n
+    states = state_decisions(inst)
+    assert sorted(states) == list(range(inst.case.graph.n))
+    assert {d.C.nrows() for d in states.values()} == {inst.case.model.n} and {d.behaviour for d in states.values()} == {BOUNDED}
     assert eps_rows(Case.from_dict(example_1_case(1)), [0, 2]) == [0, 2]
     attacked = CaseInstance.parse(example_1_case(1))
-    calm, _, _ = eps_and_gamma(attacked.without_attacks())  # every agent intact again: eps of all of them
+    calm, _ = eps_and_gamma(attacked.without_attacks())  # every agent intact again: eps of all of them
     assert {d.C.nrows() for d in calm.values()} == {4} and {d.behaviour for d in calm.values()} == {CONVERGES}
 
 
