@@ -25,6 +25,10 @@ CONNECT_TIMEOUT_S = 10
 #: A task whose worker died is run again this many times on another worker.
 RETRIES = 2
 
+#: Dask settings of the local workers: no statistical profiler sampling the running task's stack
+#: every 10 ms (it is for Dask's dashboard, which nobody here looks at, and it costs the tasks).
+QUIET_WORKERS = {"distributed.worker.profile.enabled": False}
+
 
 T = TypeVar("T")
 
@@ -79,6 +83,7 @@ def executor(workers: int, scheduler: str | None = None, timeout: float = CONNEC
     if scheduler is None and workers == 1:
         yield None
         return
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -93,8 +98,9 @@ def executor(workers: int, scheduler: str | None = None, timeout: float = CONNEC
         finally:
             client.close()
         return
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           silence_logs=logging.CRITICAL, env={"OPENBLAS_NUM_THREADS": "1"})
+    with dask.config.set(QUIET_WORKERS):  # the worker processes are started with this configuration
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                               silence_logs=logging.CRITICAL, env={"OPENBLAS_NUM_THREADS": "1"})
     client = Client(cluster)
     client.run(warm_up)  # every worker imports the engine and the registered papers now, all at once
     try:

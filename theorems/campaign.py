@@ -77,7 +77,7 @@ def _checked(claim: Claim[Any], data: Any) -> Outcome:
     return replace(outcome, case=claim.to_case(data)) if outcome.status is Status.REFUTED else outcome
 
 
-def confirm(claim: Claim[Any], outcome: Outcome) -> Outcome:
+def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None) -> Outcome:
     """Re-check a refutation on the case as it is printed (decimals as written).
 
     The printed case is typed again (:attr:`Claim.prepare`), must satisfy every
@@ -86,6 +86,11 @@ def confirm(claim: Claim[Any], outcome: Outcome) -> Outcome:
     agree with the reference simulator (:func:`theorems.linear.cross_check`); otherwise
     the refutation is ``inconclusive`` with both sides in the evidence. Refutations
     decided over symbolic families (no case) are returned as they are.
+
+    ``checked`` is the typed instance ``outcome`` was checked on: when the printed case
+    types to the same instance (equal :attr:`Claim.identity`), ``outcome`` is the check of
+    the printed case too (the check is a function of the instance), and only the
+    hypotheses and the simulator's cross-check run again.
     """
     if outcome.status is not Status.REFUTED or outcome.case is None or claim.check is None:
         return outcome
@@ -95,7 +100,8 @@ def confirm(claim: Claim[Any], outcome: Outcome) -> Outcome:
     if failed:
         return Outcome(Status.INCONCLUSIVE, f"a counterexample breaks the hypothesis '{failed[0]}' on its printed values",
                        0.0, {"first_found": outcome.summary}, printed, HYPOTHESES)
-    again = claim.check(data)
+    same = claim.identity is not None and checked is not None and claim.identity(data) == claim.identity(checked)
+    again = outcome if same else claim.check(data)
     if again.status is not Status.REFUTED:
         return Outcome(Status.INCONCLUSIVE, f"a counterexample did not re-verify on its printed values: {again.summary}",
                        0.0, {"first_found": outcome.summary, "recheck": again.evidence}, printed, again.decided_by)
@@ -178,7 +184,7 @@ def search(claim: Claim[Any], examples: int, rng_seed: int) -> SearchReport:
             raise
     confirmed = []
     for c in found:
-        outcome = confirm(claim, c.outcome)
+        outcome = confirm(claim, c.outcome, c.data)
         if outcome.status is Status.REFUTED:
             confirmed.append(outcome)
         else:
@@ -197,7 +203,7 @@ def _decide(claim: Claim[Any], data: Any, failed: list[str] | None = None) -> Ou
                        evidence={"conclusion_without_the_hypotheses": None if anyway is None else
                                  {"status": anyway.status.value, "summary": anyway.summary}},
                        decided_by=HYPOTHESES)
-    return confirm(claim, _checked(claim, data))
+    return confirm(claim, _checked(claim, data), data)
 
 
 def check_case(claim: Claim[Any], case: dict[str, Any], source: str) -> Verdict:
@@ -373,8 +379,9 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
         replayed. With a pool it must be registered or loaded by :func:`load_paper` (the
         workers load it again by :func:`paper_spec`).
     pool : concurrent.futures.Executor, optional
-        Where the parts run (a Dask cluster's executor, :mod:`reports.workers`): one task
-        per claim for what is known before the search, one per shard. None: here, in order.
+        Where the parts run (a Dask cluster's executor, :mod:`reports.workers`): the tasks of
+        :func:`known_parts` for what is known before the search and one per shard, every
+        shard submitted first (the longest tasks). None: here, in order.
         The verdicts are the same either way, whatever the number of workers; a worker that
         dies costs only its task, which the pool runs again.
     progress : callable, optional
@@ -411,9 +418,11 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
             pass
         return verdicts
     spec = paper_spec(paper)
-    known_f = [[pool.submit(_known_task, spec, claim.id, part) for part in known_parts(claim)] for claim in claims]
+    # every search shard before any known part: a shard is one hypothesis run that cannot be split
+    # further, the known parts are small; long tasks first keep the last worker from finishing alone
     shard_f = [[pool.submit(_shard_task, spec, claim.id, shard) for shard in layout] if s else []
                for claim, s in zip(claims, searched)]
+    known_f = [[pool.submit(_known_task, spec, claim.id, part) for part in known_parts(claim)] for claim in claims]
     try:
         for claim, kf, sf in zip(claims, known_f, shard_f):
             known = _joined([f.result() for f in kf])

@@ -54,3 +54,15 @@ def _pid(_: int) -> int:
 
 def test_usable_cores_is_positive() -> None:
     assert usable_cores() >= 1
+
+
+def _profiling() -> bool:
+    import dask
+
+    return bool(dask.config.get("distributed.worker.profile.enabled"))
+
+
+def test_local_workers_do_not_sample_their_tasks_stacks() -> None:
+    with executor(2) as pool:
+        assert pool is not None
+        assert set(pool.map(lambda _: _profiling(), range(2))) == {False}
