@@ -46,12 +46,6 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def _state_names(model_name: str | None, n: int) -> list[str] | None:
-    if model_name == "auv-diving":
-        return ["heave speed w", "pitch rate q", "depth z", "pitch theta"]
-    return None
-
-
 def _output_path(value: str, option: str) -> Path:
     """Check an output file path before any work: its folder exists and is writable, and
     the path itself is not a folder or another non-regular file (an existing file is replaced)."""
@@ -74,11 +68,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         raise CaseError("run.record", f'expected "x" among the recorded fields to draw --plot; found {list(case.run.record)}')
     traj = simulate(case)
     if plot is not None:
-        from .figures import save_figure, trajectory_figure
+        from .figures import save_figure, state_names, trajectory_figure
 
         protocol = "resilient protocol (d9)-(d11a)" if case.design.compensator else "standard protocol (3)"
         title = f"{Path(args.case).name}: {case.graph.n} agents, {protocol}"
-        save_figure(trajectory_figure(traj, title, _state_names(case.model.name, case.model.n)), plot)
+        save_figure(trajectory_figure(traj, title, state_names(case.model.name)), plot)
     if args.json:
         json.dump(traj.to_json(), sys.stdout, allow_nan=False)
         sys.stdout.write("\n")

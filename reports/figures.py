@@ -25,6 +25,15 @@ from .files import write_atomic  # noqa: E402
 MAX_AGENTS_DRAWN = 50
 
 
+#: The names of the AUV's states (Sec. V-A), in the order of its model.
+AUV_STATES = ["heave speed w", "pitch rate q", "depth z", "pitch theta"]
+
+
+def state_names(model_name: str | None) -> list[str] | None:
+    """The names a named model's states are drawn with (the AUV's), None for ``x[1], x[2], ...``."""
+    return list(AUV_STATES) if model_name == "auv-diving" else None
+
+
 def _log_plot(ax: plt.Axes, k: np.ndarray, series: list[np.ndarray], colors: list) -> None:
     """Plot non-negative series on a log axis; zeros are drawn at a floor 1e-15 below the top."""
     finite = np.concatenate([v[np.isfinite(v)] for v in series])
@@ -87,11 +96,15 @@ def trajectory_figure(traj: Trajectory, title: str, state_names: list[str] | Non
         top.annotate(f"k = {event.step}: {event.label}", (event.step, 1.0), xycoords=("data", "axes fraction"),
                      xytext=(3, -3 - 9 * row_of_text), textcoords="offset points", va="top", fontsize=7,
                      color="0.2", bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
-    if shown.size <= 12:
+    legend = shown.size <= 12
+    if legend:
         top.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     axes[-1].set_xlabel("step k")
     fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
+    # fixed margins in inches (tight_layout measured every label: a third of the figure's time)
+    width, height = fig.get_size_inches()
+    fig.subplots_adjust(left=0.95 / width, right=1 - (1.25 if legend else 0.25) / width, bottom=0.55 / height,
+                        top=1 - 0.45 / height, hspace=0.14)
     return fig
 
 

@@ -12,6 +12,7 @@ the next run restores a report left in ``.DIR.old`` and removes stale staging fo
 from __future__ import annotations
 
 import datetime
+import io
 import importlib.metadata
 import json
 import platform
@@ -19,6 +20,7 @@ import shutil
 import sys
 import time
 from concurrent.futures import Executor
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -28,10 +30,10 @@ from theorems import DEFAULT_PAPER, Paper, get_claim, get_paper, interrupted, lo
 from verify import Verdict
 from verify.verdict import markdown_cell
 
-from .figures import save_figure, trajectory_figure
+from .figures import figure_writer, state_names, trajectory_figure
 from .files import make_staging, recover_folder, swap_folder
 from .progress import Progress
-from .workers import executor
+from .workers import executor, run_in_order
 from sim.toml_writer import case_to_toml
 
 
@@ -83,21 +85,64 @@ def _one_line(v: Verdict) -> str:
     return text if len(text) <= 160 else text[:157] + "..."
 
 
-def _counterexample_figure(v: Verdict, figures: Path) -> str | None:
+@dataclass(frozen=True)
+class FigureJob:
+    """One trajectory figure of the report: a case simulated and drawn (:func:`figure_png`).
+
+    Attributes
+    ----------
+    name : str
+        The PNG's file name in ``figures/``.
+    title : str
+        The figure's title.
+    case : dict or None
+        The case as a dict (a counterexample, already validated), or None for ``path``.
+    path : str or None
+        A scenario file (the paper's figures), read where the figure is drawn.
+    """
+
+    name: str
+    title: str
+    case: dict[str, Any] | None = None
+    path: str | None = None
+
+
+def figure_png(job: FigureJob) -> bytes:
+    """The PNG of ``job``: its case simulated and drawn (:func:`reports.figures.trajectory_figure`).
+
+    A module-level function of picklable arguments, so the report's figures are drawn on
+    the same workers as its claims.
+    """
+    case = load_case(job.path) if job.path is not None else Case.from_dict(job.case or {})
+    fig = trajectory_figure(simulate(case), job.title, state_names(case.model.name))
+    buffer = io.BytesIO()
+    figure_writer(fig)(buffer)
+    return buffer.getvalue()
+
+
+def _counterexample_job(v: Verdict) -> FigureJob | None:
+    """The figure of a counterexample that is a whole case the simulator runs (120 steps), else None."""
     case_dict = v.counterexample
     if not case_dict or not {"agents", "graph", "gain"} <= set(case_dict):
         return None
+    case_dict = {**case_dict, "run": {"steps": 120, "seed": 0}}
     try:
-        case = Case.from_dict({**case_dict, "run": {"steps": 120, "seed": 0}})
+        Case.from_dict(case_dict)
     except CaseError:
         return None
-    traj = simulate(case)
-    name = f"counterexample-{v.id}.png"
-    save_figure(trajectory_figure(traj, f"{v.id}: counterexample (simulated, 120 steps)"), figures / name)
-    return name
+    return FigureJob(f"counterexample-{v.id}.png", f"{v.id}: counterexample (simulated, 120 steps)", case=case_dict)
 
 
-def _paper_figures(figures: Path, verdicts: dict[str, Verdict], paper: Paper) -> list[str]:
+def figure_jobs(verdicts: list[Verdict], paper: Paper) -> list[FigureJob]:
+    """Every figure :func:`render_report` shows: each counterexample's (in the order of ``verdicts``), then the paper's."""
+    jobs = [job for job in map(_counterexample_job, verdicts) if job is not None]
+    if paper.figures and paper.examples is not None:
+        jobs += [FigureJob(f"paper-{fig.id}.png", f"Fig. {fig.id}: {fig.example}", path=str(paper.examples / fig.example))
+                 for fig in paper.figures]
+    return jobs
+
+
+def _paper_figures(verdicts: dict[str, Verdict], paper: Paper, drawn: set[str]) -> list[str]:
     if not paper.figures or paper.examples is None:
         return []
     folder = paper.examples.name
@@ -108,11 +153,8 @@ def _paper_figures(figures: Path, verdicts: dict[str, Verdict], paper: Paper) ->
              f"choice consistent with the text (see the claims {claims}).", ""]
     for fig in paper.figures:
         tag, example, key = fig.id, fig.example, fig.key
-        case = load_case(paper.examples / example)
-        traj = simulate(case)
-        names = ["heave speed w", "pitch rate q", "depth z", "pitch theta"] if case.model.name == "auv-diving" else None
         name = f"paper-{tag}.png"
-        save_figure(trajectory_figure(traj, f"Fig. {tag}: {example}", names), figures / name)
+        assert name in drawn, name
         v = verdicts.get(fig.claim)
         if v is None:
             found = f"`{fig.claim}` was not decided in this run"
@@ -133,7 +175,7 @@ def _paper_figures(figures: Path, verdicts: dict[str, Verdict], paper: Paper) ->
     return lines
 
 
-def _claim_section(v: Verdict, figures: Path, paper: Paper) -> list[str]:
+def _claim_section(v: Verdict, paper: Paper, drawn: set[str]) -> list[str]:
     claim = get_claim(v.id, paper)
     lines = [f"## `{v.id}`: **{v.status.value}**", "", f"*{claim.where}.* {claim.statement}.", ""]
     if claim.hypotheses:
@@ -173,19 +215,24 @@ def _claim_section(v: Verdict, figures: Path, paper: Paper) -> list[str]:
         lines += [f"**Counterexample**{head}: `dmas-verify check {v.id} --case FILE` on this case refutes the claim "
                   "again; it also pastes into `dmas-verify simulate` or `certify`:", "", "```toml",
                   case_to_toml(v.counterexample).rstrip(), "```", ""]
-        name = _counterexample_figure(v, figures)
-        if name:
+        name = f"counterexample-{v.id}.png"
+        if name in drawn:
             lines += [f"![counterexample of {v.id}](figures/{name})", ""]
     return lines
 
 
 def render_report(verdicts: list[Verdict], provenance: dict[str, Any], figures: Path,
-                  paper: Paper | None = None) -> str:
+                  paper: Paper | None = None, pool: Executor | None = None) -> str:
     """The Markdown report of a paper (default the default paper) from stored verdicts.
 
-    Writes the figures into ``figures``.
+    Writes the figures (:func:`figure_jobs`) into ``figures``, drawn on ``pool`` when one is
+    given (:func:`reports.workers.run_in_order`), else here.
     """
     paper = paper or get_paper(DEFAULT_PAPER)
+    jobs = figure_jobs(verdicts, paper)
+    for job, png in zip(jobs, run_in_order(pool, figure_png, [(job,) for job in jobs], lambda i, png: None)):
+        (figures / job.name).write_bytes(png)  # into the staging folder, published whole
+    drawn = {job.name for job in jobs}
     by_id = {v.id: v for v in verdicts}
     cited = f"*{paper.reference}*" if paper.reference else "the paper"
     lines = [f"# {paper.title}", "",
@@ -201,8 +248,8 @@ def render_report(verdicts: list[Verdict], provenance: dict[str, Any], figures: 
                      f"**{v.status.value}** | {v.cases} ({proved}) | {markdown_cell(_one_line(v))} |")
     lines.append("")
     for v in verdicts:
-        lines += _claim_section(v, figures, paper)
-    lines += _paper_figures(figures, by_id, paper)
+        lines += _claim_section(v, paper, drawn)
+    lines += _paper_figures(by_id, paper, drawn)
     lines += ["## Provenance", "", "| | |", "|---|---|"]
     lines += [f"| {k} | {markdown_cell(str(val))} |" for k, val in provenance.items() if k != "versions"]
     lines += [f"| {k} | {val} |" for k, val in provenance["versions"].items()]
@@ -241,28 +288,28 @@ def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: 
     out = Path(out)
     recover_folder(out)  # a previous run killed mid-swap or mid-render
     progress = Progress(stderr, quiet, parts([get_claim(claim_id, record) for claim_id in ids], examples, seed), "part")
-    try:
-        with executor(max(1, min(workers, len(ids))) if scheduler is None else workers, scheduler) as pool:
+    with executor(max(1, min(workers, len(ids))) if scheduler is None else workers, scheduler) as pool:
+        try:
             verdicts = decide_all(ids, examples, seed, progress, paper, pool)
-    finally:
-        progress.close()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = make_staging(out)
-    try:
-        figures = staging / "figures"
-        figures.mkdir()
-        provenance = {
-            "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-            "seed": seed, "examples per claim": examples, "claims": len(ids),
-            "run time (s)": None, "workers": scheduler or workers, "versions": _versions(),
-        }
-        provenance["run time (s)"] = round(time.perf_counter() - start, 1)
-        markdown = render_report(verdicts, provenance, figures, record)
-        (staging / "paper-verification.md").write_text(markdown, encoding="utf-8")
-        doc = {"provenance": provenance, "claims": [v.to_json() for v in verdicts]}
-        (staging / "verdicts.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n", encoding="utf-8")
-        swap_folder(staging, out)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
+        finally:
+            progress.close()
+        out.parent.mkdir(parents=True, exist_ok=True)
+        staging = make_staging(out)
+        try:
+            figures = staging / "figures"
+            figures.mkdir()
+            provenance = {
+                "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+                "seed": seed, "examples per claim": examples, "claims": len(ids),
+                "run time (s)": None, "workers": scheduler or workers, "versions": _versions(),
+            }
+            provenance["run time (s)"] = round(time.perf_counter() - start, 1)
+            markdown = render_report(verdicts, provenance, figures, record, pool)
+            (staging / "paper-verification.md").write_text(markdown, encoding="utf-8")
+            doc = {"provenance": provenance, "claims": [v.to_json() for v in verdicts]}
+            (staging / "verdicts.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n", encoding="utf-8")
+            swap_folder(staging, out)
+        except BaseException:
+            shutil.rmtree(staging, ignore_errors=True)
+            raise
     return verdicts

@@ -11,6 +11,7 @@ import pytest
 import reports.paper_report as paper_report
 from reports.paper_report import write_report
 
+from inline_pool import InlineExecutor
 from test_cli import _png_is_a_real_figure  # tests/reports is on sys.path (rootdir-less test folders)
 
 IDS = ("lemma-2", "example-1", "theorem-4")
@@ -106,3 +107,27 @@ def test_the_committed_statuses_do_not_depend_on_the_seed(seed: int) -> None:
     examples = doc["provenance"]["examples per claim"]
     for v in doc["claims"]:
         assert run_claim(get_claim(v["claim"]), examples=examples, rng_seed=seed).status.value == v["status"], v["claim"]
+
+
+def test_the_figures_are_drawn_as_tasks_and_the_same_as_here(report: Path, tmp_path: Path) -> None:
+    from reports.paper_report import figure_jobs, render_report
+    from theorems import DEFAULT_PAPER, get_paper
+    from verify import Verdict
+
+    doc = json.loads((report / "verdicts.json").read_text())
+    verdicts = [Verdict.from_json(c) for c in doc["claims"]]
+    paper = get_paper(DEFAULT_PAPER)
+    jobs = figure_jobs(verdicts, paper)
+    assert [j.name for j in jobs if j.name.startswith("counterexample-")] == [
+        f"counterexample-{v.id}.png" for v in verdicts if v.counterexample]
+    assert len(jobs) > len(paper.figures)
+    here, there = tmp_path / "here", tmp_path / "there"
+    here.mkdir(), there.mkdir()
+    pool = InlineExecutor()
+    text_there = render_report(verdicts, doc["provenance"], there, paper, pool)
+    assert pool.ran == ["figure_png"] * len(jobs)
+    assert render_report(verdicts, doc["provenance"], here) == text_there
+    assert sorted(p.name for p in there.iterdir()) == sorted(j.name for j in jobs)
+    for job in jobs:
+        _png_is_a_real_figure(there / job.name)
+        assert (there / job.name).read_bytes() == (here / job.name).read_bytes()
