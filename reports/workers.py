@@ -27,7 +27,9 @@ RETRIES = 2
 
 #: Dask settings of the local workers: no statistical profiler sampling the running task's stack
 #: every 10 ms (it is for Dask's dashboard, which nobody here looks at, and it costs the tasks).
-QUIET_WORKERS = {"distributed.worker.profile.enabled": False}
+QUIET_WORKERS = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+                 "distributed.admin.system-monitor.interval": "5s", "distributed.worker.memory.monitor-interval": "1s",
+                 "distributed.scheduler.work-stealing": False}
 
 
 T = TypeVar("T")
