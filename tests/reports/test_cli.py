@@ -462,40 +462,15 @@ def test_check_on_a_dask_cluster_gives_the_serial_verdicts_even_when_a_worker_di
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """A scheduler and two worker processes started here; one worker is killed once the first
     shard is back; the verdicts are those of --workers 1 (the killed worker's task runs again)."""
-    import os
-    import signal
-    import threading
-
-    from distributed import Client, LocalCluster
-
+    from dask_cluster import cluster_losing_a_worker
     from planted_claims import planted_paper, without_seconds
 
     spec = planted_paper(tmp_path)
     argv = ["check", "below-900", "below-2000", "--paper", spec, "--examples", "1000", "--seed", "4", "--json"]
     assert main(argv + ["--workers", "1"]) == 0
     serial = without_seconds(json.loads(capsys.readouterr().out))
-    killed: list[bool] = []
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, \
-            Client(cluster) as client:
-        pids = list(client.run(os.getpid).values())
-
-        def finished(dask_scheduler) -> tuple[int, int]:  # runs on the scheduler
-            states = [ts.state for ts in dask_scheduler.tasks.values()]
-            return sum(s == "memory" for s in states), len(states)
-
-        def kill_after_the_first_shard() -> None:
-            for _ in range(600):
-                done, total = client.run_on_scheduler(finished)
-                if done >= 1:
-                    killed.append(done < total)  # the run was still going
-                    os.kill(pids[0], signal.SIGKILL)
-                    return
-                threading.Event().wait(0.05)
-
-        killer = threading.Thread(target=kill_after_the_first_shard)
-        killer.start()
-        assert main(argv + ["--scheduler", cluster.scheduler_address]) == 0
-        killer.join()
+    with cluster_losing_a_worker() as (address, killed):
+        assert main(argv + ["--scheduler", address]) == 0
     assert killed == [True]
     assert without_seconds(json.loads(capsys.readouterr().out)) == serial
     assert [c["status"] for c in serial["claims"]] == ["refuted", "holds"]

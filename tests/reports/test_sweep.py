@@ -185,6 +185,20 @@ def test_two_workers_write_the_same_tables(swept: tuple[Path, Path]) -> None:
     assert "workers: 2" in (two / "summary.md").read_text()
 
 
+def test_a_running_cluster_that_loses_a_worker_writes_the_same_tables(swept: tuple[Path, Path], tmp_path: Path) -> None:
+    """The sweep on a scheduler and two worker processes started here, one killed once the first
+    chunk is back: the tables of one worker (the killed worker's chunk runs again)."""
+    from dask_cluster import cluster_losing_a_worker
+
+    one, _ = swept
+    out = tmp_path / "out-cluster"
+    with cluster_losing_a_worker() as (address, killed):
+        assert main(["sweep", str(one.parent / "s.toml"), "--out", str(out), "--scheduler", address, "--quiet"]) == 0
+    assert killed == [True]
+    assert (one / "points.csv").read_bytes() == (out / "points.csv").read_bytes()
+    assert (one / "points.json").read_bytes() == (out / "points.json").read_bytes()
+
+
 def test_the_paper_ranges_are_computed_for_each_graph(swept: tuple[Path, Path]) -> None:
     out, _ = swept
     doc = json.loads((out / "points.json").read_text())
