@@ -21,8 +21,9 @@ from flint import fmpq, fmpq_mat
 
 from sim import Case, Digraph, augmented_graph
 from verify.spectrum import nonzero_eigenvalues
-from verify.systems import DesignValues, Loop, design_values, loop_laplacian, standard_loop
+from verify.systems import DesignValues, Loop, design_values, loop_laplacian
 
+from .linear import standard
 from .predicates import compromised_agents, exact_left_null_vector, injected_agents
 
 __all__ = ["CaseInstance"]
@@ -86,8 +87,8 @@ class CaseInstance:
 
     @cached_property
     def loop(self) -> Loop:
-        """The standard protocol (3) under attack on :attr:`laplacian` (:func:`verify.systems.standard_loop`)."""
-        return standard_loop(self.case.design, self.laplacian)
+        """The standard protocol (3) under attack (:func:`theorems.linear.standard`, the loop every decision on this case uses)."""
+        return standard(self.case)
 
     @cached_property
     def left_null_vector(self) -> list[fmpq]:

@@ -14,6 +14,7 @@ in the reference simulator, and :func:`agrees` compares the two.
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from fractions import Fraction
@@ -29,15 +30,23 @@ from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED, Behaviour, 
 from verify.systems import Loop, design_values, loop_laplacian, resilient_loop, standard_loop
 
 
+#: The standard loop of each live Case object (:func:`standard`): a check decides several outputs of one case.
+_LOOPS: weakref.WeakKeyDictionary[Case, Loop] = weakref.WeakKeyDictionary()
+
+
 def standard(case: Case) -> Loop:
-    """The case's standard protocol (3) under attack (:func:`verify.systems.standard_loop`).
+    """The case's standard protocol (3) under attack (:func:`verify.systems.standard_loop`), built once per
+    Case object (remembered while it lives; a Case is immutable).
 
     On :func:`verify.systems.loop_laplacian`: with a leader whose input reaches every
     follower (``relay = "network"``), the followers' errors to the leader, ``x_i - x_0``,
     obey the leaderless equations with the pinned Laplacian; every function here then
     describes those errors.
     """
-    return standard_loop(case.design, loop_laplacian(case))
+    loop = _LOOPS.get(case)
+    if loop is None:
+        loop = _LOOPS[case] = standard_loop(case.design, loop_laplacian(case))
+    return loop
 
 
 def agent_output(case: Case, i: int) -> fmpq_mat:

@@ -289,3 +289,17 @@ def test_cross_check_routes_each_decision_to_its_protocol() -> None:
     assert checked.agreed == 2 and not checked.disagreements
     with pytest.raises(ValueError, match="compensator"):  # a plain Decision on a compensated case: as cross_check
         cross_check(resilient, [decide(standard, agent_output(standard, 0), True, "x_1")])
+
+
+def test_the_standard_loop_is_built_once_per_case_object() -> None:
+    from theorems.instances import CaseInstance
+    from theorems.linear import standard
+    from verify.systems import loop_laplacian, standard_loop
+
+    spec = {"agents": {"model": "oscillator"}, "graph": {"name": "path:3"}, "gain": {"Q": "identity", "R": "identity", "c": 1.0}}
+    inst = CaseInstance.parse(spec)
+    assert inst.loop is standard(inst.case) is standard(inst.case)  # the instance's decisions share one loop
+    other = Case.from_dict(spec)
+    assert standard(other) is not inst.loop  # another case object: its own loop, with the same entries
+    fresh = standard_loop(other.design, loop_laplacian(other))
+    assert standard(other).M == fresh.M and standard(other).C_eps == fresh.C_eps
