@@ -198,12 +198,23 @@ def _decide(claim: Claim[Any], data: Any, failed: list[str] | None = None) -> Ou
     (refutations confirmed)."""
     failed = claim.failed_hypotheses(data) if failed is None else failed
     if failed:
-        anyway = claim.check(data) if claim.check is not None else None
         return Outcome(Status.VACUOUS, f"hypotheses fail: {', '.join(failed)}",
-                       evidence={"conclusion_without_the_hypotheses": None if anyway is None else
-                                 {"status": anyway.status.value, "summary": anyway.summary}},
-                       decided_by=HYPOTHESES)
+                       evidence={"conclusion_without_the_hypotheses": _anyway(claim, data)}, decided_by=HYPOTHESES)
     return confirm(claim, _checked(claim, data), data)
+
+
+def _anyway(claim: Claim[Any], data: Any) -> dict[str, str] | None:
+    """The conclusion on an instance outside the hypotheses, for the evidence of a vacuous verdict (None
+    without a check). A check may presuppose its hypotheses (an attack table to read, a compensator);
+    where it cannot run, the evidence says so instead."""
+    if claim.check is None:
+        return None
+    try:
+        anyway = claim.check(data)
+    except Exception as exc:  # the check presupposes what a failed hypothesis states
+        return {"status": "not evaluated", "summary": f"the conclusion presupposes the hypotheses ({type(exc).__name__}: "
+                                                      f"{' '.join(str(exc).split())[:200]})"}
+    return {"status": anyway.status.value, "summary": anyway.summary}
 
 
 def check_case(claim: Claim[Any], case: dict[str, Any], source: str) -> Verdict:

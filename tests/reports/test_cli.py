@@ -474,3 +474,18 @@ def test_check_on_a_dask_cluster_gives_the_serial_verdicts_even_when_a_worker_di
     assert killed == [True]
     assert without_seconds(json.loads(capsys.readouterr().out)) == serial
     assert [c["status"] for c in serial["claims"]] == ["refuted", "holds"]
+
+
+def test_every_claim_checks_an_attack_free_case_without_an_internal_error(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A valid case outside a claim's hypotheses (no attack, no compensator, 4 agents) is vacuous or decided, never
+    an internal error: a conclusion that presupposes its hypotheses is not evaluated there."""
+    from theorems import DEFAULT_PAPER, get_paper
+
+    case = tmp_path / "free.toml"
+    case.write_text('[agents]\nmodel = "oscillator"\n[graph]\nname = "path:4"\n[gain]\nQ = "identity"\nR = "identity"\nc = 0.8\n')
+    for claim_id in get_paper(DEFAULT_PAPER).catalogue:
+        rc = main(["check", claim_id, "--case", str(case), "--json"])
+        out, err = capsys.readouterr()
+        assert rc in (0, 1), (claim_id, err)
+        assert json.loads(out)["claims"][0]["status"] in {"proved", "holds", "refuted", "vacuous", "inconclusive"}, claim_id

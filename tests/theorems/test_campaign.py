@@ -250,3 +250,20 @@ def test_every_search_shard_is_submitted_before_the_known_cases(tmp_path) -> Non
     assert pool.ran == ["_shard_task"] * 6 + ["_known_task"] * 2  # 3 shards of each claim, then what is known
     here = run_claims(claims, examples=600, rng_seed=2, paper=paper)
     assert [without_seconds(v.to_json()) for v in there] == [without_seconds(v.to_json()) for v in here]
+
+
+def test_a_conclusion_that_presupposes_its_hypotheses_is_not_evaluated_outside_them() -> None:
+    def needs_an_attack(case: dict) -> Outcome:
+        return _below_500(case["attack"][0]["n"])  # reads what the hypothesis guarantees
+
+    claim = Claim(id="planted-presupposes", where="planted", statement="an attack's n is below 500",
+                  hypotheses=(Hypothesis("one attack", lambda case: len(case.get("attack", [])) == 1),),
+                  check=needs_an_attack, paper_instances=lambda: [], strategy=None, method="comparison",
+                  prepare=lambda c: c, to_case=lambda c: c)
+    v = check_case(claim, {"attack": []}, "free.toml")
+    assert v.status is Status.VACUOUS
+    anyway = v.evidence["conclusion"]["conclusion_without_the_hypotheses"]
+    assert anyway["status"] == "not evaluated" and "IndexError" in anyway["summary"]
+    outside = check_case(claim, {"attack": [{"n": 600}, {"n": 1}]}, "two.toml")  # runs there: said as it is
+    assert outside.status is Status.VACUOUS
+    assert outside.evidence["conclusion"]["conclusion_without_the_hypotheses"]["status"] == "refuted"

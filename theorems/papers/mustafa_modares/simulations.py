@@ -223,9 +223,10 @@ def _auv_c(graph: Digraph) -> float | None:
 
 
 def leader_follower_choice(spec: dict[str, Any]) -> Choice:
-    """The typed instance of ``sim-leader-follower``: the case's follower graph and the ``c`` of :func:`_auv_c`."""
+    """The typed instance of ``sim-leader-follower``: the case's follower graph and the ``c`` of :func:`_auv_c`
+    (None on a graph the text does not allow, where the AUV network of Sec. V-A cannot be built)."""
     graph = graph_of(spec)
-    return Choice(graph, _auv_c(graph))
+    return Choice(graph, _auv_c(graph) if consistent_with_text(graph) else None)
 
 
 def leader_follower_case(choice: Choice) -> dict[str, Any] | None:
