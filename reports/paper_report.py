@@ -24,7 +24,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
-from sim import CaseError, Case, load_case, simulate
+from sim import CaseError, Case, read_spec, simulate
+from sim.case import validate_spec
 
 from theorems import DEFAULT_PAPER, Paper, get_claim, get_paper, interrupted, load_paper, parts, run_claims
 from verify import Verdict
@@ -95,16 +96,14 @@ class FigureJob:
         The PNG's file name in ``figures/``.
     title : str
         The figure's title.
-    case : dict or None
-        The case as a dict (a counterexample, already validated), or None for ``path``.
-    path : str or None
-        A scenario file (the paper's figures), read where the figure is drawn.
+    case : dict
+        The case as a dict, already validated: a counterexample, or a scenario file as read
+        here (so a worker on another machine needs no file of ours).
     """
 
     name: str
     title: str
-    case: dict[str, Any] | None = None
-    path: str | None = None
+    case: dict[str, Any]
 
 
 def figure_png(job: FigureJob) -> bytes:
@@ -113,7 +112,7 @@ def figure_png(job: FigureJob) -> bytes:
     A module-level function of picklable arguments, so the report's figures are drawn on
     the same workers as its claims.
     """
-    case = load_case(job.path) if job.path is not None else Case.from_dict(job.case or {})
+    case = Case.from_dict(job.case)
     fig = trajectory_figure(simulate(case), job.title, state_names(case.model.name))
     buffer = io.BytesIO()
     figure_writer(fig)(buffer)
@@ -130,15 +129,18 @@ def _counterexample_job(v: Verdict) -> FigureJob | None:
         Case.from_dict(case_dict)
     except CaseError:
         return None
-    return FigureJob(f"counterexample-{v.id}.png", f"{v.id}: counterexample (simulated, 120 steps)", case=case_dict)
+    return FigureJob(f"counterexample-{v.id}.png", f"{v.id}: counterexample (simulated, 120 steps)", case_dict)
 
 
 def figure_jobs(verdicts: list[Verdict], paper: Paper) -> list[FigureJob]:
     """Every figure :func:`render_report` shows: each counterexample's (in the order of ``verdicts``), then the paper's."""
     jobs = [job for job in map(_counterexample_job, verdicts) if job is not None]
     if paper.figures and paper.examples is not None:
-        jobs += [FigureJob(f"paper-{fig.id}.png", f"Fig. {fig.id}: {fig.example}", path=str(paper.examples / fig.example))
-                 for fig in paper.figures]
+        for fig in paper.figures:
+            path = paper.examples / fig.example
+            spec = read_spec(path)
+            validate_spec(spec, str(path))  # a scenario file that is not a valid case is an error here, naming it
+            jobs.append(FigureJob(f"paper-{fig.id}.png", f"Fig. {fig.id}: {fig.example}", spec))
     return jobs
 
 

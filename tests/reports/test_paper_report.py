@@ -121,6 +121,9 @@ def test_the_figures_are_drawn_as_tasks_and_the_same_as_here(report: Path, tmp_p
     assert [j.name for j in jobs if j.name.startswith("counterexample-")] == [
         f"counterexample-{v.id}.png" for v in verdicts if v.counterexample]
     assert len(jobs) > len(paper.figures)
+    import pickle
+
+    assert pickle.loads(pickle.dumps(jobs)) == jobs  # the cases themselves go to the workers, no file of ours
     here, there = tmp_path / "here", tmp_path / "there"
     here.mkdir(), there.mkdir()
     pool = InlineExecutor()
