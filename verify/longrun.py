@@ -369,6 +369,10 @@ _MODES_CACHE: OrderedDict[tuple[Any, ...], tuple[tuple[Mode, ...], int]] = Order
 STAGE_CACHE_SIZE = 128
 _KRYLOV_CACHE: OrderedDict[tuple[Any, ...], tuple[fmpq_mat, fmpq_mat]] = OrderedDict()
 _ROOTS_CACHE: OrderedDict[tuple[Any, ...], tuple[Mode, ...]] = OrderedDict()
+#: The located roots by the minimal polynomial itself: different minimal parts (another output of
+#: the same loop, another agent) often have one minimal polynomial, whose factors and roots are
+#: then found once. Entries are small: a polynomial's integer coefficients.
+_POLY_CACHE: OrderedDict[tuple[Any, ...], tuple[Mode, ...]] = OrderedDict()
 
 
 def _remember(cache: OrderedDict[Any, Any], key: Any, compute: Any, size: int | None = None) -> Any:
@@ -411,12 +415,17 @@ def _decide_modes(Ma: fmpq_mat, Z0: fmpq_mat, Ca: fmpq_mat, prec: int) -> tuple[
     O, Mo = _krylov_restricted(Mr.transpose(), (Ca * R).transpose())
     if O.ncols() == 0:
         return (), 0
-    return _remember(_ROOTS_CACHE, (_matrix_key(Mo), prec), lambda: _located_modes(Mo, prec)), O.ncols()
+    return _remember(_ROOTS_CACHE, (_matrix_key(Mo), prec), lambda: _polynomial_modes(Mo.minpoly(), prec)), O.ncols()
 
 
-def _located_modes(Mo: fmpq_mat, prec: int) -> tuple[Mode, ...]:
-    """The roots of the minimal polynomial of ``Mo``, keyed by their irreducible factor and located."""
-    mu = Mo.minpoly()
+def _polynomial_modes(mu: fmpq_poly, prec: int) -> tuple[Mode, ...]:
+    """:func:`_located_modes` of ``mu``, remembered by its exact coefficients (:data:`_POLY_CACHE`)."""
+    key = (tuple(int(c) for c in mu.numer().coeffs()), int(mu.denom()), prec)
+    return _remember(_POLY_CACHE, key, lambda: _located_modes(mu, prec), MODES_CACHE_SIZE)
+
+
+def _located_modes(mu: fmpq_poly, prec: int) -> tuple[Mode, ...]:
+    """The roots of the minimal polynomial ``mu``, keyed by their irreducible factor and located."""
     modes = []
     with ctx.workprec(prec):
         _, factors = mu.factor()

@@ -200,7 +200,7 @@ def test_the_integer_krylov_basis_spans_the_krylov_space_and_restricts_exactly(d
 def _fresh_caches(mp: pytest.MonkeyPatch) -> None:
     import verify.longrun as lr
 
-    for name in ("_MODES_CACHE", "_KRYLOV_CACHE", "_ROOTS_CACHE"):
+    for name in ("_MODES_CACHE", "_KRYLOV_CACHE", "_ROOTS_CACHE", "_POLY_CACHE"):
         mp.setattr(lr, name, lr.OrderedDict())
 
 
@@ -323,3 +323,18 @@ def test_the_exact_key_tells_equal_matrices_from_different_ones() -> None:
     assert _matrix_key(fmpq_mat([[fmpq(1, 2), 1]])) != _matrix_key(fmpq_mat([[fmpq(1, 2)], [1]]))
     assert _matrix_key(fmpq_mat([[fmpq(1, 3), 1]])) != _matrix_key(fmpq_mat([[fmpq(1, 2), 1]]))
     assert _matrix_key(fmpq_mat([[1, 2]])) != _matrix_key(fmpq_mat([[2, 4]]))
+
+
+def test_two_minimal_parts_with_one_minimal_polynomial_locate_its_roots_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    import verify.longrun as lr
+
+    _fresh_caches(monkeypatch)
+    located: list[object] = []
+    real = lr._located_modes
+    monkeypatch.setattr(lr, "_located_modes", lambda mu, prec: located.append(mu) or real(mu, prec))
+    rotation = fmpq_mat([[0, -1], [1, 0]])
+    scaled = fmpq_mat([[0, -2], [fmpq(1, 2), 0]])  # another matrix, the same minimal polynomial x^2 + 1
+    first = lr._decide_modes(rotation, fmpq_mat([[1], [0]]), fmpq_mat([[1, 0]]), 200)
+    second = lr._decide_modes(scaled, fmpq_mat([[1], [0]]), fmpq_mat([[1, 0]]), 200)
+    assert first == second and len(located) == 1
+    assert sorted(round(m.root.value.imag) for m in first[0]) == [-1, 1]
