@@ -144,7 +144,7 @@ def figure_jobs(verdicts: list[Verdict], paper: Paper) -> list[FigureJob]:
     return jobs
 
 
-def _paper_figures(verdicts: dict[str, Verdict], paper: Paper, drawn: set[str]) -> list[str]:
+def _paper_figures(verdicts: dict[str, Verdict], paper: Paper) -> list[str]:
     if not paper.figures or paper.examples is None:
         return []
     folder = paper.examples.name
@@ -156,7 +156,6 @@ def _paper_figures(verdicts: dict[str, Verdict], paper: Paper, drawn: set[str]) 
     for fig in paper.figures:
         tag, example, key = fig.id, fig.example, fig.key
         name = f"paper-{tag}.png"
-        assert name in drawn, name
         v = verdicts.get(fig.claim)
         if v is None:
             found = f"`{fig.claim}` was not decided in this run"
@@ -251,7 +250,7 @@ def render_report(verdicts: list[Verdict], provenance: dict[str, Any], figures: 
     lines.append("")
     for v in verdicts:
         lines += _claim_section(v, paper, drawn)
-    lines += _paper_figures(by_id, paper, drawn)
+    lines += _paper_figures(by_id, paper)
     lines += ["## Provenance", "", "| | |", "|---|---|"]
     lines += [f"| {k} | {markdown_cell(str(val))} |" for k, val in provenance.items() if k != "versions"]
     lines += [f"| {k} | {val} |" for k, val in provenance["versions"].items()]

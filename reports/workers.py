@@ -25,8 +25,9 @@ CONNECT_TIMEOUT_S = 10
 #: A task whose worker died is run again this many times on another worker.
 RETRIES = 2
 
-#: Dask settings of the local workers: no statistical profiler sampling the running task's stack
-#: every 10 ms (it is for Dask's dashboard, which nobody here looks at, and it costs the tasks).
+#: Dask settings of the local cluster, for a dashboard nobody here looks at: no statistical profiler
+#: sampling the running task's stack every 10 ms, event-loop ticks and system and memory monitors
+#: seconds apart instead of milliseconds, no work stealing (queued tasks go to free workers anyway).
 QUIET_WORKERS = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
                  "distributed.admin.system-monitor.interval": "5s", "distributed.worker.memory.monitor-interval": "1s",
                  "distributed.scheduler.work-stealing": False}

@@ -88,7 +88,7 @@ class CaseInstance:
     @cached_property
     def loop(self) -> Loop:
         """The standard protocol (3) under attack (:func:`theorems.linear.standard`, the loop every decision on this case uses)."""
-        return standard(self.case)
+        return standard(self.case, self.laplacian)
 
     @cached_property
     def left_null_vector(self) -> list[fmpq]:

@@ -34,9 +34,10 @@ from verify.systems import Loop, design_values, loop_laplacian, resilient_loop, 
 _LOOPS: weakref.WeakKeyDictionary[Case, Loop] = weakref.WeakKeyDictionary()
 
 
-def standard(case: Case) -> Loop:
+def standard(case: Case, lhat: fmpq_mat | None = None) -> Loop:
     """The case's standard protocol (3) under attack (:func:`verify.systems.standard_loop`), built once per
-    Case object (remembered while it lives; a Case is immutable).
+    Case object (remembered while it lives; a Case is immutable); ``lhat``: the case's
+    :func:`verify.systems.loop_laplacian` when the caller has it already.
 
     On :func:`verify.systems.loop_laplacian`: with a leader whose input reaches every
     follower (``relay = "network"``), the followers' errors to the leader, ``x_i - x_0``,
@@ -45,7 +46,7 @@ def standard(case: Case) -> Loop:
     """
     loop = _LOOPS.get(case)
     if loop is None:
-        loop = _LOOPS[case] = standard_loop(case.design, loop_laplacian(case))
+        loop = _LOOPS[case] = standard_loop(case.design, loop_laplacian(case) if lhat is None else lhat)
     return loop
 
 
