@@ -4,7 +4,8 @@
 ``[[M, E], [0, W]]`` acts on ``(x, w)``; only the part that the initial conditions (every
 ``x(0)``, or a given one, and the given ``w(0)``) reach and that ``y`` observes matters.
 Its minimal polynomial ``mu`` is computed exactly over the rationals (two Krylov
-subspaces, flint ``fmpq_mat``), factored over Q, and each root's modulus is decided by
+subspaces, flint ``fmpq_mat``; a subspace that is the whole space passes the matrix itself
+on), factored over Q, and each root's modulus is decided by
 rigorous balls; a root of an irreducible self-reciprocal factor whose ball is isolated
 from the other roots' reflections lies exactly on the unit circle. Then ``y -> 0`` iff every
 root is inside; ``y`` stays bounded iff the unit-circle roots are simple in ``mu`` (no
@@ -206,13 +207,17 @@ def _krylov_modular(M: fmpq_mat, start: fmpq_mat, p: int) -> tuple[fmpq_mat, fmp
        the Krylov space.
 
     Hence ``span B`` is the Krylov space and ``R`` (read off from the chains and ``X``) is
-    the exact restriction. Returns None when a check fails (``p`` divided a minor, and the
+    the exact restriction. When the proposal keeps ``n`` vectors, they are independent mod p
+    and so over Q: the space is all of Q^n, and the answer is the identity and ``M`` (no
+    vectors built, nothing solved). Returns None when a check fails (``p`` divided a minor, and the
     greedy choice stopped a chain too early), never a wrong basis.
     """
     n = M.nrows()
     Mi, d = M.numer_denom()
     S, _ = _primitive(start.numer_denom()[0])
     lengths = _propose_chains(Mi, S, p)
+    if sum(lengths) == n:  # n Krylov vectors independent mod p, hence over Q: the space is all of Q^n
+        return eye(n), fmpq_mat(M)
     t = S.ncols()
     sflat = S.entries()
     # level by level: the exact vectors of the chains still running; positions in B level-major
@@ -302,12 +307,15 @@ def _krylov_certified(M: fmpq_mat, start: fmpq_mat) -> tuple[fmpq_mat, fmpq_mat]
     return basis, (_restrict(M, basis) if basis.ncols() else fmpq_mat(0, 0))
 
 
-def _krylov_restricted(M: fmpq_mat, start: fmpq_mat) -> tuple[fmpq_mat, fmpq_mat]:
+def _krylov_restricted(M: fmpq_mat, start: fmpq_mat, keys: tuple[Key, Key] | None = None) -> tuple[fmpq_mat, fmpq_mat]:
     """:func:`_krylov_certified`, remembered by the exact entries of ``M`` and ``start``.
 
-    The matrices returned are the cache's own: read them, never write to them.
+    ``keys`` are exact keys of the two (:func:`_matrix_key`, or ``("T", key)`` for the
+    transpose of the matrix of ``key``) when the caller has them. The matrices returned are
+    the cache's own: read them, never write to them.
     """
-    return _remember(_KRYLOV_CACHE, (_matrix_key(M), _matrix_key(start)), lambda: _krylov_certified(M, start))
+    key = keys if keys is not None else (_matrix_key(M), _matrix_key(start))
+    return _remember(_KRYLOV_CACHE, key, lambda: _krylov_certified(M, start))
 
 
 def _krylov(M: fmpq_mat, start: fmpq_mat) -> fmpq_mat:
@@ -358,6 +366,10 @@ class Mode:
     root: Root
 
 
+#: An exact key of a matrix (:func:`_matrix_key`), or ``("T", key)``: the transpose of the matrix of ``key``.
+Key = tuple[Any, ...]
+
+
 #: Most entries :func:`_modes` remembers: the same loop is decided many times (every statement
 #: of a figure, the re-check of a printed counterexample, the standard and resilient parts).
 MODES_CACHE_SIZE = 512
@@ -403,19 +415,33 @@ def _modes(Ma: fmpq_mat, Z0: fmpq_mat, Ca: fmpq_mat, prec: int = 200) -> tuple[t
     Remembered by the exact entries of the three matrices (the result is a function of
     them alone), the last :data:`MODES_CACHE_SIZE` inputs.
     """
-    key = (_matrix_key(Ma), _matrix_key(Z0), _matrix_key(Ca), prec)
-    return _remember(_MODES_CACHE, key, lambda: _decide_modes(Ma, Z0, Ca, prec), MODES_CACHE_SIZE)
+    keys = (_matrix_key(Ma), _matrix_key(Z0), _matrix_key(Ca))
+    return _remember(_MODES_CACHE, (*keys, prec), lambda: _decide_modes(Ma, Z0, Ca, prec, keys), MODES_CACHE_SIZE)
 
 
-def _decide_modes(Ma: fmpq_mat, Z0: fmpq_mat, Ca: fmpq_mat, prec: int) -> tuple[tuple[Mode, ...], int]:
-    """:func:`_modes` computed: exact Krylov bases, the minimal polynomial, its roots located."""
-    R, Mr = _krylov_restricted(Ma, Z0)
+def _decide_modes(Ma: fmpq_mat, Z0: fmpq_mat, Ca: fmpq_mat, prec: int, keys: tuple[Key, Key, Key]) -> tuple[tuple[Mode, ...], int]:
+    """:func:`_modes` computed (``keys``: the three matrices' :func:`_matrix_key`): exact Krylov bases, the
+    minimal polynomial, its roots located.
+
+    Where a stage keeps everything (the start reaches every state, or the output sees every
+    state reached), its restriction is similar to the matrix it restricts, and the next
+    stage works on that matrix instead: the same minimal polynomial and dimension, from
+    smaller numbers, and shared with every other input that keeps everything.
+    """
+    kM, kZ, kC = keys
+    R, Mr = _krylov_restricted(Ma, Z0, (kM, kZ))
     if R.ncols() == 0:
         return (), 0
-    O, Mo = _krylov_restricted(Mr.transpose(), (Ca * R).transpose())
+    if R.ncols() == Ma.nrows():
+        Mr, Cr, kMr, kCr = Ma, Ca, kM, kC
+    else:
+        Cr = Ca * R
+        kMr, kCr = _matrix_key(Mr), _matrix_key(Cr)
+    O, Mo = _krylov_restricted(Mr.transpose(), Cr.transpose(), (("T", kMr), ("T", kCr)))
     if O.ncols() == 0:
         return (), 0
-    return _remember(_ROOTS_CACHE, (_matrix_key(Mo), prec), lambda: _polynomial_modes(Mo.minpoly(), prec)), O.ncols()
+    part, kpart = (Mr, kMr) if O.ncols() == Mr.nrows() else (Mo, _matrix_key(Mo))
+    return _remember(_ROOTS_CACHE, (kpart, prec), lambda: _polynomial_modes(part.minpoly(), prec)), O.ncols()
 
 
 def _polynomial_modes(mu: fmpq_poly, prec: int) -> tuple[Mode, ...]:

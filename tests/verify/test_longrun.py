@@ -161,7 +161,7 @@ def test_the_modes_cache_answers_as_the_computation_and_stays_bounded(monkeypatc
     z, c = fmpq_mat([[0], [1]]), fmpq_mat([[1, 0]])
     first = lr._modes(M, z, c)
     again = lr._modes(fmpq_mat([[fmpq(2, 4), 1], [0, fmpq(-1, 3)]]), fmpq_mat([[0], [1]]), fmpq_mat([[1, 0]]))
-    assert again == first == real(M, z, c, 200) and len(calls) == 1  # equal entries: remembered
+    assert again == first == real(M, z, c, 200, calls[0][4]) and len(calls) == 1  # equal entries: remembered
     other = lr._modes(M, fmpq_mat([[1], [0]]), c)
     assert other != first and len(calls) == 2  # a different start: computed
     for k in range(3, 7):
@@ -205,13 +205,13 @@ def _fresh_caches(mp: pytest.MonkeyPatch) -> None:
 
 
 def _decided(Ma: fmpq_mat, Z0: fmpq_mat, Ca: fmpq_mat, primes: tuple[int, ...]) -> tuple[object, int]:
-    """``_decide_modes`` with the given primes (none: exact elimination alone), every cache empty."""
+    """``_modes`` with the given primes (none: exact elimination alone), every cache empty."""
     import verify.longrun as lr
 
     with pytest.MonkeyPatch.context() as mp:
         _fresh_caches(mp)
         mp.setattr(lr, "KRYLOV_PRIMES", primes)
-        return lr._decide_modes(Ma, Z0, Ca, 200)
+        return lr._modes(Ma, Z0, Ca, 200)
 
 
 def _rational_matrix(data: st.DataObject, rows: int, cols: int) -> fmpq_mat:
@@ -234,6 +234,57 @@ def test_the_modular_path_decides_as_exact_elimination(data: st.DataObject) -> N
     assert _decided(M, Z0, Ca, lr.KRYLOV_PRIMES) == exact
     assert _decided(M, Z0, Ca, (3, 5, 7)) == exact  # small primes divide minors often: the checks decide
 
+
+
+def _annihilates(p: list[fmpq], markov: list[fmpq_mat], n: int) -> bool:
+    """Whether ``sum_i p_i Y_(k+i) = 0`` for k < n (then for every k: the Markov parameters
+    ``Y_k = C M^k Z0`` of an n x n ``M`` satisfy a recurrence of order n)."""
+    for k in range(n):
+        total = markov[k] * p[0]
+        for i in range(1, len(p)):
+            total += markov[k + i] * p[i]
+        if any(x != 0 for x in total.entries()):
+            return False
+    return True
+
+
+@settings(max_examples=60, deadline=None)
+@given(data=st.data())
+def test_the_modes_are_the_output_sequence_s_minimal_polynomial_and_hankel_rank(data: st.DataObject) -> None:
+    """``_modes`` against the definition, with no Krylov basis: the dimension is the rank of the block
+    Hankel matrix of the Markov parameters ``C M^k Z0``, and the roots with their multiplicities are
+    those of the monic divisor of least degree of ``minpoly(M)`` that annihilates the sequence."""
+    import itertools
+
+    from flint import fmpq_poly
+
+    import verify.longrun as lr
+    from verify.exact import block
+
+    n = data.draw(st.integers(1, 5))
+    M = _rational_matrix(data, n, n)
+    Z0 = _rational_matrix(data, n, data.draw(st.integers(1, 3)))
+    Ca = _rational_matrix(data, data.draw(st.integers(1, 3)), n)
+    with pytest.MonkeyPatch.context() as mp:
+        _fresh_caches(mp)
+        modes, dim = lr._modes(M, Z0, Ca)
+    markov, V = [], Z0
+    for _ in range(2 * n + 1):
+        markov.append(Ca * V)
+        V = M * V
+    assert dim == block([[markov[i + j] for j in range(n)] for i in range(n)]).rank()
+    _, factors = M.minpoly().factor()
+    monic = [(f / f.coeffs()[-1], e) for f, e in factors]
+    divisors = []
+    for powers in itertools.product(*(range(e + 1) for _, e in monic)):
+        p = fmpq_poly([1])
+        for (f, _), k in zip(monic, powers):
+            p *= f ** k
+        divisors.append((p.degree(), powers, p))
+    least = min((d for d in divisors if _annihilates(d[2].coeffs(), markov, n)), key=lambda d: d[0])
+    expected = sorted((tuple(str(c) for c in f.coeffs()), k) for (f, _), k in zip(monic, least[1])
+                      for _ in range(f.degree() if k else 0))
+    assert sorted((m.factor, m.root.multiplicity) for m in modes) == expected
 
 @settings(max_examples=60, deadline=None)
 @given(data=st.data(), p=st.sampled_from([2, 3, 4611686018427387847]))
@@ -334,7 +385,7 @@ def test_two_minimal_parts_with_one_minimal_polynomial_locate_its_roots_once(mon
     monkeypatch.setattr(lr, "_located_modes", lambda mu, prec: located.append(mu) or real(mu, prec))
     rotation = fmpq_mat([[0, -1], [1, 0]])
     scaled = fmpq_mat([[0, -2], [fmpq(1, 2), 0]])  # another matrix, the same minimal polynomial x^2 + 1
-    first = lr._decide_modes(rotation, fmpq_mat([[1], [0]]), fmpq_mat([[1, 0]]), 200)
-    second = lr._decide_modes(scaled, fmpq_mat([[1], [0]]), fmpq_mat([[1, 0]]), 200)
+    first = lr._modes(rotation, fmpq_mat([[1], [0]]), fmpq_mat([[1, 0]]))
+    second = lr._modes(scaled, fmpq_mat([[1], [0]]), fmpq_mat([[1, 0]]))
     assert first == second and len(located) == 1
     assert sorted(round(m.root.value.imag) for m in first[0]) == [-1, 1]
