@@ -53,6 +53,7 @@ sys.path.insert(0, str(ROOT))
 
 from reports.files import write_text_atomic  # noqa: E402
 from sim import Case, simulate  # noqa: E402
+from sim.engine import COMPILED_AGENT_STEPS  # noqa: E402
 from sim.graph import MAX_NAMED_EDGES  # noqa: E402
 from verify.certify import certify  # noqa: E402
 from verify.consensus import consensus_verdict  # noqa: E402
@@ -537,6 +538,9 @@ def resilient_scale(n_agents: int, steps: int, repeats: int) -> dict[str, Any]:
     ``simulate`` under :mod:`tracemalloc` for its peak memory."""
     case = simulation_case(n_agents, steps, "resilient")
     lhat = case.graph.normalized_laplacian(sparse=True)
+    start = time.perf_counter()
+    simulate(case)  # the first call of the process: numba imported, the compiled step loaded (or compiled)
+    first = time.perf_counter() - start
     best, out = interleaved(repeats, {"simulate": lambda: simulate(case).x[-1],
                                       "floor": lambda: laplacian_floor(case, lhat, 2),
                                       "plain_sparse": lambda: plain_loop(case, lhat, "resilient")})
@@ -544,7 +548,8 @@ def resilient_scale(n_agents: int, steps: int, repeats: int) -> dict[str, Any]:
     simulate(case)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    return {"agents": n_agents, "steps": steps, "simulate_s": best["simulate"], "floor_s": best["floor"],
+    return {"agents": n_agents, "steps": steps, "simulate_s": best["simulate"], "first_call_s": first, "floor_s": best["floor"],
+            "compiled": n_agents * steps >= COMPILED_AGENT_STEPS,
             "plain_sparse_s": best["plain_sparse"], "ratio_simulate_over_floor": best["simulate"] / best["floor"],
             "ratio_simulate_over_plain_sparse": best["simulate"] / best["plain_sparse"],
             "target_over_floor": TARGETS["resilient_100k_over_floor"],
@@ -827,7 +832,10 @@ def _render_simulation(r: dict[str, Any]) -> list[str]:
           _fmt(x["ratio_forced_response_over_simulate"], ".3g"), f"{x['max_rel_difference']:.1e}",
           _fmt(x.get("max_rel_difference_forced_response"), ".1e")) for x in r["vs_plain"]])
     s = r["scale"]
-    lines += ["", f"### Resilient protocol at scale: {s['agents']:,} agents x {s['steps']:,} steps, attacked", ""]
+    lines += ["", f"### Resilient protocol at scale: {s['agents']:,} agents x {s['steps']:,} steps, attacked", "",
+              ("`simulate` runs this size compiled (`sim/compiled.py`, from 2^25 agent-steps on). " if s["compiled"] else "")
+              + f"Its first call in the process took {s['first_call_s']:.2f} s (numba imported and the machine code loaded, "
+              "or compiled on a machine's first run); the table gives the best of the interleaved runs.", ""]
     lines += table([("simulate (s)", ">"), ("floor: two Lhat products a step (s)", ">"), ("plain sparse (s)", ">"),
                     ("simulate / floor", ">"), ("target", ">"), ("simulate / plain sparse", ">"), ("agent-steps/s", ">"),
                     ("peak memory (MiB)", ">"), ("peak / one state", ">"), ("difference", ">")],

@@ -12,8 +12,11 @@ One step, with ``X`` the ``N x n`` matrix whose rows are the agents' states::
     D     <- theta (c (epshat - epsbar) K^T + D)    compensator (d10)
 
 ``Lhat`` is sparse from :data:`DENSE_BELOW` agents on unless the graph is dense; a step has
-no Python loop over agents or attacks. The predictor (the attack-free reference, the
-"desired consensus" of Lemma 3) runs when the compensator or what is recorded uses it;
+no Python loop over agents or attacks. After the product, a step is about ten numpy passes
+over the agents, or, from :data:`COMPILED_AGENT_STEPS` agent-steps on, one compiled pass
+(:func:`sim.compiled.step_rows`): the same operations in the same order. The predictor
+(the attack-free reference, the "desired consensus" of Lemma 3) runs when the compensator
+or what is recorded uses it;
 ``D`` stays zero under the standard protocol and before the compensator's ``start``. With
 a leader (agent 0, see :class:`sim.case.Leader`) the graph is augmented by the leader and
 its edges to the listeners, the leader applies ``u_0 = sign K0 x_0 + r(k)`` and the
@@ -126,6 +129,11 @@ BLOCK_BYTES = 2**24
 #: several threads, which on a busy machine made one 200,000 x 2 by 2 x 2 product twenty
 #: times slower.
 PRODUCT_MULTIPLY_ADDS = 2**17
+#: From this many agent-steps (agents, the leader included, times steps) on, the per-agent part of
+#: a step runs compiled (:func:`sim.compiled.step_rows`, one pass instead of about ten numpy
+#: passes): about 23 ns less per agent-step, against about 0.7 s to import numba and load the
+#: machine code in a process (the first run on a machine also compiles it, about a second a shape).
+COMPILED_AGENT_STEPS = 2**25
 #: An attack's rows are added as one strided slice when that adds at most this many rows
 #: that no attack reaches (a slice is a view; a list of rows is copied in and out).
 SLICE_SLACK_ROWS = 4096
@@ -208,6 +216,8 @@ class _Injection:
         The rows they are added to, in the row-stacked state or input (:func:`simulate` keeps
         agent ``i``'s row at ``i * stride``): a strided slice when the attacked agents are
         nearly consecutive (:data:`SLICE_SLACK_ROWS`), else their rows.
+    agents : numpy.ndarray
+        The agents (ascending, with the leader's offset) whose rows ``index`` selects, in its order.
     width : int
         Number of rows ``index`` selects.
     dim : int
@@ -217,6 +227,7 @@ class _Injection:
     """
 
     index: slice | np.ndarray
+    agents: np.ndarray
     width: int
     dim: int
     attacks: tuple[tuple[np.ndarray, Attack], ...]
@@ -234,7 +245,7 @@ class _Injection:
             rows = np.arange(lo, hi)
         else:
             index = rows * stride
-        return cls(index, rows.size, dim, tuple((np.searchsorted(rows, ag), a) for ag, a in zip(agents, attacks)))
+        return cls(index, rows, rows.size, dim, tuple((np.searchsorted(rows, ag), a) for ag, a in zip(agents, attacks)))
 
     def blocks(self, size: int) -> Iterator[np.ndarray]:
         """Yield the summed values of consecutive blocks of ``size`` steps from k = 0:
@@ -255,7 +266,8 @@ def simulate(case: Case) -> Trajectory:
     ``Lhat X^c`` and ``Lhat Xhat`` (the matrix read once), and one small product both next
     states. Attack values are computed a block of steps ahead (:data:`BLOCK_BYTES`); a
     sensor attack is added to the attacked rows for the product and taken off again (the
-    saved rows written back, so exactly).
+    saved rows written back, so exactly). Large runs do the rest of a step in one compiled
+    pass (:data:`COMPILED_AGENT_STEPS`).
 
     Parameters
     ----------
@@ -295,30 +307,42 @@ def simulate(case: Case) -> Trajectory:
             Z[off:, n:] = run.xhat0
     Z_next = np.empty_like(Z)
     LZ = np.empty_like(Z)  # Lhat [X^c | Xhat] = -[epsbar | epshat]
-    V = np.empty((M, layers * m))  # [U | Uhat]
-    VB = np.empty_like(Z)  # V B^T
     D = np.zeros((M, m))
     stacked = lambda a: a.reshape(M * layers, a.shape[1] // layers)  # noqa: E731 - agent i's layers at rows i * layers + l
-    Z2, Zn2, LZ2, V2, VB2 = (stacked(a) for a in (Z, Z_next, LZ, V, VB))
-
+    Z2, Zn2 = stacked(Z), stacked(Z_next)
     # C-contiguous factors (the same numbers as transposed views, and up to five times faster);
     # U = epsbar cK^T = (Lhat X^c)(-cK^T), exactly
     AT, BT, ncKT, cKT = (np.ascontiguousarray(f) for f in (A.T, B.T, -(c * K.T), c * K.T))
-    times_AT, times_BT, times_ncKT = (_small_product(M * layers, f) for f in (AT, BT, ncKT))
-    times_cKT = _small_product(M, cKT)
+    compiled = M * run.steps >= COMPILED_AGENT_STEPS
+    if not compiled:
+        V = np.empty((M, layers * m))  # [U | Uhat]
+        VB = np.empty_like(Z)  # V B^T
+        LZ2, V2, VB2 = stacked(LZ), stacked(V), stacked(VB)
+        times_AT, times_BT, times_ncKT = (_small_product(M * layers, f) for f in (AT, BT, ncKT))
+        times_cKT = _small_product(M, cKT)
     act = _Injection.build([a for a in case.attacks if a.channel == "actuator"], off, layers, m)
     sen = _Injection.build([a for a in case.attacks if a.channel == "sensor"], off, layers, n)
     per_step = m + sum(inj.width * inj.dim for inj in (act, sen) if inj is not None)
     size = max(1, min(run.steps + 1, BLOCK_BYTES // (8 * per_step)))  # steps of attack values computed at once
     act_blocks = act.blocks(size) if act is not None else None
     sen_blocks = sen.blocks(size) if sen is not None else None
+    relays = np.zeros(M, dtype=np.bool_)  # the agents that add u_0: the followers, or the listeners
     if leader is not None:
         K0 = leader.sign * leader.K0
         reference = leader.reference.chunks(size)
-        relay = (slice(layers, None) if leader.relay == "network"  # the followers' rows, for U and Uhat
-                 else ((np.array(leader.listeners)[:, None] + 1) * layers + np.arange(layers)).ravel())
-    if comp is not None:
-        theta, active_from = comp.theta, comp.start
+        network = leader.relay == "network"
+        relays[1:] = network
+        relays[np.array(leader.listeners, dtype=int) + 1] = True
+        relay = (slice(layers, None) if network  # their rows, for U and Uhat
+                 else (np.flatnonzero(relays)[:, None] * layers + np.arange(layers)).ravel())
+    theta, active_from = (comp.theta, comp.start) if comp is not None else (0.0, 0)
+    if compiled:
+        from .compiled import factor, step_rows
+
+        factors = tuple(factor(f) for f in (AT, BT, ncKT, cKT))
+        act_agents = act.agents if act is not None else np.zeros(0, dtype=np.int64)
+        no_values, no_u0 = np.zeros((0, m)), np.zeros(m)
+    elif comp is not None:
         LXc, LXhat = _halves(LZ, n)
         U = _halves(V, m)[0]
         Dv, gap = _flat(D), np.empty((M, n))
@@ -370,8 +394,14 @@ def simulate(case: Case) -> Trajectory:
                 if k == run.steps:
                     break
 
-                times_ncKT(LZ2, V2)
                 active = comp is not None and k >= active_from
+                if compiled:
+                    u0 = (K0 @ X[0] + r[j]).reshape(m) if leader is not None else no_u0
+                    step_rows(Z, LZ, D, Z_next, *factors, theta, active, act_agents,
+                              ua[j] if act is not None else no_values, u0, relays, leader is not None)
+                    Z, Z_next, Z2, Zn2 = Z_next, Z, Zn2, Z2
+                    continue
+                times_ncKT(LZ2, V2)
                 if active:
                     np.subtract(U, Dv, out=U)
                 if leader is not None:

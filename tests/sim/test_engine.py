@@ -380,6 +380,9 @@ PATHS = {  # each forces one way of the engine that small cases do not take by d
     "attacked rows listed": {"SLICE_SLACK_ROWS": 0},
     "one step a block": {"BLOCK_BYTES": 1},
     "one row a product": {"PRODUCT_MULTIPLY_ADDS": 1},
+    "compiled": {"COMPILED_AGENT_STEPS": 0},
+    "compiled, sparse Lhat, attacked rows listed, one step a block": {
+        "COMPILED_AGENT_STEPS": 0, "_sparse_product": lambda graph: True, "SLICE_SLACK_ROWS": 0, "BLOCK_BYTES": 1},
 }
 
 
@@ -412,3 +415,36 @@ def test_a_run_cut_into_blocks_gives_the_numbers_of_one_block(monkeypatch: pytes
     cut = simulate(case)
     for f in ("x", "xc", "eps", "epsbar", "epshat", "xhat", "d", "Gamma"):
         assert np.array_equal(getattr(cut, f), getattr(whole, f)), f
+
+
+def test_runs_from_the_compiled_size_on_take_the_compiled_step(monkeypatch: pytest.MonkeyPatch) -> None:
+    import sim.compiled
+
+    case = Case.from_dict(PLAIN_CASES["resilient, every attack"])
+    calls: list[int] = []
+    real = sim.compiled.step_rows
+    monkeypatch.setattr(sim.compiled, "step_rows", lambda *a: calls.append(1) or real(*a))
+    agent_steps = case.graph.n * case.run.steps
+    monkeypatch.setattr(sim.engine, "COMPILED_AGENT_STEPS", agent_steps + 1)
+    simulate(case)
+    assert not calls
+    monkeypatch.setattr(sim.engine, "COMPILED_AGENT_STEPS", agent_steps)
+    simulate(case)
+    assert len(calls) == case.run.steps  # every step but the last, which only records
+
+
+@given(attacked_cases())
+def test_the_compiled_step_gives_the_numbers_of_the_numpy_passes(spec: dict[str, Any]) -> None:
+    spec = {**spec, "run": {**spec["run"], "record": ["x", "xc", "xhat", "d", "eps", "epsbar", "epshat", "Gamma"]}}
+    case = Case.from_dict(spec)
+    passes = simulate(case)
+    old = sim.engine.COMPILED_AGENT_STEPS
+    try:
+        sim.engine.COMPILED_AGENT_STEPS = 0
+        compiled = simulate(case)
+    finally:
+        sim.engine.COMPILED_AGENT_STEPS = old
+    scale = max(1.0, *(float(np.max(np.abs(getattr(passes, f)))) for f in ("x", "xhat", "d")))
+    for f in ("x", "xc", "xhat", "d", "eps", "epsbar", "epshat", "Gamma"):
+        a, b = getattr(compiled, f), getattr(passes, f)
+        assert np.max(np.abs(a - b)) <= 1e-12 * (scale * scale if f == "Gamma" else scale), f
