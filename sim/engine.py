@@ -258,6 +258,83 @@ class _Injection:
             yield out
 
 
+def _stacked(a: np.ndarray, layers: int) -> np.ndarray:
+    """The ``M x layers w`` array ``a`` as ``M layers x w`` rows: agent ``i``'s layer ``l`` at row ``i layers + l``."""
+    return a.reshape(a.shape[0] * layers, a.shape[1] // layers)
+
+
+#: The per-agent part of a step, after the product: ``rows(Z, Z_next, Z2, Zn2, active, u0, ua)`` writes the
+#: next states into ``Z_next`` (``Z2``, ``Zn2``: both as :func:`_stacked` rows) and, when the compensator is
+#: ``active``, the next ``D``; ``u0`` is the leader's input and ``ua`` the actuator injections (None: none).
+Rows = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool, np.ndarray | None, np.ndarray | None], None]
+
+
+def _numpy_rows(LZ: np.ndarray, D: np.ndarray, factors: tuple[np.ndarray, ...], theta: float, compensated: bool,
+                act: _Injection | None, relays: np.ndarray, leader: bool) -> Rows:
+    """The per-agent part of a step as about ten numpy passes over the agents.
+
+    ``LZ`` and ``D`` are the run's arrays (``Lhat`` times the corrupted states, the
+    compensator states), ``factors`` are ``A^T``, ``B^T``, ``-c K^T``, ``c K^T``, and
+    ``relays`` flags the agents that add the leader's input (row 0 is the leader when
+    ``leader``).
+    """
+    AT, BT, ncKT, cKT = factors
+    (M, width), (n, m) = LZ.shape, (AT.shape[0], BT.shape[0])
+    layers = width // n
+    V = np.empty((M, layers * m))  # [U | Uhat]
+    VB = np.empty_like(LZ)  # V B^T
+    LZ2, V2, VB2 = (_stacked(a, layers) for a in (LZ, V, VB))
+    times_AT, times_BT, times_ncKT = (_small_product(M * layers, f) for f in (AT, BT, ncKT))
+    times_cKT = _small_product(M, cKT)
+    relay = (slice(layers, None) if relays[1:].all() and not relays[0]  # their rows, for U and Uhat
+             else (np.flatnonzero(relays)[:, None] * layers + np.arange(layers)).ravel())
+    if compensated:
+        LXc, LXhat = _halves(LZ, n)
+        U = _halves(V, m)[0]
+        Dv, gap = _flat(D), np.empty((M, n))
+        gap_v, DK = _flat(gap), np.empty((M, m))
+
+    def rows(Z: np.ndarray, Z_next: np.ndarray, Z2: np.ndarray, Zn2: np.ndarray, active: bool,
+             u0: np.ndarray | None, ua: np.ndarray | None) -> None:
+        times_ncKT(LZ2, V2)
+        if active:
+            np.subtract(U, Dv, out=U)
+        if leader:
+            V2[relay] += u0
+            V2[:layers] = u0
+        if ua is not None:
+            V2[act.index] += ua
+        if active:  # D <- theta ((epshat - epsbar) c K^T + D)
+            np.subtract(LXc, LXhat, out=gap_v)
+            times_cKT(gap, DK)
+            np.add(DK, D, out=DK)
+            np.multiply(DK, theta, out=D)
+        times_AT(Z2, Zn2)
+        times_BT(V2, VB2)
+        np.add(Z_next, VB, out=Z_next)
+
+    return rows
+
+
+def _compiled_rows(LZ: np.ndarray, D: np.ndarray, factors: tuple[np.ndarray, ...], theta: float, compensated: bool,
+                   act: _Injection | None, relays: np.ndarray, leader: bool) -> Rows:
+    """The per-agent part of a step as one compiled pass (:func:`sim.compiled.step_rows`); arguments as
+    :func:`_numpy_rows`."""
+    from .compiled import factor, step_rows
+
+    small = tuple(factor(f) for f in factors)
+    m = D.shape[1]
+    agents = act.agents if act is not None else np.zeros(0, dtype=np.int64)
+    no_values, no_u0 = np.zeros((0, m)), np.zeros(m)
+
+    def rows(Z: np.ndarray, Z_next: np.ndarray, Z2: np.ndarray, Zn2: np.ndarray, active: bool,
+             u0: np.ndarray | None, ua: np.ndarray | None) -> None:
+        step_rows(Z, LZ, D, Z_next, *small, theta, active, agents, no_values if ua is None else ua,
+                  no_u0 if u0 is None else u0, relays, leader)
+
+    return rows
+
+
 def simulate(case: Case) -> Trajectory:
     """Run a case and return its :class:`Trajectory`.
 
@@ -308,18 +385,10 @@ def simulate(case: Case) -> Trajectory:
     Z_next = np.empty_like(Z)
     LZ = np.empty_like(Z)  # Lhat [X^c | Xhat] = -[epsbar | epshat]
     D = np.zeros((M, m))
-    stacked = lambda a: a.reshape(M * layers, a.shape[1] // layers)  # noqa: E731 - agent i's layers at rows i * layers + l
-    Z2, Zn2 = stacked(Z), stacked(Z_next)
+    Z2, Zn2 = _stacked(Z, layers), _stacked(Z_next, layers)
     # C-contiguous factors (the same numbers as transposed views, and up to five times faster);
     # U = epsbar cK^T = (Lhat X^c)(-cK^T), exactly
-    AT, BT, ncKT, cKT = (np.ascontiguousarray(f) for f in (A.T, B.T, -(c * K.T), c * K.T))
-    compiled = M * run.steps >= COMPILED_AGENT_STEPS
-    if not compiled:
-        V = np.empty((M, layers * m))  # [U | Uhat]
-        VB = np.empty_like(Z)  # V B^T
-        LZ2, V2, VB2 = stacked(LZ), stacked(V), stacked(VB)
-        times_AT, times_BT, times_ncKT = (_small_product(M * layers, f) for f in (AT, BT, ncKT))
-        times_cKT = _small_product(M, cKT)
+    factors = tuple(np.ascontiguousarray(f) for f in (A.T, B.T, -(c * K.T), c * K.T))
     act = _Injection.build([a for a in case.attacks if a.channel == "actuator"], off, layers, m)
     sen = _Injection.build([a for a in case.attacks if a.channel == "sensor"], off, layers, n)
     per_step = m + sum(inj.width * inj.dim for inj in (act, sen) if inj is not None)
@@ -330,23 +399,11 @@ def simulate(case: Case) -> Trajectory:
     if leader is not None:
         K0 = leader.sign * leader.K0
         reference = leader.reference.chunks(size)
-        network = leader.relay == "network"
-        relays[1:] = network
+        relays[1:] = leader.relay == "network"
         relays[np.array(leader.listeners, dtype=int) + 1] = True
-        relay = (slice(layers, None) if network  # their rows, for U and Uhat
-                 else (np.flatnonzero(relays)[:, None] * layers + np.arange(layers)).ravel())
     theta, active_from = (comp.theta, comp.start) if comp is not None else (0.0, 0)
-    if compiled:
-        from .compiled import factor, step_rows
-
-        factors = tuple(factor(f) for f in (AT, BT, ncKT, cKT))
-        act_agents = act.agents if act is not None else np.zeros(0, dtype=np.int64)
-        no_values, no_u0 = np.zeros((0, m)), np.zeros(m)
-    elif comp is not None:
-        LXc, LXhat = _halves(LZ, n)
-        U = _halves(V, m)[0]
-        Dv, gap = _flat(D), np.empty((M, n))
-        gap_v, DK = _flat(gap), np.empty((M, m))
+    rows = (_compiled_rows if M * run.steps >= COMPILED_AGENT_STEPS else _numpy_rows)(
+        LZ, D, factors, theta, comp is not None, act, relays, leader is not None)
 
     recorded = sorted(set(range(0, run.steps + 1, run.record_every)) | {run.steps})
     dims = {"x": n, "xc": n, "eps": n, "epsbar": n, "epshat": n, "xhat": n, "d": m}
@@ -394,30 +451,8 @@ def simulate(case: Case) -> Trajectory:
                 if k == run.steps:
                     break
 
-                active = comp is not None and k >= active_from
-                if compiled:
-                    u0 = (K0 @ X[0] + r[j]).reshape(m) if leader is not None else no_u0
-                    step_rows(Z, LZ, D, Z_next, *factors, theta, active, act_agents,
-                              ua[j] if act is not None else no_values, u0, relays, leader is not None)
-                    Z, Z_next, Z2, Zn2 = Z_next, Z, Zn2, Z2
-                    continue
-                times_ncKT(LZ2, V2)
-                if active:
-                    np.subtract(U, Dv, out=U)
-                if leader is not None:
-                    u0 = K0 @ X[0] + r[j]
-                    V2[relay] += u0
-                    V2[:layers] = u0
-                if act is not None:
-                    V2[act.index] += ua[j]
-                if active:  # D <- theta ((epshat - epsbar) c K^T + D)
-                    np.subtract(LXc, LXhat, out=gap_v)
-                    times_cKT(gap, DK)
-                    np.add(DK, D, out=DK)
-                    np.multiply(DK, theta, out=D)
-                times_AT(Z2, Zn2)
-                times_BT(V2, VB2)
-                np.add(Z_next, VB, out=Z_next)
+                rows(Z, Z_next, Z2, Zn2, comp is not None and k >= active_from,
+                     (K0 @ X[0] + r[j]).reshape(m) if leader is not None else None, ua[j] if act is not None else None)
                 Z, Z_next, Z2, Zn2 = Z_next, Z, Zn2, Z2
 
     return Trajectory(
