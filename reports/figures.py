@@ -34,6 +34,24 @@ def state_names(model_name: str | None) -> list[str] | None:
     return list(AUV_STATES) if model_name == "auv-diving" else None
 
 
+_SUPERSCRIPTS = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+
+
+def decade_label(value: float, _position: int | None = None) -> str:
+    """A log axis' tick label: ``10`` with the exponent in Unicode superscripts for a power of ten
+    (``10\u207b\u2075``), else the value in ``%g``.
+
+    Plain text, not mathtext: matplotlib parses mathtext again for every figure, which was a
+    third of the time to draw the report's trajectory figures.
+    """
+    if value <= 0 or not math.isfinite(value):
+        return ""
+    exponent = round(math.log10(value))
+    if math.isclose(value, 10.0**exponent, rel_tol=1e-9):
+        return "10" + str(exponent).translate(_SUPERSCRIPTS)
+    return f"{value:g}"
+
+
 def _log_plot(ax: plt.Axes, k: np.ndarray, series: list[np.ndarray], colors: list) -> None:
     """Plot non-negative series on a log axis; zeros are drawn at a floor 1e-15 below the top."""
     finite = np.concatenate([v[np.isfinite(v)] for v in series])
@@ -43,6 +61,7 @@ def _log_plot(ax: plt.Axes, k: np.ndarray, series: list[np.ndarray], colors: lis
         ax.plot(k, np.maximum(values, floor), color=color, lw=1.1)
     ax.set_yscale("log")
     ax.yaxis.set_major_locator(matplotlib.ticker.LogLocator(numticks=5))
+    ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(decade_label))
     ax.yaxis.set_minor_locator(matplotlib.ticker.NullLocator())
 
 
@@ -81,12 +100,12 @@ def trajectory_figure(traj: Trajectory, title: str, state_names: list[str] | Non
         ax = axes[row]
         norms = np.linalg.norm(traj.eps, axis=2)
         _log_plot(ax, k, [norms[:, i] for i in shown], list(colors))
-        ax.set_ylabel(r"$\|\varepsilon_i\|$")
+        ax.set_ylabel("\u2016\u03b5\u1d62\u2016")  # ||eps_i||, plain text (see decade_label)
         row += 1
     if traj.Gamma is not None:
         ax = axes[row]
         _log_plot(ax, k, [traj.Gamma], ["tab:red"])
-        ax.set_ylabel(r"$\Gamma(k)$")
+        ax.set_ylabel("\u0393(k)")
     for ax in axes:
         ax.grid(True, alpha=0.3)
         for event in traj.events:

@@ -141,6 +141,18 @@ def test_zeros_on_the_log_axes_are_drawn_at_a_floor_below_the_top() -> None:
     assert np.all(_data_lines(fig.axes[2])[1].get_ydata() == 1e-15 * eps_top)
 
 
+def test_log_ticks_are_powers_of_ten_in_plain_text_superscripts() -> None:
+    from reports.figures import decade_label
+
+    assert [decade_label(v) for v in (1e-15, 1e-5, 1.0, 10.0, 1e12)] == ["10⁻¹⁵", "10⁻⁵", "10⁰", "10¹", "10¹²"]
+    assert [decade_label(v) for v in (2.5, 3e-7, 0.0, -1.0, float("inf"))] == ["2.5", "3e-07", "", "", ""]
+    fig = trajectory_figure(_trajectory(2), "T")
+    fig.canvas.draw()
+    labels = [t.get_text() for ax in fig.axes[2:] for t in ax.get_yticklabels() if t.get_text()]
+    assert labels and all("$" not in t and t.startswith("10") for t in labels)  # no mathtext to parse per figure
+    assert [ax.get_ylabel() for ax in fig.axes[2:]] == ["‖εᵢ‖", "Γ(k)"]
+
+
 def test_a_trajectory_without_x_is_refused() -> None:
     traj = _trajectory(2)
     with pytest.raises(ValueError, match="record x"):
