@@ -183,3 +183,20 @@ def test_from_json_renders_the_same_markdown(quick: tuple[dict[str, Any], str, P
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     assert (tmp_path / "again" / "performance.md").read_text() == markdown
+
+
+def test_the_report_wall_time_is_the_best_of_interleaved_runs(bench: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    calls: list[str] = []
+    clock = iter([0.0, 50.0, 0.0, 40.0, 0.0, 45.0, 0.0, 44.0])  # run 1: 50 s, 40 s; run 2: 45 s, 44 s
+    monkeypatch.setattr(bench.time, "perf_counter", lambda: next(clock))
+
+    def fake_run(args: list[str], **kwargs: Any) -> subprocess.CompletedProcess:
+        calls.append(args[-1])
+        return subprocess.CompletedProcess(args, 3 if len(calls) == 3 else 0)
+
+    monkeypatch.setattr(bench.subprocess, "run", fake_run)
+    rows = bench.report_wall([1, 2], repeats=2)
+    assert calls == ["1", "2", "1", "2"]  # interleaved
+    assert [(r["workers"], r["seconds"], r["runs_s"], r["exit_status"]) for r in rows] == [
+        (1, 45.0, [50.0, 45.0], 3), (2, 40.0, [40.0, 44.0], 0)]
+    assert rows[1]["target_s"] == bench.TARGETS["report_wall_2_workers_s"] and rows[0]["target_s"] is None
