@@ -53,7 +53,7 @@ sys.path.insert(0, str(ROOT))
 
 from reports.files import write_text_atomic  # noqa: E402
 from sim import Case, simulate  # noqa: E402
-from sim.engine import COMPILED_AGENT_STEPS  # noqa: E402
+from sim.engine import runs_compiled  # noqa: E402
 from sim.graph import MAX_NAMED_EDGES  # noqa: E402
 from verify.certify import certify  # noqa: E402
 from verify.consensus import consensus_verdict  # noqa: E402
@@ -554,7 +554,7 @@ def resilient_scale(n_agents: int, steps: int, repeats: int) -> dict[str, Any]:
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     return {"agents": n_agents, "steps": steps, "simulate_s": best["simulate"], "first_call_s": first, "floor_s": best["floor"],
-            "compiled": n_agents * steps >= COMPILED_AGENT_STEPS,
+            "compiled": runs_compiled(n_agents, steps),
             "plain_sparse_s": best["plain_sparse"], "ratio_simulate_over_floor": best["simulate"] / best["floor"],
             "ratio_simulate_over_plain_sparse": best["simulate"] / best["plain_sparse"],
             "target_over_floor": TARGETS["resilient_100k_over_floor"],

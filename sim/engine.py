@@ -134,6 +134,13 @@ PRODUCT_MULTIPLY_ADDS = 2**17
 #: passes): about 23 ns less per agent-step, against about 0.7 s to import numba and load the
 #: machine code in a process (the first run on a machine also compiles it, about a second a shape).
 COMPILED_AGENT_STEPS = 2**25
+
+
+def runs_compiled(agents: int, steps: int) -> bool:
+    """Whether :func:`simulate` runs the per-agent part of ``steps`` steps of ``agents`` agents (the leader
+    included) compiled (:data:`COMPILED_AGENT_STEPS`)."""
+    return agents * steps >= COMPILED_AGENT_STEPS
+
 #: An attack's rows are added as one strided slice when that adds at most this many rows
 #: that no attack reaches (a slice is a view; a list of rows is copied in and out).
 SLICE_SLACK_ROWS = 4096
@@ -218,8 +225,6 @@ class _Injection:
         nearly consecutive (:data:`SLICE_SLACK_ROWS`), else their rows.
     agents : numpy.ndarray
         The agents (ascending, with the leader's offset) whose rows ``index`` selects, in its order.
-    width : int
-        Number of rows ``index`` selects.
     dim : int
         Dimension of the values (m for an actuator, n for a sensor).
     attacks : tuple of (numpy.ndarray, Attack)
@@ -228,9 +233,13 @@ class _Injection:
 
     index: slice | np.ndarray
     agents: np.ndarray
-    width: int
     dim: int
     attacks: tuple[tuple[np.ndarray, Attack], ...]
+
+    @property
+    def width(self) -> int:
+        """Number of rows ``index`` selects."""
+        return self.agents.size
 
     @classmethod
     def build(cls, attacks: list[Attack], offset: int, stride: int, dim: int) -> _Injection | None:
@@ -245,7 +254,7 @@ class _Injection:
             rows = np.arange(lo, hi)
         else:
             index = rows * stride
-        return cls(index, rows, rows.size, dim, tuple((np.searchsorted(rows, ag), a) for ag, a in zip(agents, attacks)))
+        return cls(index, rows, dim, tuple((np.searchsorted(rows, ag), a) for ag, a in zip(agents, attacks)))
 
     def blocks(self, size: int) -> Iterator[np.ndarray]:
         """Yield the summed values of consecutive blocks of ``size`` steps from k = 0:
@@ -402,7 +411,7 @@ def simulate(case: Case) -> Trajectory:
         relays[1:] = leader.relay == "network"
         relays[np.array(leader.listeners, dtype=int) + 1] = True
     theta, active_from = (comp.theta, comp.start) if comp is not None else (0.0, 0)
-    rows = (_compiled_rows if M * run.steps >= COMPILED_AGENT_STEPS else _numpy_rows)(
+    rows = (_compiled_rows if runs_compiled(M, run.steps) else _numpy_rows)(
         LZ, D, factors, theta, comp is not None, act, relays, leader is not None)
 
     recorded = sorted(set(range(0, run.steps + 1, run.record_every)) | {run.steps})
