@@ -7,7 +7,10 @@ Exit status:
   ``dmas-verify: error: <file or field>: expected ...; found ...``, and nothing written;
 - 3 for an internal error (a bug: any other exception), also in one line that names the
   exception and asks for a report, never a traceback;
-- 130 when interrupted (Ctrl-C).
+- 130 when interrupted (Ctrl-C);
+- 141 (128 + SIGPIPE, what a shell reports for a writer a closed pipe ends) when stdout is
+  closed before the output is written (``dmas-verify check ... --json | head``): quietly,
+  nothing on stderr, and the rest of the output discarded.
 
 ``--json`` prints one JSON document on stdout. ``--out`` and ``--plot`` are checked before
 any work (not a folder, in a writable folder); an existing file there is replaced.
@@ -35,6 +38,8 @@ PROG = "dmas-verify"
 EXIT_BAD_INPUT = 2
 EXIT_INTERNAL = 3
 EXIT_INTERRUPTED = 130
+#: Exit status when the reader of stdout closed it early (128 + SIGPIPE, as a shell reports it).
+EXIT_CLOSED_PIPE = 141
 
 
 class UsageError(Exception):
@@ -379,11 +384,26 @@ def internal_error_line(exc: BaseException) -> str:
             "please report it to its issue tracker with the command line and the input file")
 
 
+def _discard_stdout() -> None:
+    """Point stdout at the null device: the interpreter's flush at exit then has nowhere to fail."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):  # stdout without a file descriptor (captured, replaced): nothing to redirect
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (see the module docstring)."""
     try:
         args = build_parser().parse_args(argv)
-        return args.run(args)
+        status = args.run(args)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return status
+    except BrokenPipeError:
+        _discard_stdout()
+        return EXIT_CLOSED_PIPE
     except (CaseError, UsageError) as exc:
         print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT

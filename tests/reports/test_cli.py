@@ -489,3 +489,16 @@ def test_every_claim_checks_an_attack_free_case_without_an_internal_error(
         out, err = capsys.readouterr()
         assert rc in (0, 1), (claim_id, err)
         assert json.loads(out)["claims"][0]["status"] in {"proved", "holds", "refuted", "vacuous", "inconclusive"}, claim_id
+
+
+@pytest.mark.parametrize("argv", [["claims", "--json"], ["simulate", str(EXAMPLES / "example-1.toml"), "--json"]])
+def test_a_closed_stdout_ends_quietly_with_141(argv: list[str]) -> None:
+    import reports.cli as cli
+
+    # the reader closes the pipe before the command writes (its imports alone take longer)
+    proc = subprocess.Popen([sys.executable, "-m", "reports.cli", *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == cli.EXIT_CLOSED_PIPE == 141
+    assert err == ""
