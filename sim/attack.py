@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .errors import CaseError
-from .values import ExactMatrix, choice, exact_scalar, exact_vector, integer, matrix, real_scalar, table
+from .values import ExactMatrix, choice, exact_scalar, exact_vector, integer, matrix, table
 
 SIGNALS = ("const", "sin", "imp", "random")
 CHANNELS = ("actuator", "sensor")
@@ -41,9 +41,10 @@ class Signal:
         Dimension of the values (m for an actuator, n for a sensor).
     start : int
         The signal is zero for ``k < start``.
-    amplitude_exact, vector_exact, W_exact, f0_exact, C_exact : optional
-        The exact rationals the user wrote for ``amplitude``, ``vector``, ``W``, ``f0``
-        and ``C`` (decimals as decimals), beside the floats the simulator uses; None
+    amplitude_exact, vector_exact, W_exact, f0_exact, C_exact, frequency_exact, phase_exact : optional
+        The exact rationals the user wrote for ``amplitude``, ``vector``, ``W``, ``f0``,
+        ``C``, ``frequency`` and ``phase`` (decimals as decimals), beside the floats the
+        simulator uses; None
         when not given in a case table (a float from the Python API counts as its
         binary value; the default vector is all ones exactly).
     """
@@ -64,6 +65,8 @@ class Signal:
     W_exact: ExactMatrix | None = None
     f0_exact: tuple[Fraction, ...] | None = None
     C_exact: ExactMatrix | None = None
+    frequency_exact: Fraction | None = None
+    phase_exact: Fraction | None = None
 
     @classmethod
     def from_table(cls, spec: dict[str, Any], dim: int, field: str, default_seed: int = 0) -> Signal:
@@ -92,12 +95,14 @@ class Signal:
             if kind != "imp" and unused in spec:
                 raise CaseError(f"{field}.{unused}", f"is only used by signal = \"imp\"; found signal = {kind!r}")
         amplitude = exact_scalar(get("amplitude", 1), f"{field}.amplitude")
+        frequency = exact_scalar(get("frequency", 1), f"{field}.frequency")
+        phase = exact_scalar(get("phase", 0), f"{field}.phase")
         return cls(
             kind,
             dim,
             amplitude=float(amplitude),
-            frequency=real_scalar(get("frequency", 1.0), f"{field}.frequency"),
-            phase=real_scalar(get("phase", 0.0), f"{field}.phase"),
+            frequency=float(frequency),
+            phase=float(phase),
             vector=np.array([float(v) for v in vec_exact]),
             start=integer(get("start", 0), f"{field}.start", minimum=0),
             W=W,
@@ -109,6 +114,8 @@ class Signal:
             W_exact=W_exact,
             f0_exact=f0_exact,
             C_exact=C_exact,
+            frequency_exact=frequency,
+            phase_exact=phase,
         )
 
     def stream(self, rows: int = 1) -> Iterator[np.ndarray]:

@@ -25,7 +25,7 @@ from flint import fmpq_mat
 
 from sim import Attack, Case, Signal, simulate
 from verify import to_fmpq_mat
-from verify.exact import block_diagonal, column, eye, hstack, kron, submatrix, to_float, vstack, zeros
+from verify.exact import block_diagonal, eye, hstack, kron, submatrix, to_float, to_fmpq, vstack, zeros
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED, Behaviour, LongRun, Sinusoid, superposed_response
 from verify.systems import Loop, design_values, loop_laplacian, resilient_loop, standard_loop
 
@@ -84,20 +84,70 @@ class _Exosystem:
     start: int
 
 
-def _injection(loop: Loop, atk: Attack, direction: np.ndarray) -> fmpq_mat:
-    """The column one unit of the table's attack along ``direction`` adds to the loop's state."""
+@dataclass(frozen=True)
+class ExactSignal:
+    """A signal's values as written (:class:`sim.Signal`'s ``*_exact`` fields), as exact rationals.
+
+    A field the Signal does not carry exactly (a float from the Python API) is the float's
+    exact binary value; the default vector is all ones.
+
+    Attributes
+    ----------
+    amplitude, frequency, phase : Fraction
+    vector : fmpq_mat
+        ``amplitude * vector`` as one column (const and sin).
+    W, f0, C : fmpq_mat or None
+        The imp generator, its initial state and output (``C`` the identity when not given,
+        times ``amplitude``); None for the other kinds.
+    """
+
+    amplitude: Fraction
+    frequency: Fraction
+    phase: Fraction
+    vector: fmpq_mat
+    W: fmpq_mat | None
+    f0: fmpq_mat | None
+    C: fmpq_mat | None
+
+
+def _number(exact: Fraction | None, value: float) -> Fraction:
+    return exact if exact is not None else Fraction(value)
+
+
+def _matrix(exact: Any, value: Any, name: str) -> fmpq_mat:
+    return to_fmpq_mat([list(row) for row in exact] if exact is not None else np.atleast_2d(value), name)
+
+
+def exact_signal(s: Signal) -> ExactSignal:
+    """The exact values of ``s`` that every long-run decision reads (see :class:`ExactSignal`)."""
+    amp = _number(s.amplitude_exact, s.amplitude)
+    if s.vector_exact is not None:
+        vec = [[x] for x in s.vector_exact]
+    else:
+        vec = np.ones((s.dim, 1)) if s.vector is None else np.asarray(s.vector, dtype=float).reshape(-1, 1)
+    W = f0 = C = None
+    if s.kind == "imp":
+        W = _matrix(s.W_exact, s.W, "W")
+        f0 = _matrix(None if s.f0_exact is None else [[x] for x in s.f0_exact], np.reshape(s.f0, (-1, 1)), "f0")
+        C = (eye(W.nrows()) if s.C is None else _matrix(s.C_exact, s.C, "C")) * to_fmpq(amp)
+    return ExactSignal(amp, _number(s.frequency_exact, s.frequency), _number(s.phase_exact, s.phase),
+                        to_fmpq_mat(vec, "vector") * to_fmpq(amp), W, f0, C)
+
+
+def _injection(loop: Loop, atk: Attack, direction: fmpq_mat) -> fmpq_mat:
+    """The column one unit of the table's attack along ``direction`` (exact) adds to the loop's state."""
     return loop.injection(atk.channel, atk.agents, direction)
 
 
 def _exosystem(loop: Loop, atk: Attack) -> _Exosystem:
-    """A const (or frequency-0 sin, without its factor ``sin(phase)``) or imp table's exosystem on the loop."""
+    """A const (or frequency-0 sin, without its factor ``sin(phase)``) or imp table's exosystem on the loop,
+    from the table's exact values."""
     s = atk.signal
-    if s.kind == "imp":
-        Cw = s.C if s.C is not None else np.eye(s.W.shape[0])
-        E = hstack([_injection(loop, atk, s.amplitude * Cw[:, j]) for j in range(Cw.shape[1])])
-        return _Exosystem(E, to_fmpq_mat(s.W, "W"), column(s.f0, "f0"), s.start)
-    vec = s.vector if s.vector is not None else np.ones(s.dim)
-    return _Exosystem(_injection(loop, atk, s.amplitude * vec), eye(1), eye(1), s.start)
+    x = exact_signal(s)
+    if x.W is not None:
+        E = hstack([_injection(loop, atk, submatrix(x.C, cols=[j])) for j in range(x.C.ncols())])
+        return _Exosystem(E, x.W, x.f0, s.start)
+    return _Exosystem(_injection(loop, atk, x.vector), eye(1), eye(1), s.start)
 
 
 def _noise_columns(loop: Loop, tables: list[Attack]) -> fmpq_mat | None:
@@ -105,16 +155,18 @@ def _noise_columns(loop: Loop, tables: list[Attack]) -> fmpq_mat | None:
 
     ``Signal.stream`` draws ``rows x dim`` values per step from ``(seed, k)``, so tables
     with the same seed share their first draws (the same numbers, in row-major order):
-    they are one source, and their columns add.
+    they are one source, and their columns add. Each column carries the table's exact
+    amplitude.
     """
     sources: dict[int, dict[int, fmpq_mat]] = {}
     for atk in tables:
         s = atk.signal
+        amp = to_fmpq(exact_signal(s).amplitude)
         draws = sources.setdefault(s.seed, {})
         for row, agent in enumerate(atk.agents):
             one = replace(atk, agents=(agent,))
             for j in range(s.dim):
-                col = _injection(loop, one, s.amplitude * np.eye(s.dim)[:, j])
+                col = _injection(loop, one, submatrix(eye(s.dim), cols=[j]) * amp)
                 p = row * s.dim + j
                 draws[p] = draws[p] + col if p in draws else col
     columns = [col for draws in sources.values() for col in draws.values()]
@@ -165,11 +217,12 @@ def attack_response(case: Case, C: fmpq_mat, from_rest: bool) -> LongRun:
             exos.append(_exosystem(loop, atk))
         elif s.kind == "random":
             random.append(atk)
-        elif s.frequency != 0:
-            vec = s.vector if s.vector is not None else np.ones(s.dim)
-            sinusoids.append(Sinusoid(_injection(loop, atk, s.amplitude * vec), s.frequency, s.phase, s.start))
-        elif s.amplitude != 0 and s.phase != 0:
-            constant_sines.append(atk)
+        else:
+            x = exact_signal(s)
+            if x.frequency != 0:
+                sinusoids.append(Sinusoid(_injection(loop, atk, x.vector), x.frequency, x.phase, s.start))
+            elif x.amplitude != 0 and x.phase != 0:
+                constant_sines.append(atk)
     if constant_sines:
         if exos or len(constant_sines) > 1:
             return LongRun(UNDECIDED, (), 0, "constant sin tables (frequency 0) with transcendental values "
@@ -690,9 +743,10 @@ def resilient_inputs(case: Case, theta: Any = None) -> ResilientInputs:
             random.append(atk)
             continue
         exo = _exosystem(on, atk)  # for sin: its column (amplitude and vector) as a const table's
-        if s.kind == "sin" and s.frequency != 0:
-            sinusoids.append((atk, Sinusoid(exo.E, s.frequency, s.phase, s.start)))
-        elif s.kind != "sin" or (s.amplitude != 0 and s.phase != 0):
+        x = exact_signal(s)
+        if s.kind == "sin" and x.frequency != 0:
+            sinusoids.append((atk, Sinusoid(exo.E, x.frequency, x.phase, s.start)))
+        elif s.kind != "sin" or (x.amplitude != 0 and x.phase != 0):
             exos.append((atk, exo, _exosystem(before, atk)))
     return ResilientInputs(on.M, before.M, Nn, tuple(exos), tuple(sinusoids), _noise_columns(on, random))
 

@@ -576,13 +576,13 @@ class Sinusoid:
     """The input ``sin(frequency k + phase) column`` for steps ``k >= start``, zero before.
 
     ``column`` is the direction the input enters the state with, amplitude included
-    (exact, or floats as their exact values); ``frequency`` and ``phase`` are read as the
-    exact rationals of their floats, and ``frequency`` must be nonzero.
+    (exact, or floats as their exact values); ``frequency`` and ``phase`` are exact
+    rationals (a float counts as its exact binary value), and ``frequency`` must be nonzero.
     """
 
     column: Any
-    frequency: float
-    phase: float = 0.0
+    frequency: Fraction | float
+    phase: Fraction | float = 0.0
     start: int = 0
 
 

@@ -105,6 +105,12 @@ def test_signals_keep_the_exact_values_as_written() -> None:
     sin = Signal.from_table({"signal": "sin", "vector": [Decimal("0.2"), 3]}, 2, "attack")
     assert sin.vector_exact == (Fraction(1, 5), Fraction(3)) and sin.vector.tolist() == [0.2, 3.0]
     assert Signal.from_table({"signal": "const", "amplitude": 0.1}, 1, "attack").amplitude_exact == Fraction(0.1)
+    timed = Signal.from_table({"signal": "sin", "frequency": Decimal("0.30000000000000000001"), "phase": Fraction(1, 3)},
+                              1, "attack")
+    assert timed.frequency_exact == Fraction(3, 10) + Fraction(1, 10**20) and timed.frequency == 0.3
+    assert timed.phase_exact == Fraction(1, 3) and timed.phase == 1 / 3
+    default = Signal.from_table({"signal": "sin"}, 1, "attack")
+    assert (default.frequency_exact, default.phase_exact) == (Fraction(1), Fraction(0))
 
 
 @given(kind=st.sampled_from(["const", "sin", "imp", "random"]), dim=st.integers(1, 3), size=st.integers(1, 7),

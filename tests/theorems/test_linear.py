@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 from collections import Counter
+from decimal import Decimal
+from fractions import Fraction
 from typing import Any
 
 import pytest
@@ -303,3 +305,48 @@ def test_the_standard_loop_is_built_once_per_case_object() -> None:
     assert standard(other) is not inst.loop  # another case object: its own loop, with the same entries
     fresh = standard_loop(other.design, loop_laplacian(other))
     assert standard(other).M == fresh.M and standard(other).C_eps == fresh.C_eps
+
+
+# ------------------------------------------------------------- attack values read exactly
+
+PATH_3 = {"agents": {"model": "single-integrator"}, "graph": {"edges": [[1, 2], [2, 3]]}, "gain": {"K": [[0.5]], "c": 1.0}}
+ROTATION_W = [[Decimal("0.6"), Decimal("-0.8")], [Decimal("0.8"), Decimal("0.6")]]
+
+
+def test_constants_differing_in_the_twentieth_digit_do_not_cancel() -> None:
+    tiny = _case(PATH_3, _const(1, Decimal(1)), _const(1, Decimal("-1.0000000000000000001")))
+    assert tiny.attacks[0].signal.amplitude == -tiny.attacks[1].signal.amplitude  # the floats cancel
+    unit = _case(PATH_3, _const(1, Decimal(1)))
+    for i in range(3):
+        assert _exact(tiny, i) == _exact(unit, i) == UNBOUNDED  # a root's integrator drifts, however small
+    exact_zero = _case(PATH_3, _const(1, Decimal(1)), _const(1, Fraction(-1)))
+    assert [_exact(exact_zero, i) for i in range(3)] == [CONVERGES] * 3
+
+
+def test_an_exact_rotation_generator_stays_on_the_unit_circle() -> None:
+    imp = {"agent": 2, "signal": "imp", "W": ROTATION_W, "f0": [1, 0], "C": [[1, 0]]}
+    case = _case(OSCILLATOR, imp)
+    (a, b), _ = case.attacks[0].signal.W
+    assert Fraction(a) ** 2 + Fraction(b) ** 2 != 1  # its floats are not a rotation
+    assert [_exact(case, i) for i in range(4)] == [BOUNDED] * 4
+    grown = _case(OSCILLATOR, {**imp, "W": [[x * Decimal("1.00000000000000000001") for x in row] for row in ROTATION_W]})
+    assert _exact(grown, 1) == UNBOUNDED  # the attacked agent sees |lambda| > 1, by 1e-20
+
+
+@given(st.integers(-9, 9).filter(bool), st.integers(1, 4), st.sampled_from(["const", "sin"]))
+def test_a_twentieth_digit_written_as_decimal_or_fraction_decides_like_the_net_value(
+        digits: int, agent: int, kind: str) -> None:
+    # a - (a + delta) = -delta exactly: the pair must decide as one table of amplitude -delta would,
+    # which (by scaling) is the behaviour of a unit table; a Fraction and a decimal string agree
+    a = Decimal(digits) / 4
+    delta = Decimal("1e-20")
+    extra = {"frequency": Decimal("0.3"), "phase": Decimal("0.1")} if kind == "sin" else {}
+    one = {"agent": agent, "signal": kind, **extra}
+    unit = _case(EXAMPLE_1, {**one, "amplitude": 1})
+    for write in (Decimal, Fraction):
+        pair = _case(EXAMPLE_1, {**one, "amplitude": write(a)}, {**one, "amplitude": -write(a + delta)})
+        for i in range(4):
+            assert _exact(pair, i) == _exact(unit, i)
+    frequency_apart = _case(EXAMPLE_1, {**one, "amplitude": 1},
+                            {**one, "amplitude": -1, **({"frequency": Decimal("0.3") + delta} if kind == "sin" else {})})
+    assert all(_exact(frequency_apart, i) == (CONVERGES if kind == "const" else _exact(unit, i)) for i in range(4))
