@@ -76,9 +76,10 @@ def _disc_meets_circle_only_at_zero() -> bool:
 def laplacian_spectrum_small(max_nodes: int = 3) -> SymbolicResult:
     """Decide Sec. II-B's spectrum statement for every small digraph and all positive weights.
 
-    The statement: 0 is a simple eigenvalue of ``Lhat`` and every other eigenvalue lies
-    in the disk ``|lambda - 1| <= 1``. Part of the result decides whether the disk is open
-    for the nonzero eigenvalues (the paper's "inside").
+    The statement, as the paper writes it: 0 is a simple eigenvalue of ``Lhat`` and every
+    other eigenvalue lies inside the circle ``|lambda - 1| = 1`` (strictly: ``|lambda - 1| < 1``).
+    It is proved only when the strict part is; the closed disk alone is reported as the
+    weaker statement it is, never as the claim.
 
     Parameters
     ----------
@@ -88,7 +89,7 @@ def laplacian_spectrum_small(max_nodes: int = 3) -> SymbolicResult:
     Returns
     -------
     SymbolicResult
-        ``parts[0]``: no eigenvalue other than 0 lies on the circle ``|lambda - 1| = 1``.
+        ``parts[0]``: the weaker closed-disk statement ``|lambda - 1| <= 1``, decided apart.
 
     Notes
     -----
@@ -106,32 +107,38 @@ def laplacian_spectrum_small(max_nodes: int = 3) -> SymbolicResult:
         simple += _zero_is_simple(shape)
         disk += all(_gershgorin_row(lhat, i, w) for i in range(shape.n))
     n = len(shapes)
-    proved = simple == n and disk == n and _disc_meets_circle_only_at_zero()
+    closed = simple == n and disk == n
+    meets_only_at_zero = _disc_meets_circle_only_at_zero()
     family = spanning_tree_family(max_nodes, shapes)
     detail = (
         f"0 simple proved on {simple}/{n} shapes: det(lambda I - Lhat) = lambda q(lambda) with q(0) a ratio of "
-        f"polynomials with one-signed coefficients. Disk proved by Gershgorin on {disk}/{n} shapes: every row's "
-        "disc has centre = radius = h_i/(1+h_i) in [0, 1), checked symbolically (no eigenvalue is computed), and "
-        "such a disc lies in |z - 1| <= 1 (identity below); the argument holds for every N."
+        f"polynomials with one-signed coefficients. Gershgorin on {disk}/{n} shapes: every row's disc has centre = "
+        "radius = h_i/(1+h_i) in [0, 1), checked symbolically (no eigenvalue is computed). "
+        + ("Such a disc meets the circle |z - 1| = 1 only at z = 0: 1 - |z - 1|^2 = (d - r)(2 - d + r) + "
+           "2r(1 - d)(1 + cos phi) for z = d + r e^{i phi} (verified by sympy), so with 0 simple every other "
+           "eigenvalue lies strictly inside, as the paper's 'inside' says; the argument holds for every N."
+           if closed and meets_only_at_zero else
+           "Only the weaker statement |lambda - 1| <= 1 (the closed disk) is shown here; the paper's 'inside' (strictly) "
+           "is not proved by it." if closed else "The disk statement is not shown on every shape.")
     )
-    open_part = SymbolicResult(
-        statement="no eigenvalue of Lhat other than 0 lies on the circle |lambda - 1| = 1 (the disk is open)",
-        holds=True if proved else None,
+    weaker = SymbolicResult(
+        statement="the weaker statement: 0 is a simple eigenvalue of Lhat and every other eigenvalue satisfies "
+                  "|lambda - 1| <= 1 (the closed disk, Gershgorin)",
+        holds=True if closed else None,
         family=family,
         instances=n,
         counterexample=None,
-        detail="1 - |z - 1|^2 = (d - r)(2 - d + r) + 2r(1 - d)(1 + cos phi) for z = d + r e^{i phi} (verified by "
-        "sympy), so a disc of centre = radius = d < 1 meets |z - 1| = 1 only at z = 0; 0 being simple, every other "
-        "eigenvalue lies in the open disk |lambda - 1| < 1, as the paper's 'inside' says.",
+        detail="Gershgorin's discs of Lhat have centre = radius = h_i/(1+h_i) < 1 and lie in |z - 1| <= 1.",
     )
     return SymbolicResult(
-        statement="0 is a simple eigenvalue of Lhat and every other eigenvalue satisfies |lambda - 1| <= 1",
-        holds=True if proved else None,
+        statement="0 is a simple eigenvalue of Lhat and every other eigenvalue lies strictly inside the circle "
+                  "|lambda - 1| = 1 (|lambda - 1| < 1, the paper's 'inside')",
+        holds=True if closed and meets_only_at_zero else None,
         family=family,
         instances=n,
         counterexample=None,
         detail=detail,
-        parts=(open_part,),
+        parts=(weaker,),
     )
 
 

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 import sympy as sp
-from flint import fmpq, fmpq_mat
+from flint import fmpq, fmpq_mat, fmpq_poly
 
 from sim import Digraph
 from theorems.claim import Outcome
@@ -156,6 +156,32 @@ def lemma2_small(max_nodes: int = 3) -> SymbolicResult:
     )
 
 
+def _spectral_reading(M: fmpq_mat) -> tuple[str, dict[str, Any]]:
+    """The largest real part of an eigenvalue of ``M``, decided exactly where it is exact.
+
+    The exact characteristic polynomial is ``lambda^m q(lambda)`` with ``q(0) != 0``: 0 is an
+    eigenvalue of multiplicity ``m`` exactly (``M 1 = 0`` makes ``m >= 1`` here); the roots of
+    ``q`` are enclosed in rigorous balls (flint), whose real parts are compared with 0.
+    Returns the sentence the summary prints and the evidence.
+    """
+    p = M.charpoly()
+    coeffs = p.coeffs()
+    m = next(i for i, c in enumerate(coeffs) if c != 0)
+    q = fmpq_poly(coeffs[m:])
+    roots = [z for z, _ in q.numer().complex_roots()] if q.degree() > 0 else []
+    upper = max((float(z.real.upper()) for z in roots), default=None)
+    evidence = {"zero_eigenvalue_multiplicity": m, "max_real_part_of_nonzero_eigenvalues_upper": upper}
+    if all(z.real < 0 for z in roots):
+        if not m:
+            return "every eigenvalue has real part < 0 (rigorous enclosure)", {**evidence, "max_real_part": "< 0"}
+        return (f"its eigenvalues have real parts <= 0, the largest exactly 0 (0 an eigenvalue of multiplicity {m}, "
+                "exact; every other real part < 0, rigorous enclosure)"), {**evidence, "max_real_part": "0"}
+    if any(z.real > 0 for z in roots):
+        return "some eigenvalue has real part > 0 (rigorous enclosure)", {**evidence, "max_real_part": "> 0"}
+    return ("whether every eigenvalue has real part <= 0 is undecided: a nonzero eigenvalue's real part has an "
+            "enclosure containing 0", {**evidence, "max_real_part": "undecided"})
+
+
 def check_lemma2(g: Digraph) -> Outcome:
     """``x^T (Lhat^T Lhat - 2 Lhat) x <= 0`` for all x, decided exactly on the symmetric part.
 
@@ -166,18 +192,16 @@ def check_lemma2(g: Digraph) -> Outcome:
     M = L.transpose() * L - 2 * L
     sym = symmetric_part(M)
     nsd = is_positive_semidefinite_exact(-sym, "-(Lhat^T Lhat - 2 Lhat)_sym")
-    Lf = g.normalized_laplacian(sparse=False)
-    Mf = Lf.T @ Lf - 2 * Lf
-    top = float(np.max(np.linalg.eigvalsh((Mf + Mf.T) / 2)))
-    spectral = float(np.max(np.linalg.eigvals(Mf).real))
-    evidence = {"max_eig_symmetric_part": top, "max_real_eig": spectral,
+    top = float(np.max(np.linalg.eigvalsh(to_float(sym))))
+    spectral, spectrum = _spectral_reading(M)
+    evidence = {"max_eig_symmetric_part_approx": top, "spectrum": spectrum,
                 "reading": "x^T M x <= 0 for all x (the quadratic form Theorem 4's Lyapunov argument needs)"}
     if nsd:
         return Outcome(Status.PROVED, "Lhat^T Lhat - 2 Lhat is negative semidefinite (exact).", -top, evidence,
                        DecidedBy.EXACT)
     return Outcome(Status.REFUTED,
-                   f"x^T (Lhat^T Lhat - 2 Lhat) x > 0 for some x on this {g.n}-agent digraph: the symmetric part has "
-                   f"eigenvalue {top:.4g} > 0 (exact check); its eigenvalues have real parts <= {spectral:.3g}.",
+                   f"x^T (Lhat^T Lhat - 2 Lhat) x > 0 for some x on this {g.n}-agent digraph: the symmetric part has a "
+                   f"positive eigenvalue (exact check; about {top:.4g}); {spectral}.",
                    -top, evidence, DecidedBy.EXACT)
 
 

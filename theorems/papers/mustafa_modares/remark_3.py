@@ -65,6 +65,21 @@ def _one_source(inst: CaseInstance) -> bool:
     return attack.signal.kind in ("const", "sin") and attack.channel == "actuator" and len(attack.agents) == 1
 
 
+def _intact_by_distance(inst: CaseInstance) -> tuple[dict[int, float], list[tuple[int, int]]]:
+    """The graph distance of every intact agent reachable from the attacked one, and the pairs ``(i, j)`` of them
+    with ``i`` closer than ``j`` (0-based): what "the closer, the more" compares."""
+    case = inst.case
+    src = case.attacks[0].agents[0]
+    dist = shortest_path(case.graph.adjacency.T, indices=src, unweighted=True)
+    intact = {i: float(dist[i]) for i in range(case.graph.n) if i != src and np.isfinite(dist[i])}
+    return intact, [(i, j) for i in intact for j in intact if intact[i] < intact[j]]
+
+
+def _something_to_compare(inst: CaseInstance) -> bool:
+    """Two intact agents reachable from the attacked one at different graph distances from it."""
+    return bool(_intact_by_distance(inst)[1])
+
+
 def check_remark3(inst: CaseInstance) -> Outcome:
     """Steady deviation of intact agents against their distance from the attacked agent.
 
@@ -72,15 +87,12 @@ def check_remark3(inst: CaseInstance) -> Outcome:
     more") and ``equal-deviation`` (against the strict reading only: a closer agent
     deviates exactly as much, within ``REMARK3_RTOL``).
     """
-    case = inst.case
-    src = case.attacks[0].agents[0]
-    dist = shortest_path(case.graph.adjacency.T, indices=src, unweighted=True)
-    intact = [i for i in range(case.graph.n) if i != src and np.isfinite(dist[i])]
+    dist, pairs = _intact_by_distance(inst)
+    intact = list(dist)
     size = {i: _steady(inst, i) for i in intact}
-    pairs = [(i, j) for i in intact for j in intact if dist[i] < dist[j]]
     more = [(i + 1, j + 1) for i, j in pairs if size[j] > size[i] * (1 + REMARK3_RTOL) + 1e-300]
     equal = [(i + 1, j + 1) for i, j in pairs if abs(size[j] - size[i]) <= REMARK3_RTOL * max(size[i], size[j])]
-    evidence = {"distance": {str(i + 1): float(dist[i]) for i in intact},
+    evidence = {"distance": {str(i + 1): dist[i] for i in intact},
                 "steady_deviation": {str(i + 1): size[i] for i in intact},
                 "readings": {"weak (never less)": not more, "strict (always more)": not more and not equal}}
     if more:
@@ -93,7 +105,9 @@ def check_remark3(inst: CaseInstance) -> Outcome:
         return Outcome(Status.REFUTED, f"agent {j} is farther from the attacked agent than agent {i} and deviates exactly "
                        f"as much ({size[j - 1]:.4g}): false under the strict reading of 'the more', true under the weak one",
                        -0.5, evidence, STEADY_GAINS, kind="equal-deviation")
-    return Outcome(Status.HOLDS, "deviation decreases strictly with distance here", 1.0, evidence, STEADY_GAINS)
+    return Outcome(Status.HOLDS, f"over the {len(pairs)} pair(s) of intact agents at different distances from the "
+                   "attacked agent, the closer one deviates more (numeric steady-state gains)", 1.0, evidence,
+                   STEADY_GAINS)
 
 
 REMARK_3 = Claim(
@@ -102,7 +116,9 @@ REMARK_3 = Claim(
               "desired consensus",
     hypotheses=(SINGLE_ATTACK, COMPROMISED, PROTOCOL,
                 Hypothesis("one attacked agent, actuator, const or sin", _one_source),
-                Hypothesis("a steady deviation exists: A Schur, or A marginally stable and S(k) = 0 (exact)", _steady_exists)),
+                Hypothesis("a steady deviation exists: A Schur, or A marginally stable and S(k) = 0 (exact)", _steady_exists),
+                Hypothesis("something to compare: two intact agents reachable from the attacked one at different graph "
+                           "distances from it", _something_to_compare)),
     check=check_remark3,
     paper_instances=lambda: [Instance("oscillators, u_3^a = sin(k) on agent 3 (non-root)", oscillator_case(3, {"signal": "sin"})),
                              Instance("Example 1 graph, u_ac = 1 on agent 3 (non-root)", example_1_case(3))],

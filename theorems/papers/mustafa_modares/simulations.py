@@ -118,12 +118,27 @@ def leaderless_case(choice: Choice) -> dict[str, Any] | None:
     return None if choice.c is None else _leaderless_spec(choice.graph, choice.c, 2, False)
 
 
-def _statements_outcome(results: dict[str, str], evidence: dict[str, Any], failing: str, figures: str) -> Outcome:
+def _found(names: Sequence[str], behaviours: Sequence[Behaviour]) -> str:
+    """What the exact decision found, in words: ``"x_1 bounded, x_2 converges to 0"``."""
+    return ", ".join(f"{n} {b}" for n, b in zip(names, behaviours))
+
+
+def _finding(statement: str, found: str) -> str:
+    """A failed statement as the finding it is: ``"s3a: the paper states X; decided: not so (found)"``."""
+    tag, _, text = statement.partition(": ")
+    return f"{tag}: the paper states {text}; decided: not so ({found})"
+
+
+def _statements_outcome(results: dict[str, str], found: dict[str, str], evidence: dict[str, Any], where: str,
+                        figures: str) -> Outcome:
     """A graph's outcome from its statements' words (:func:`_word`): refuted by any that fails (the summary
-    ``failing: ...`` names them), inconclusive while any is undecided, proved when every one holds."""
+    names each as the paper's statement and what was decided instead, ``found``), inconclusive while any is
+    undecided, proved when every one holds."""
     failed = [k for k, v in results.items() if v == "fails"]
+    evidence = {**evidence, "decided": found}
     if failed:
-        return Outcome(Status.REFUTED, f"{failing}: " + "; ".join(failed), -len(failed), evidence, DecidedBy.LINEAR_STRUCTURE)
+        return Outcome(Status.REFUTED, f"{where}: " + "; ".join(_finding(k, found[k]) for k in failed), -len(failed),
+                       evidence, DecidedBy.LINEAR_STRUCTURE)
     if "undecided" in results.values():
         return Outcome(Status.INCONCLUSIVE, "some statement undecided", 0.0, evidence, DecidedBy.LINEAR_STRUCTURE)
     return Outcome(Status.PROVED, f"every statement of {figures} holds on this graph", 1.0, evidence,
@@ -136,23 +151,31 @@ def check_leaderless(choice: Choice) -> Outcome:
     if c is None:
         return Outcome(Status.INCONCLUSIVE, "no coupling gain makes A - c lambda_i BK Schur", 0.0, {}, DecidedBy.NUMERIC)
     results: dict[str, str] = {}
+    found: dict[str, str] = {}
+
+    def record(statement: str, names: Sequence[str], behaviours: Sequence[Behaviour], ok: bool) -> None:
+        results[statement] = _word(behaviours, ok)
+        found[statement] = _found(names, behaviours)
+
+    every = [f"x_{i + 1}" for i in range(5)]
     s3a = Case.from_dict(_leaderless_spec(graph, c, 2, False))
     states = [attack_behaviour(s3a, agent_output(s3a, i)) for i in range(5)]
-    results["s3a: the attack on agent 2 destabilizes the entire network"] = _word(states, all(b == UNBOUNDED for b in states))
+    record("s3a: the attack on agent 2 destabilizes the entire network", every, states,
+           all(b == UNBOUNDED for b in states))
     s3b = Case.from_dict(_leaderless_spec(graph, c, 2, True))
     err = resilient_behaviour(s3b, 0.3)
-    results["s3b: with the compensator the states achieve the desired consensus"] = _word([err], err == CONVERGES)
+    record("s3b: with the compensator the states achieve the desired consensus", ["x - xhat"], [err], err == CONVERGES)
     s1 = Case.from_dict(_leaderless_spec(graph, c, 3, False))
     dev = [attack_behaviour(s1, agent_output(s1, i), from_rest=True) for i in (3, 4)]
     eps = attack_behaviour(s1, submatrix(error_outputs(s1), rows=eps_rows(s1, [0, 1, 3, 4])))
-    results["s1a: agents 4 and 5 do not converge to the desired consensus value"] = _word(
-        dev, all(b in (BOUNDED, UNBOUNDED) for b in dev))
-    results["s1b: the local errors of the intact agents go to zero"] = _word([eps], eps == CONVERGES)
+    record("s1a: agents 4 and 5 do not converge to the desired consensus value",
+           ["the deviation of agent 4", "of agent 5"], dev, all(b in (BOUNDED, UNBOUNDED) for b in dev))
+    record("s1b: the local errors of the intact agents go to zero", ["eps of agents 1, 2, 4, 5"], [eps], eps == CONVERGES)
     s2 = Case.from_dict(_leaderless_spec(graph, c, 3, True))
     err3 = resilient_behaviour(s2, 0.3)
-    results["s2: with the compensator the states achieve the desired consensus"] = _word([err3], err3 == CONVERGES)
-    return _statements_outcome(results, {"c": c, "theta": 0.3, "statements": results},
-                               f"fails on the graph {graph.edges()}", "Figs. s1-s3")
+    record("s2: with the compensator the states achieve the desired consensus", ["x - xhat"], [err3], err3 == CONVERGES)
+    return _statements_outcome(results, found, {"c": c, "theta": 0.3, "statements": results},
+                               f"on the graph {graph.edges()}", "Figs. s1-s3")
 
 
 def tally(outcomes: list[Outcome]) -> str:
@@ -241,24 +264,34 @@ def check_leader_follower(choice: Choice) -> Outcome:
         return Outcome(Status.VACUOUS, "no c makes every pinned mode A - c lambda_i BK Schur for the AUV on this graph",
                        0.0, {"graph": graph.edges()}, CERTIFIED_MODES)
     results: dict[str, str] = {}
+    found: dict[str, str] = {}
+
+    def record(statement: str, names: Sequence[str], behaviours: Sequence[Behaviour], ok: bool) -> None:
+        results[statement] = _word(behaviours, ok)
+        found[statement] = _found(names, behaviours)
+
     healthy = Case.from_dict(_auv_spec(graph, c, None, 1, False))
     track = [attack_behaviour(healthy, agent_output(healthy, i)) for i in range(5)]  # x_i - x_0 from every start
-    results["lf1: in healthy mode the agents follow the leader"] = _word(track, all(b == CONVERGES for b in track))
+    record("lf1: in healthy mode the agents follow the leader", [f"x_{i + 1} - x_0" for i in range(5)], track,
+           all(b == CONVERGES for b in track))
     for tags, attack, agent in ((("lf2a", "lf2b", "lf4"), AUV_SIN, 3), (("lf6a", None, "lf6b"), AUV_CONST, 2)):
         case = Case.from_dict(_auv_spec(graph, c, attack, agent, False))
         attacked = {agent - 1}
         reach = sorted({int(i) for i in graph.reachable_from(agent - 1)} - attacked)
         dev = [attack_behaviour(case, agent_output(case, i), from_rest=True) for i in reach]
-        results[f"{tags[0]}: agents reachable from AUV {agent} deviate"] = _word(dev, all(b != CONVERGES for b in dev))
+        record(f"{tags[0]}: agents reachable from AUV {agent} deviate", [f"the deviation of AUV {i + 1}" for i in reach],
+               dev, all(b != CONVERGES for b in dev))
         if tags[1] is not None:
             intact = [i for i in range(5) if i not in attacked]
             eps = attack_behaviour(case, submatrix(error_outputs(case), rows=eps_rows(case, intact)))
-            results[f"{tags[1]}: the intact agents' local errors go to zero"] = _word([eps], eps == CONVERGES)
+            record(f"{tags[1]}: the intact agents' local errors go to zero",
+                   [f"eps of agents {', '.join(str(i + 1) for i in intact)}"], [eps], eps == CONVERGES)
         comp = Case.from_dict(_auv_spec(graph, c, attack, agent, True))
         err = resilient_behaviour(comp, 0.3)
-        results[f"{tags[2]}: with the compensator the agents achieve the desired behaviour"] = _word([err], err == CONVERGES)
+        record(f"{tags[2]}: with the compensator the agents achieve the desired behaviour", ["x - xhat"], [err],
+               err == CONVERGES)
     evidence = {"c": c, "theta": 0.3, "listeners": [int(a) + 1 for a in graph.root_set], "statements": results}
-    return _statements_outcome(results, evidence, f"fails on {graph.edges()}", "Figs. lf1-lf6")
+    return _statements_outcome(results, found, evidence, f"on the follower graph {graph.edges()}", "Figs. lf1-lf6")
 
 
 SIM_LEADER_FOLLOWER = Claim(

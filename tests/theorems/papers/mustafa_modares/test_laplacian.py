@@ -26,6 +26,21 @@ def lemma1() -> SymbolicResult:
     return lemma1_small()
 
 
+def test_the_family_proves_the_strict_disk_the_paper_states(spectrum: SymbolicResult) -> None:
+    """The proved statement is the paper's 'inside' (|lambda - 1| < 1); the closed disk is only a named weaker part."""
+    assert "strictly inside" in spectrum.statement and "|lambda - 1| < 1" in spectrum.statement
+    assert spectrum.parts[0].statement.startswith("the weaker statement") and "<= 1" in spectrum.parts[0].statement
+
+
+def test_without_the_strict_step_the_claim_is_not_called_proved(monkeypatch: pytest.MonkeyPatch) -> None:
+    import theorems.papers.mustafa_modares.laplacian as lap
+
+    monkeypatch.setattr(lap, "_disc_meets_circle_only_at_zero", lambda: False)
+    weak = lap.laplacian_spectrum_small(2)
+    assert weak.holds is None and weak.parts[0].holds is True
+    assert "Only the weaker statement |lambda - 1| <= 1" in weak.detail
+
+
 def test_spectrum_proved_and_confirmed_numerically(spectrum: SymbolicResult) -> None:
     assert spectrum.holds is True and spectrum.instances == 14 and spectrum.counterexample is None
     assert spectrum.parts[0].holds is True

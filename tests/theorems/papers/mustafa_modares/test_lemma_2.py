@@ -62,3 +62,17 @@ def test_lemma2_eigenvalue_step_counterexample(lemma2: SymbolicResult) -> None:
     mu = np.linalg.eigvals(lhat.T @ lhat - 2 * lhat)
     assert not np.allclose(np.sort_complex(mu), np.sort_complex(lam**2 - 2 * lam), atol=1e-6)
     assert not np.isclose(mu.sum().real, float(Fraction(step.counterexample["claimed_trace"])))
+
+
+def test_the_spectral_reading_prints_an_exact_zero_not_a_rounding_error() -> None:
+    """Lhat 1 = 0 makes 0 an eigenvalue of Lhat^T Lhat - 2 Lhat exactly: the summary says 'exactly 0' (no 1e-16),
+    and the other real parts are enclosed below 0."""
+    from theorems.papers.mustafa_modares.fixtures import paper_graphs
+    from theorems.papers.mustafa_modares.lemma_2 import check_lemma2
+
+    for _, g in paper_graphs():
+        out = check_lemma2(g)
+        assert "e-1" not in out.summary and "the largest exactly 0" in out.summary
+        spectrum = out.evidence["spectrum"]
+        assert spectrum["zero_eigenvalue_multiplicity"] == 1 and spectrum["max_real_part"] == "0"
+        assert spectrum["max_real_part_of_nonzero_eigenvalues_upper"] < 0

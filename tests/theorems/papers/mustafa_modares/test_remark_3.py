@@ -25,7 +25,18 @@ def test_steady_deviations_are_the_simulated_amplitudes() -> None:
     assert out.evidence["distance"] == {"4": 1.0, "5": 2.0}
 
 
-def test_an_attack_on_an_agent_that_reaches_nobody_compares_nothing() -> None:
-    """Example 1's graph, u_ac = 1 on agent 3 (no out-neighbours): no intact agent to compare, so it holds."""
-    out = check_remark3(CaseInstance.parse(example_1_case(3)))
-    assert out.status is Status.HOLDS and out.evidence["steady_deviation"] == {}
+def test_an_attack_on_an_agent_that_reaches_nobody_is_vacuous_not_holds() -> None:
+    """Example 1's graph, u_ac = 1 on agent 3 (no out-neighbours): no intact agent to compare, so the remark says
+    nothing there (vacuous), and no summary says the deviation decreases."""
+    from theorems.campaign import check_case
+
+    inst = CaseInstance.parse(example_1_case(3))
+    assert REMARK_3.failed_hypotheses(inst) == [REMARK_3.hypotheses[-1].name]
+    assert "something to compare" in REMARK_3.hypotheses[-1].name
+    verdict = check_case(REMARK_3, example_1_case(3), "example-1 on agent 3")
+    assert verdict.status is Status.VACUOUS and "decreas" not in verdict.summary
+
+
+def test_a_holding_instance_says_how_many_pairs_it_compared() -> None:
+    out = check_remark3(CaseInstance.parse(oscillator_case(3, SIN_K)))
+    assert out.status is Status.HOLDS and "1 pair(s)" in out.summary and "closer one deviates more" in out.summary

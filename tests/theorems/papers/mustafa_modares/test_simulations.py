@@ -54,3 +54,16 @@ def test_a_graph_the_text_excludes_is_outside_the_hypotheses() -> None:
     three_a_root = Digraph.from_edges([[3, 1], [1, 2], [2, 4], [4, 5]])  # agent 3 the only root
     assert SIM_LEADERLESS.failed_hypotheses(Choice(three_a_root, None)) == [CONSISTENT.name]
     assert SIM_LEADER_FOLLOWER.failed_hypotheses(Choice(EXAMPLE_GRAPH, None)) == []
+
+
+def test_a_failed_statement_reads_as_the_paper_statement_and_the_decision() -> None:
+    """A failed figure statement is printed as 'the paper states X; decided: not so (what was found)', never as X
+    alone (which would read as the finding)."""
+    out = check_leaderless(SIM_LEADERLESS.prepare(digraph_case(EXAMPLE_GRAPH)))
+    s3a = "s3a: the attack on agent 2 destabilizes the entire network"
+    assert out.evidence["statements"][s3a] == "fails"
+    assert "s3a: the paper states the attack on agent 2 destabilizes the entire network; decided: not so (x_1 bounded" \
+        in out.summary
+    failed = [k for k, v in out.evidence["statements"].items() if v == "fails"]
+    assert out.summary.count("the paper states") == out.summary.count("decided: not so") == len(failed)
+    assert all(k not in out.summary for k in failed)  # no failed statement printed bare
