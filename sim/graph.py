@@ -9,13 +9,15 @@ The adjacency is stored in floats (the simulator's values). A weight written as 
 (``0.1`` in TOML is 1/10) or given as a ``Fraction`` whose value differs from the binary
 value of its float is also kept exactly, in :attr:`Digraph.exact_weights`, which the
 rigorous checks of ``verify/`` read (:meth:`Digraph.exact_weight`). Unit and other
-float-exact weights need no entry, so named and random graphs carry none.
+float-exact weights need no entry, so named and random graphs carry none. A positive weight
+whose float is 0 is refused (the simulator would drop its edge), never stored as no edge.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from decimal import Decimal, localcontext
 from fractions import Fraction
 from functools import cached_property
 from typing import Any
@@ -34,6 +36,22 @@ def _exact_entries(pairs: Any) -> ExactWeights | None:
     """The ``(i, j) -> Fraction`` entries whose exact value is not their float's, or None."""
     kept = {(int(i), int(j)): q for (i, j), q in pairs if Fraction(float(q)) != q}
     return kept or None
+
+def _short(q: Fraction) -> str:
+    """``q`` as its float, or to three significant digits where the float is 0 (a Fraction's own form may
+    run to hundreds of digits)."""
+    if float(q) or not q:
+        return repr(float(q))
+    with localcontext() as ctx:
+        ctx.prec = 3
+        return f"{Decimal(q.numerator) / Decimal(q.denominator):.2e}"
+
+
+def _underflow(q: Fraction) -> str:
+    """The refusal of a positive weight whose float is 0 (the simulator would drop its edge)."""
+    return (f"expected a positive weight of at least {np.nextafter(0.0, 1.0):.1e} (the smallest float); "
+            f"found {_short(q)}, whose float is 0.0 (the edge would be dropped)")
+
 
 #: Above this many agents the Laplacians are built as ``scipy.sparse`` matrices.
 SPARSE_THRESHOLD = 400
@@ -102,6 +120,13 @@ class Digraph:
             ``a_ij > 0`` iff agent i receives from agent j.
         field : str
             Field name used in error messages.
+
+        Raises
+        ------
+        CaseError
+            Naming the entry: a negative weight (its sign decided on the exact value, so
+            ``-1e-400`` is refused though its float is ``-0.0``), a self-loop, or a positive
+            weight whose float is 0 (below the float range: the simulator would drop the edge).
         """
         if sp.issparse(value):
             mat = sp.csr_matrix(value, dtype=float)
@@ -120,12 +145,12 @@ class Digraph:
             n_rows, n_cols = dense.shape
             if n_rows != n_cols:
                 raise CaseError(field, f"has shape {n_rows} x {n_cols}; expected a square N x N matrix")
-            neg = np.argwhere(dense < 0)
-            if neg.size:
-                i, j = neg[0]
-                raise CaseError(
-                    f"{field}[{i + 1}][{j + 1}]", f"expected a non-negative weight; found {dense[i, j]}"
-                )
+            for i, row in enumerate(exact):  # signs exactly: -1e-400 is negative, though its float is -0.0
+                for j, q in enumerate(row):
+                    if q < 0:
+                        raise CaseError(f"{field}[{i + 1}][{j + 1}]", f"expected a non-negative weight; found {_short(q)}")
+                    if q and not dense[i, j]:
+                        raise CaseError(f"{field}[{i + 1}][{j + 1}]", _underflow(q))
             diag = np.flatnonzero(np.diag(dense))
             if diag.size:
                 i = int(diag[0])
@@ -169,9 +194,11 @@ class Digraph:
                     raise CaseError(where, f"expected 1-based agent numbers (integers >= 1); found {edge!r}")
                 ends.append(int(v) - 1)
             q = exact_scalar(edge[2], f"{where}[3]") if len(edge) == 3 else Fraction(1)
+            if q <= 0:
+                raise CaseError(f"{where}[3]", f"expected a positive weight; found {_short(q)}")
             w = float(q)
-            if w <= 0:
-                raise CaseError(f"{where}[3]", f"expected a positive weight; found {w}")
+            if not w:
+                raise CaseError(f"{where}[3]", _underflow(q))
             if ends[0] == ends[1]:
                 raise CaseError(where, f"is a self-loop at agent {ends[0] + 1}; expected from != to")
             cols.append(ends[0])

@@ -136,6 +136,28 @@ def test_bad_graphs_are_named(build, message: str) -> None:
     assert "\n" not in str(err.value)
 
 
+@pytest.mark.parametrize("weight", [Fraction(1, 10**400), Fraction(3, 10**330)])
+def test_a_positive_weight_below_the_float_range_is_refused_not_dropped(weight: Fraction) -> None:
+    for build, where in ((lambda: Digraph.from_adjacency([[0, weight], [1, 0]]), "graph.adjacency[1][2]"),
+                         (lambda: Digraph.from_edges([[2, 1, weight], [1, 2]]), "graph.edges[1][3]")):
+        with pytest.raises(CaseError) as err:
+            build()
+        message = str(err.value)
+        assert message.startswith(f"{where}: expected a positive weight") and "whose float is 0.0" in message
+        assert "\n" not in message and len(message) < 200
+
+
+def test_tiny_weights_keep_their_exact_value_and_sign() -> None:
+    subnormal = Fraction(1, 10**310)  # its float is a subnormal: an edge, kept exactly
+    g = Digraph.from_adjacency([[0, subnormal], [1, 0]])
+    assert g.adjacency[0, 1] > 0 and g.exact_weight(0, 1) == subnormal
+    assert Digraph.from_edges([[2, 1, subnormal], [1, 2]]).exact_weight(0, 1) == subnormal
+    with pytest.raises(CaseError, match=r"adjacency\[1\]\[2\]: expected a non-negative weight; found -1.00e-400"):
+        Digraph.from_adjacency([[0, -Fraction(1, 10**400)], [1, 0]])  # its float is -0.0
+    with pytest.raises(CaseError, match=r"edges\[1\]\[3\]: expected a positive weight; found -1.00e-400"):
+        Digraph.from_edges([[2, 1, -Fraction(1, 10**400)]])
+
+
 def test_no_spanning_tree_is_reported_with_the_unreached_groups() -> None:
     g = Digraph.from_edges([[1, 2], [3, 4]])
     assert not g.has_spanning_tree and g.root_set.size == 0
