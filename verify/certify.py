@@ -11,16 +11,18 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+from flint import fmpq_mat
+
 from sim import Case, augmented_graph
 
 from .consensus import check_modes, consensus_verdict_from
 from .dare import dare_verdict, design_riccati
 from .hinf import hinf_verdict
 from .kernel import SCHUR_MARGIN, schur_certificate
-from .loop import MAX_EXACT_LOOP_STATES, dc_gain, loop_states
+from .loop import MAX_EXACT_LOOP_STATES, circle_roots, dc_gain, describe_root, loop_states
 from .region import admissible_c, sync_region_verdict
 from .spectrum import laplacian_modes, nonzero_eigenvalues
-from .systems import attack_inputs, loop_laplacian, resilient_loop
+from .systems import Loop, attack_inputs, loop_laplacian, resilient_loop
 from .theorem5 import theorem5_verdict
 from .verdict import Status, Verdict
 
@@ -37,19 +39,29 @@ MAX_SPECTRUM_AGENTS = 100_000
 CHECK_IDS = ("dare", "consensus", "sync-region", "compensator", "theorem-5-conditions", "hinf")
 
 
+def _excitation(loop: Loop, E: fmpq_mat | None) -> bool:
+    """Whether the loop's unit-circle (or outside) modes show in ``x - xhat`` from every
+    initial state (``E`` None) or from the attack input ``E`` (decided exactly)."""
+    return bool(circle_roots(loop.M, start=E, C=loop.C_state))
+
+
 def compensator_verdict(case: Case) -> Verdict:
     """The ``compensator`` check: the resilient loop on ``(x - xhat, d)`` is Schur.
 
     The loop matrix is built exactly from ``A``, ``B``, ``K``, ``c``, ``theta`` as the
     user wrote them and the exact ``Lhat`` (:func:`verify.systems.resilient_loop`),
-    and the kernel decides on it; the DC gains in the evidence are float estimates.
+    and the kernel decides on it; where its balls straddle the unit circle, the roots of
+    the loop's exact minimal polynomial decide (:func:`verify.loop.circle_roots`). The DC
+    gains in the evidence are decided exactly (:func:`verify.loop.dc_gain`).
 
     ``proved``: certified Schur, so ``x - xhat -> 0`` without attack and stays bounded
     under every bounded attack; ``refuted``: some eigenvalue rigorously outside the unit
-    circle; ``inconclusive``: a radius within the margin of 1 (for a marginally stable A
-    without a leader, A's eigenvalues are eigenvalues of the loop, on the consensus
-    direction the compensator cannot see), or a loop of more than
-    :data:`verify.loop.MAX_EXACT_LOOP_STATES` states, too large for the exact check.
+    circle, or exactly on it (e.g. A's eigenvalue 1 on an agent without in-neighbours, whose
+    compensator never acts), the root named as the witness, with whether the initial states
+    and each attack excite it in ``x - xhat``; ``inconclusive``: a radius within the
+    margin of 1 and no root on or outside the circle (every root inside, closer to it than
+    the margin), or a loop of more than :data:`verify.loop.MAX_EXACT_LOOP_STATES` states,
+    too large for the exact check.
     """
     design = case.design
     if design.compensator is None:
@@ -66,12 +78,17 @@ def compensator_verdict(case: Case) -> Verdict:
                        evidence, cases=0, tolerance=tolerance)
     loop = resilient_loop(design, loop_laplacian(case))
     schur = schur_certificate(loop.M, name="M")
+    witnesses = () if schur.certified or schur.refuted else circle_roots(loop.M)
     gains = []
     for channel, agents in attack_inputs(case):
         E = loop.attack_input(channel, agents)
-        gains.append({"attack": f"{channel} on {', '.join(str(a + 1) for a in agents)}",
-                      "dc_gain_to_x_minus_xhat": dc_gain(loop.M, E, loop.C_state),
-                      "dc_gain_to_eps": dc_gain(loop.M, E, loop.C_eps)})
+        gain = {"attack": f"{channel} on {', '.join(str(a + 1) for a in agents)}",
+                "dc_gain_to_x_minus_xhat": dc_gain(loop.M, E, loop.C_state).to_json(),
+                "dc_gain_to_eps": dc_gain(loop.M, E, loop.C_eps).to_json()}
+        if witnesses:
+            gain["excites_unit_circle_mode"] = _excitation(loop, E)
+        gains.append(gain)
+    evidence.update(loop=schur.to_dict(), gains=gains)
     if schur.certified:
         status = Status.PROVED
         summary = (f"The resilient loop (x - xhat, d) is Schur (spectral radius <= {schur.radius_upper:.6g}): "
@@ -79,11 +96,23 @@ def compensator_verdict(case: Case) -> Verdict:
     elif schur.refuted:
         status = Status.REFUTED
         summary = f"The resilient loop is unstable: spectral radius >= {schur.radius_lower:.6g}."
+    elif witnesses:
+        status = Status.REFUTED
+        seen = _excitation(loop, None)
+        evidence.update(witness_roots=[{"re": r.value.real, "im": r.value.imag, "location": str(r.location),
+                                        "multiplicity": r.multiplicity} for r in witnesses],
+                        initial_state_excites_x_minus_xhat=seen,
+                        witness_method="roots of the loop's exact minimal polynomial, located exactly")
+        excited = [g["attack"] for g in gains if g["excites_unit_circle_mode"]]
+        summary = (f"The resilient loop is not Schur: its exact minimal polynomial has the root "
+                   f"{describe_root(witnesses[0])}; x - xhat "
+                   + ("does not tend to 0 from some initial state" if seen else "never shows it (unobservable there)")
+                   + (f", and the attack ({'; '.join(excited)}) excites it." if excited
+                      else ", and no attack of the case excites it." if gains else "."))
     else:
         status = Status.INCONCLUSIVE
         summary = (f"The resilient loop has spectral radius in [{schur.radius_lower:.6g}, {schur.radius_upper:.6g}], "
-                   "on the unit circle within the margin: boundedness under attack is not certified.")
-    evidence.update(loop=schur.to_dict(), gains=gains)
+                   "inside the unit circle but within the margin: boundedness under attack is not certified.")
     return Verdict(status, "compensator", "check", summary, evidence, cases=1, tolerance=tolerance)
 
 

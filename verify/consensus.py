@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from fractions import Fraction
 from typing import Any
 
@@ -9,7 +10,8 @@ from flint import fmpq_mat
 
 from sim import Design
 
-from .kernel import SCHUR_MARGIN
+from .kernel import SCHUR_MARGIN, to_fmpq
+from .loop import circle_roots, describe_root
 from .modes import ModeCheck, mode_schur
 from .spectrum import LaplacianModes, Mode, laplacian_modes
 from .systems import design_values
@@ -66,11 +68,26 @@ def mode_evidence(check: ModeCheck, c: float, leader: bool = False) -> dict[str,
     }
 
 
+def _exact_mode(A: fmpq_mat, BK: fmpq_mat, c: Fraction, check: ModeCheck) -> ModeCheck:
+    """An exact mode whose balls straddle the unit circle, decided by the roots of the exact
+    minimal polynomial of ``A - c lambda B K`` (:func:`verify.loop.circle_roots`): refuted
+    when one lies exactly on the circle or outside it, unchanged otherwise."""
+    if check.certified or check.refuted or check.mode.exact is None:
+        return check
+    roots = circle_roots(A - to_fmpq(c * check.mode.exact) * BK)
+    if not roots:
+        return check
+    return dataclasses.replace(check, refuted=True, radius_lower=max(1.0, check.radius_lower),
+                               method=f"exact mode, exact minimal polynomial: {describe_root(roots[0])}")
+
+
 def check_modes(design: Design, spectrum: LaplacianModes | None = None) -> tuple[LaplacianModes, list[ModeCheck]]:
-    """Certify every mode of the design (see :func:`verify.modes.mode_schur`)."""
+    """Certify every mode of the design (see :func:`verify.modes.mode_schur`); an exact mode
+    (a rational eigenvalue of ``Lhat``) within the margin of the unit circle is decided by the
+    exact roots of ``A - c lambda B K`` on it (refuted when one lies on the circle)."""
     spectrum = spectrum or laplacian_modes(design.graph)
     A, BK, c = exact_design_matrices(design)
-    return spectrum, [mode_schur(A, BK, c, mode) for mode in spectrum.modes]
+    return spectrum, [_exact_mode(A, BK, c, mode_schur(A, BK, c, mode)) for mode in spectrum.modes]
 
 
 def consensus_verdict(design: Design, leader: bool = False) -> Verdict:
@@ -101,7 +118,10 @@ def consensus_verdict_from(
         status = Status.REFUTED
         summary = (
             f"A - c lambda B K is not Schur for {describe_mode(worst.witness or worst.mode, leader)}: spectral radius >= "
-            f"{worst.radius_lower:.6g} at c = {design.c:g}, so the agents do not reach consensus for every initial state"
+            f"{worst.radius_lower:.6g} at c = {design.c:g}"
+            + (f" ({worst.method.removeprefix('exact mode, exact minimal polynomial: ')})"
+               if "exact minimal polynomial" in worst.method else "")
+            + ", so the agents do not reach consensus for every initial state"
         )
     elif undecided or not spectrum.zero_simple:
         status = Status.INCONCLUSIVE

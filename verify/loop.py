@@ -4,7 +4,11 @@ The loop itself, ``z+ = M z + E u`` on ``z = (x - xhat, d)``, is built once, exa
 :func:`verify.systems.resilient_loop` (see :mod:`verify.systems` for its equations); the
 ``compensator`` check (:func:`verify.certify.compensator_verdict`) decides its stability with
 the kernel, up to :data:`MAX_EXACT_LOOP_STATES` states, and reports the DC gains of
-:func:`dc_gain` (floats) beside it.
+:func:`dc_gain` beside it: decided exactly (infinite exactly when ``z = 1`` is a pole of the
+attack-to-output map, a pole that the input reaches and the output sees), their finite
+values the rounded norm of the exact matrix ``C (I - M)^-1 E``. :func:`circle_roots` decides
+exactly which eigenvalues of a rational matrix lie on or outside the unit circle, for the
+Schur checks whose balls straddle it.
 
 ``exact_loop_laplacian`` and ``exact_resilient_loop`` are :func:`verify.systems.loop_laplacian`
 and :func:`verify.systems.resilient_loop` under the names that theorems/ imports from here.
@@ -12,18 +16,25 @@ and :func:`verify.systems.resilient_loop` under the names that theorems/ imports
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 from flint import fmpq_mat
 
 from sim import Design
 
-from .exact import to_float
+from .exact import eye, hstack, submatrix, to_float
+from .longrun import Location, Root, minimal_roots
 from .systems import loop_laplacian as exact_loop_laplacian
 from .systems import resilient_loop as exact_resilient_loop
 
 __all__ = [
     "MAX_EXACT_LOOP_STATES",
+    "DcGain",
+    "circle_roots",
     "dc_gain",
+    "describe_root",
     "exact_loop_laplacian",
     "exact_resilient_loop",
     "loop_states",
@@ -34,17 +45,142 @@ __all__ = [
 MAX_EXACT_LOOP_STATES = 60
 
 
+def circle_roots(M: fmpq_mat, start: fmpq_mat | None = None, C: fmpq_mat | None = None) -> tuple[Root, ...]:
+    """The eigenvalues of ``M`` on or outside the unit circle, decided exactly.
+
+    The roots of the exact minimal polynomial of ``M`` (of the part that ``start`` reaches
+    and ``C`` sees, when given), located by :func:`verify.longrun.minimal_roots`: a root
+    exactly on the circle (``z = 1``, ``z = -1``, a root of a self-reciprocal irreducible
+    factor) is :attr:`~verify.longrun.Location.ON`, whatever its distance to 1 in floats.
+
+    Parameters
+    ----------
+    M : fmpq_mat
+        A square exact matrix.
+    start, C : fmpq_mat, optional
+        Initial columns and output (default: the identity, i.e. the whole of ``M``).
+
+    Returns
+    -------
+    tuple of Root
+        The roots located ``ON`` or ``OUTSIDE`` (empty when every root is inside, or undecided).
+    """
+    n = M.nrows()
+    roots, _ = minimal_roots(M, eye(n) if start is None else start, eye(n) if C is None else C)
+    return tuple(r for r in roots if r.location in (Location.ON, Location.OUTSIDE))
+
+
+def describe_root(root: Root) -> str:
+    """``z = -1 (on the unit circle, x1)``, in words."""
+    z = root.value
+    value = f"{z.real:.6g}" if z.imag == 0 else f"{z.real:.6g}{z.imag:+.6g}j"
+    where = "on the unit circle" if root.location is Location.ON else f"outside it, |z| >= {root.modulus_lower:.6g}"
+    return f"z = {value} ({where}, multiplicity {root.multiplicity} in the minimal polynomial)"
+
+
 def loop_states(design: Design, agents: int) -> int:
     """Dimension ``N (n + m)`` of the resilient loop of ``agents`` agents."""
     return agents * (design.model.n + design.model.m)
 
 
-def dc_gain(M: fmpq_mat, E: fmpq_mat, C: fmpq_mat) -> float:
-    """Largest singular value of ``C (I - M)^-1 E``, in floats from the rounded exact entries
-    (``inf`` when ``I - M`` is singular in floats)."""
-    Mf, Ef, Cf = (to_float(X) for X in (M, E, C))
+@dataclass(frozen=True)
+class DcGain:
+    """The DC gain ``C (I - M)^-1 E`` of ``z+ = M z + E u``, ``y = C z``, decided exactly.
+
+    Attributes
+    ----------
+    pole : bool
+        ``z = 1`` is a pole of ``C (zI - M)^-1 E`` (decided exactly): the DC gain is infinite.
+    value : float
+        Largest singular value of the exact DC gain matrix, rounded (``inf`` at a pole).
+    detail : str
+        How it was decided, in one phrase.
+    """
+
+    pole: bool
+    value: float
+    detail: str
+
+    def to_json(self) -> float | str:
+        """The value for a Verdict's evidence: the float, or ``"infinite (pole at z = 1)"``."""
+        return "infinite (pole at z = 1)" if self.pole else self.value
+
+
+def _pivots(R: fmpq_mat, rank: int) -> list[int]:
+    """The pivot columns of a reduced row echelon form of the given rank."""
+    pivots: list[int] = []
+    j = 0
+    for i in range(rank):
+        while R[i, j] == 0:
+            j += 1
+        pivots.append(j)
+        j += 1
+    return pivots
+
+
+def _kernel(X: fmpq_mat) -> fmpq_mat:
+    """A basis (as columns) of the null space of ``X``, exactly (from its rref)."""
+    R, rank = X.rref()
+    pivots = _pivots(R, rank)
+    free = [j for j in range(X.ncols()) if j not in set(pivots)]
+    basis = fmpq_mat(X.ncols(), len(free))
+    for k, f in enumerate(free):
+        basis[f, k] = 1
+        for i, p in enumerate(pivots):
+            basis[p, k] = -R[i, f]
+    return basis
+
+
+def _norm2(G: fmpq_mat) -> float:
+    """Largest singular value of an exact matrix, from its rounded entries."""
+    Gf = to_float(G)
+    return float(np.linalg.norm(Gf, 2)) if np.all(np.isfinite(Gf)) else math.inf
+
+
+def dc_gain(M: fmpq_mat, E: fmpq_mat, C: fmpq_mat) -> DcGain:
+    """The DC gain of ``z+ = M z + E u``, ``y = C z``, decided exactly.
+
+    When ``I - M`` is nonsingular, the exact ``C (I - M)^-1 E``. Otherwise, with
+    ``N = M - I`` of index ``k`` (``rank N^k = rank N^(k+1)``), the space splits exactly into
+    ``ker N^k + range N^k``; ``E = K a + W b`` on bases of the two, and
+    ``C (zI - M)^-1 E = sum_j C N^j K a / (z - 1)^(j+1) + C ((z - 1) I - N)^-1 W b``, whose
+    second part is analytic at ``z = 1``. So ``z = 1`` is a pole iff some ``C N^j K a`` is
+    nonzero, and otherwise the DC gain is ``-C W T^-1 b`` with ``N W = W T``.
+
+    Parameters
+    ----------
+    M, E, C : fmpq_mat
+        ``s x s``, ``s x p`` and ``q x s`` exact matrices.
+
+    Returns
+    -------
+    DcGain
+        Infinite exactly when ``z = 1`` is a pole that ``E`` reaches and ``C`` sees.
+    """
+    s = M.nrows()
     try:
-        G = Cf @ np.linalg.solve(np.eye(Mf.shape[0]) - Mf, Ef)
-    except np.linalg.LinAlgError:
-        return float("inf")
-    return float(np.linalg.norm(G, 2)) if np.all(np.isfinite(G)) else float("inf")
+        return DcGain(False, _norm2(C * (eye(s) - M).solve(E)), "I - M nonsingular: C (I - M)^-1 E exactly")
+    except ZeroDivisionError:
+        pass
+    N = M - eye(s)
+    power, rank = N, N.rank()
+    while True:
+        following = power * N
+        if following.rank() == rank:
+            break
+        power, rank = following, following.rank()
+    K = _kernel(power)
+    W = submatrix(power, cols=_pivots(power.rref()[0], rank))  # power's pivot columns span its range
+    a_b = hstack([K, W]).solve(E)
+    a, b = submatrix(a_b, rows=range(K.ncols())), submatrix(a_b, rows=range(K.ncols(), s))
+    chain = K * a
+    for _ in range(K.ncols()):
+        if any(x != 0 for x in (C * chain).entries()):
+            return DcGain(True, math.inf, "z = 1 is a pole of C (zI - M)^-1 E (exact spectral splitting of M - I)")
+        chain = N * chain
+    if W.ncols() == 0:
+        return DcGain(False, 0.0, "the input drives only the modes at z = 1, which the output does not see")
+    rows = _pivots(W.transpose().rref()[0], W.ncols())
+    T = submatrix(W, rows=rows).solve(submatrix(N * W, rows=rows))
+    return DcGain(False, _norm2(-(C * W * T.solve(b))),
+                  "M has the eigenvalue 1, which the input does not reach or the output does not see")

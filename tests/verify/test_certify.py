@@ -4,7 +4,7 @@ The designs are the issue's family: ``A = [[a, 1], [b, d]]`` with eigenvalues ``
 and ``mu`` (``d = 1 + delta + mu - a``, ``b = a d - (1 + delta) mu``), ``B = I``,
 ``K = A - s I`` on the graph ``path:2``. Without a leader A's eigenvalues are eigenvalues
 of the loop, so ``delta = 0`` gives spectral radius exactly 1, which no float loop can
-carry (the entries are of size 1e6). Each design is written as TOML and read with
+carry (the entries are of size 1e6), and which the exact minimal polynomial refutes. Each design is written as TOML and read with
 :func:`sim.load_case`, so its decimals flow as written; the expected status comes from
 an independent exact computation (sympy: the loop from the decimals, its characteristic
 polynomial factored over the rationals, each factor's roots to 40 digits).
@@ -84,19 +84,20 @@ def _exact_radius_status(text: str, case: Case) -> Status:
     factors = sp.factor_list(M.charpoly(lam).as_expr(), lam)[1]
     radius = max(abs(r) for f, _ in factors for r in sp.Poly(f, lam).nroots(n=40, maxsteps=500))
     if abs(radius - 1) < sp.Float("1e-30", 40):
-        return Status.INCONCLUSIVE  # exactly on the unit circle: the kernel never decides
+        return Status.REFUTED  # exactly on the unit circle: not Schur, decided by the exact roots
     assert abs(radius - 1) > sp.Float("1e-11", 40), "keep the designs out of the kernel's margin band"
     return Status.REFUTED if radius > 1 else Status.PROVED
 
 
-def test_reproduction_is_inconclusive_not_proved(tmp_path: Path) -> None:
+def test_reproduction_is_refuted_on_its_exact_unit_circle_root(tmp_path: Path) -> None:
     case = _load(tmp_path, REPRO)
-    assert _exact_radius_status(REPRO, case) is Status.INCONCLUSIVE  # the exact loop has radius exactly 1
+    assert _exact_radius_status(REPRO, case) is Status.REFUTED  # the exact loop has radius exactly 1
     v = compensator_verdict(case)
-    assert v.status is Status.INCONCLUSIVE
+    assert v.status is Status.REFUTED
     assert v.evidence["loop"]["radius_lower"] <= 1 <= v.evidence["loop"]["radius_upper"]
+    assert {"re": 1.0, "im": 0.0, "location": "on", "multiplicity": 1} in v.evidence["witness_roots"]
     checks = {w.id: w for w in certify(case)}
-    assert checks["compensator"].status is Status.INCONCLUSIVE
+    assert checks["compensator"].status is Status.REFUTED
     assert checks["consensus"].status is Status.PROVED  # A - c (1/2) BK = I/2 exactly
     assert checks["hinf"].status is Status.INCONCLUSIVE  # the loop to x - xhat has an eigenvalue 1
 
@@ -113,7 +114,7 @@ def test_perturbed_digits_are_decided_as_the_exact_loop(tmp_path: Path, a: str, 
     text = _design_toml(a, mu, delta)
     case = _load(tmp_path, text)
     expected = _exact_radius_status(text, case)
-    assert expected is {"0": Status.INCONCLUSIVE, "1e-9": Status.REFUTED}.get(delta, Status.PROVED)
+    assert expected is {"0": Status.REFUTED, "1e-9": Status.REFUTED}.get(delta, Status.PROVED)
     assert compensator_verdict(case).status is expected
 
 
@@ -152,7 +153,8 @@ def test_a_stable_leader_design_is_proved_on_its_exact_loop(tmp_path: Path) -> N
     v = compensator_verdict(_load(tmp_path, text))
     assert v.status is Status.PROVED
     assert v.evidence["loop"]["radius_upper"] < 1
-    assert all(np.isfinite(g["dc_gain_to_x_minus_xhat"]) for g in v.evidence["gains"])
+    assert all(isinstance(g["dc_gain_to_x_minus_xhat"], float) and np.isfinite(g["dc_gain_to_x_minus_xhat"])
+               for g in v.evidence["gains"])
 
 
 def test_large_networks_get_the_checks_that_scale_and_inconclusive_for_the_others(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -183,3 +185,33 @@ def test_certify_decides_consensus_on_a_large_cycle_and_a_large_random_graph() -
         checks = {v.id: v for v in certify(case)}
         assert checks["consensus"].status is Status.PROVED, (graph, checks["consensus"].summary)
         assert checks["consensus"].evidence["eigenvalues_enclosed"] == 2999
+
+
+def test_a_root_agent_integrator_leaves_the_eigenvalue_one_in_the_loop_and_is_refuted() -> None:
+    """Single integrators on the path 1 -> 2, K = 1, theta = 1/2: agent 1 has no in-neighbour,
+    so its compensator never acts and x_1 - xhat_1 keeps A's eigenvalue 1."""
+    case = Case.from_dict({"agents": {"A": [[1]], "B": [[1]]}, "graph": {"edges": [[1, 2]]},
+                           "gain": {"K": [[1]], "c": 1}, "compensator": {"theta": 0.5},
+                           "attack": [{"agent": 1, "signal": "const"}]})
+    v = compensator_verdict(case)
+    assert v.status is Status.REFUTED
+    assert "z = 1 (on the unit circle" in v.summary
+    assert v.evidence["witness_roots"] == [{"re": 1.0, "im": 0.0, "location": "on", "multiplicity": 1}]
+    assert v.evidence["initial_state_excites_x_minus_xhat"] is True
+    (gain,) = v.evidence["gains"]
+    assert gain["dc_gain_to_x_minus_xhat"] == "infinite (pole at z = 1)"  # exact, not a float near 1e16
+    assert gain["excites_unit_circle_mode"] is True
+
+
+def test_a_rotation_on_a_root_agent_is_refuted_at_its_complex_unit_circle_roots() -> None:
+    """A rotation by the Pythagorean angle (cos, sin) = (3/5, 4/5): its roots are exactly on the
+    circle though no float says so; the sensor attack on agent 2 reaches only agent 2's part."""
+    case = Case.from_dict({"agents": {"A": [[Fraction(3, 5), Fraction(-4, 5)], [Fraction(4, 5), Fraction(3, 5)]],
+                                      "B": [[0], [1]]},
+                           "graph": {"edges": [[1, 2]]}, "gain": {"K": [[Fraction(1, 10), Fraction(1, 2)]], "c": 1},
+                           "compensator": {"theta": 0.5}, "attack": [{"agent": 2, "channel": "sensor", "signal": "const"}]})
+    v = compensator_verdict(case)
+    assert v.status is Status.REFUTED
+    roots = {(round(r["re"], 12), round(r["im"], 12)) for r in v.evidence["witness_roots"]}
+    assert roots == {(0.6, 0.8), (0.6, -0.8)}
+    assert isinstance(v.evidence["gains"][0]["dc_gain_to_x_minus_xhat"], float)  # 1 is no pole here

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from decimal import Decimal
+from fractions import Fraction
 from typing import Any
 
 import mpmath
@@ -141,3 +143,22 @@ def test_an_unrecognised_large_root_block_is_inconclusive_with_its_reason() -> N
     v = consensus_verdict(_case(0.8, ring).design)
     assert v.status is Status.INCONCLUSIVE
     assert "neither a uniform directed cycle nor a uniform complete graph" in v.summary
+
+
+def test_a_mode_exactly_on_the_unit_circle_is_refuted_with_its_root() -> None:
+    """Path 1 -> 2: lambda = 1/2; A = B = 1, K = 4, c = 1 gives A - c lambda BK = -1 exactly, and a
+    rotation by the Pythagorean angle (3/5, 4/5) with K = 0 gives roots exactly on the circle."""
+    case = Case.from_dict({"agents": {"A": [[1]], "B": [[1]]}, "graph": {"edges": [[1, 2]]},
+                           "gain": {"K": [[4]], "c": 1}})
+    v = consensus_verdict(case.design)
+    assert v.status is Status.REFUTED
+    assert "z = -1 (on the unit circle" in v.summary
+    rotation = Case.from_dict({"agents": {"A": [[Fraction(3, 5), Fraction(-4, 5)], [Fraction(4, 5), Fraction(3, 5)]],
+                                          "B": [[1], [0]]},
+                               "graph": {"edges": [[1, 2]]}, "gain": {"K": [[0, 0]], "c": 1}})
+    w = consensus_verdict(rotation.design)
+    assert w.status is Status.REFUTED
+    assert "z = 0.6+0.8j (on the unit circle" in w.summary or "z = 0.6-0.8j (on the unit circle" in w.summary
+    near = Case.from_dict({"agents": {"A": [[1]], "B": [[1]]}, "graph": {"edges": [[1, 2]]},
+                           "gain": {"K": [[Decimal("3.9999999999999999")]], "c": 1}})
+    assert consensus_verdict(near.design).status is Status.INCONCLUSIVE  # -1 + 5e-17: inside, within the margin

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
-from flint import fmpq_mat
+from flint import fmpq, fmpq_mat
 
 from sim import Case, simulate
 from verify.exact import to_float
 from verify.kernel import schur_certificate
-from verify.loop import dc_gain, exact_loop_laplacian, exact_resilient_loop, loop_states
+from verify.longrun import Location
+from verify.loop import DcGain, circle_roots, dc_gain, describe_root, exact_loop_laplacian, exact_resilient_loop, loop_states
 from verify.systems import loop_laplacian, resilient_loop
 
 SPEC = {
@@ -31,17 +32,44 @@ def test_dc_gain_bounds_the_simulated_steady_error() -> None:
     Mf, Ef = to_float(loop.M), to_float(E)
     steady = np.linalg.solve(np.eye(Mf.shape[0]) - Mf, Ef @ (5.0 * np.ones(2)))[:20]
     assert np.allclose(steady, (traj.x[-1] - traj.xhat[-1]).ravel(), atol=1e-8)
-    gain = dc_gain(loop.M, E, loop.C_state)
+    gain = dc_gain(loop.M, E, loop.C_state).value
     assert np.linalg.norm(steady) <= gain * np.linalg.norm(5.0 * np.ones(2)) * (1 + 1e-12)
     eps = -np.kron(to_float(loop.lhat), np.eye(4)) @ steady
-    assert np.linalg.norm(eps) <= dc_gain(loop.M, E, loop.C_eps) * np.linalg.norm(5.0 * np.ones(2)) * (1 + 1e-12)
+    assert np.linalg.norm(eps) <= dc_gain(loop.M, E, loop.C_eps).value * np.linalg.norm(5.0 * np.ones(2)) * (1 + 1e-12)
 
 
 def test_dc_gain_of_a_loop_with_eigenvalue_one_is_infinite() -> None:
     one = fmpq_mat([[1]])
-    assert dc_gain(one, one, one) == float("inf")
+    assert dc_gain(one, one, one) == DcGain(True, float("inf"), dc_gain(one, one, one).detail)
+    assert dc_gain(one, one, one).to_json() == "infinite (pole at z = 1)"
     half = fmpq_mat([[1, 2]]) * 0  # 1 x 2 zero input, on a loop M = 1/2
-    assert dc_gain(fmpq_mat([[1]]) / 2, half, one) == 0.0
+    assert dc_gain(fmpq_mat([[1]]) / 2, half, one).value == 0.0
+
+
+def test_dc_gain_at_an_exact_pole_is_infinite_only_where_the_pole_is_reached_and_seen() -> None:
+    M = fmpq_mat([[1, 0], [0, fmpq(1, 2)]])  # I - M singular exactly
+    assert dc_gain(M, fmpq_mat([[1], [1]]), fmpq_mat([[1, 1]])).pole
+    unreached = dc_gain(M, fmpq_mat([[0], [1]]), fmpq_mat([[1, 1]]))
+    unseen = dc_gain(M, fmpq_mat([[1], [1]]), fmpq_mat([[0, 1]]))
+    assert not unreached.pole and not unseen.pole
+    assert unreached.value == unseen.value == 2.0  # 1 / (1 - 1/2), exactly what remains
+    jordan = fmpq_mat([[1, 1], [0, 1]])
+    assert dc_gain(jordan, fmpq_mat([[0], [1]]), fmpq_mat([[0, 1]])).pole  # through the chain
+    assert dc_gain(jordan, fmpq_mat([[1], [0]]), fmpq_mat([[0, 1]])).to_json() == 0.0
+    near = fmpq_mat([[1 - fmpq(1, 10**30)]])  # a float loop would round I - M to 0
+    assert dc_gain(near, fmpq_mat([[1]]), fmpq_mat([[1]])) == DcGain(False, 1e30, dc_gain(near, near, near).detail)
+
+
+def test_circle_roots_are_exact_where_floats_cannot_tell() -> None:
+    assert [describe_root(r) for r in circle_roots(fmpq_mat([[1]]))] == [
+        "z = 1 (on the unit circle, multiplicity 1 in the minimal polynomial)"]
+    rotation = fmpq_mat([[fmpq(3, 5), fmpq(-4, 5)], [fmpq(4, 5), fmpq(3, 5)]])
+    assert {r.location for r in circle_roots(rotation)} == {Location.ON} and len(circle_roots(rotation)) == 2
+    assert circle_roots(fmpq_mat([[1 - fmpq(1, 10**40)]])) == ()
+    (outside,) = circle_roots(fmpq_mat([[1 + fmpq(1, 10**40)]]))
+    assert outside.location is Location.OUTSIDE
+    # only the part that the start reaches and the output sees
+    assert circle_roots(fmpq_mat([[1, 0], [0, 0]]), start=fmpq_mat([[0], [1]]), C=fmpq_mat([[1, 1]])) == ()
 
 
 def test_loop_states_counts_x_minus_xhat_and_d() -> None:
