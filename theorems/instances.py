@@ -24,7 +24,7 @@ from verify.spectrum import nonzero_eigenvalues
 from verify.systems import DesignValues, Loop, design_values, loop_laplacian
 
 from .linear import standard
-from .predicates import compromised_agents, exact_left_null_vector, injected_agents
+from .predicates import WholeSignal, agent_signals, compromised_agents, exact_left_null_vector, injected_agents
 
 __all__ = ["CaseInstance"]
 
@@ -45,8 +45,8 @@ class CaseInstance:
     Notes
     -----
     The cached properties (:attr:`values`, :attr:`laplacian`, :attr:`loop`,
-    :attr:`left_null_vector`, :attr:`loop_graph`, :attr:`modes`, :attr:`compromised`,
-    :attr:`injected`) are computed on first use and kept on the instance. Equality is
+    :attr:`left_null_vector`, :attr:`loop_graph`, :attr:`modes`, :attr:`signals`,
+    :attr:`compromised`, :attr:`injected`) are computed on first use and kept on the instance. Equality is
     identity: two parses of one dict are two instances.
     """
 
@@ -124,3 +124,8 @@ class CaseInstance:
     def injected(self) -> tuple[int, ...]:
         """The agents with a nonzero injection ``B f_i`` (eq. 10), 0-based (:func:`theorems.predicates.injected_agents`)."""
         return injected_agents(self)
+
+    @cached_property
+    def signals(self) -> tuple[WholeSignal, ...]:
+        """Each attacked agent's whole signal per channel, where not identically zero (:func:`theorems.predicates.agent_signals`)."""
+        return agent_signals(self)

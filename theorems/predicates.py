@@ -29,11 +29,12 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import TYPE_CHECKING, Any
 
-from flint import fmpq, fmpq_mat
+from flint import fmpq, fmpq_mat, fmpq_poly
 
 from sim import Case, Digraph
 from sim.values import exact_scalar
-from verify.exact import block_diagonal, eye, fraction, hstack, submatrix, to_fmpq, to_fmpq_mat, vstack
+from verify.exact import eye, fraction, submatrix, to_fmpq, to_fmpq_mat, vstack
+from verify.imp import Part, delayed_realization, generator_inside, sequence_minimal_polynomial, tail_realization
 from verify.spectrum import exact_normalized_laplacian
 
 if TYPE_CHECKING:  # the typed instance caches these predicates (theorems.instances imports this module)
@@ -99,74 +100,127 @@ def _is_zero(M: fmpq_mat) -> bool:
     return all(M[i, j] == 0 for i in range(M.nrows()) for j in range(M.ncols()))
 
 
-def _sin_groups_vanish(items: list[tuple[Fraction, fmpq_mat]]) -> bool:
-    """``sum_j sin(theta_j) h_j = 0`` for rational ``theta_j`` (Lindemann-Weierstrass)."""
-    groups: dict[Fraction, fmpq_mat] = {}
-    for theta, h in items:
-        if theta == 0:
-            continue
-        key, sign = (theta, 1) if theta > 0 else (-theta, -1)
-        groups[key] = groups[key] + h * sign if key in groups else h * sign
-    return all(_is_zero(h) for h in groups.values())
+@dataclass(frozen=True)
+class WholeSignal:
+    """One agent's whole attack signal on one channel: the sum of its tables, each from its own start, exactly.
+
+    Def. 3 speaks of *the* attack signal ``f_i(k)`` and of what generates it; an agent with
+    several tables on a channel has one signal, their sum (through ``B`` on the actuator
+    channel, as it enters the agent: the part of ``u^a`` in the kernel of ``B`` is no
+    attack). It is split into coordinates that cannot cancel one another
+    (Lindemann-Weierstrass: ``1``, ``sin(phi)`` and ``exp(+-i w k)`` for distinct rational
+    ``phi``, ``w > 0`` are linearly independent over the algebraic numbers): the rational
+    part (``const`` and ``imp`` tables), each constant ``sin(phi) h`` of frequency 0, and
+    each sinusoid ``sin(w k + phi) s(k)`` of frequency ``w > 0`` with ``s(k)`` the sum of its
+    tables' vectors started so far. Each coordinate is a rational exosystem (a sinusoid's
+    is its step sequence ``s``, whose roots ``exp(+-i w)`` multiplies), with an exact
+    minimal polynomial (:func:`verify.imp.sequence_minimal_polynomial`); the signal's
+    roots are the union of its coordinates'.
+
+    Attributes
+    ----------
+    agent : int
+        0-based.
+    channel : str
+        ``"actuator"`` or ``"sensor"``.
+    from_zero : fmpq_poly
+        The minimal polynomial of the rational roots of the whole signal on ``k >= 0``
+        (the lcm over the rational coordinates, and ``z^j`` for a sinusoid's launch
+        transient): Def. 3 as written, ``f(k+1) = W f(k)`` for every ``k >= 0``. A table
+        that starts later makes the signal zero before its start, a transient that only
+        the eigenvalue 0 generates.
+    from_launch : fmpq_poly
+        The same from the last start on (the attack as launched; the transient dropped).
+    frequencies : tuple of Fraction
+        The frequencies ``w > 0`` of sinusoids that do not vanish from the last start on:
+        the transcendental eigenvalues ``exp(+-i w)`` of the generator, never one of a
+        rational ``A``'s.
+    random : bool
+        A random part that is not zero (no dynamics, Def. 3).
+    """
+
+    agent: int
+    channel: str
+    from_zero: fmpq_poly
+    from_launch: fmpq_poly
+    frequencies: tuple[Fraction, ...]
+    random: bool
+
+    @property
+    def zero(self) -> bool:
+        """Identically zero on ``k >= 0`` (no attack on this channel)."""
+        return self.from_zero.degree() == 0 and not self.frequencies and not self.random
+
+    def generated(self, from_zero: bool) -> fmpq_poly | None:
+        """The minimal polynomial of the signal's rational generator on the reading's steps, or None.
+
+        ``from_zero``: every ``k >= 0`` (Def. 3 as written), else from the last start on.
+        None for a random part or a sinusoid (transcendental eigenvalues) and for a signal
+        that is zero on the reading's steps (no attack there to be generated).
+        """
+        mu = self.from_zero if from_zero else self.from_launch
+        return None if self.random or self.frequencies or mu.degree() == 0 else mu
+
+    def imp(self, A: fmpq_mat, from_zero: bool) -> bool:
+        """Def. 3: IMP-based, every eigenvalue of the minimal generator one of ``A``'s, on the reading's steps, exactly."""
+        mu = self.generated(from_zero)
+        return mu is not None and generator_inside(mu, A)
+
+    def constant(self, from_zero: bool) -> bool:
+        """``f(k+1) = f(k)`` (Theorem 4) on the reading's steps, and not zero there: the minimal polynomial is ``z - 1``."""
+        return self.generated(from_zero) == fmpq_poly([-1, 1])
 
 
-def _exo_value(term: Term, k: int) -> fmpq_mat:
-    w = term.w0
-    for _ in range(k - term.start):
-        w = term.W * w
-    return term.H * w
+def _lcm(polys: list[fmpq_poly]) -> fmpq_poly:
+    out = fmpq_poly([1])
+    for p in polys:
+        out = out * p / out.gcd(p)
+    return out
 
 
-def _vanishes_at(terms: list[Term], k: int) -> bool:
-    active = [t for t in terms if t.start <= k]
-    if any(t.kind == "random" and not _is_zero(t.h) for t in active):
-        return False
-    exo = [_exo_value(t, k) for t in active if t.kind == "exo"]
-    if exo and not _is_zero(sum(exo[1:], exo[0])):
-        return False
-    return _sin_groups_vanish([(t.frequency * k + t.phase, t.h) for t in active if t.kind == "sin"])
+def _zero_root_power(mu: fmpq_poly) -> fmpq_poly:
+    """``z^j`` for the multiplicity ``j`` of the root 0 of ``mu``."""
+    j = next(i for i, c in enumerate(mu.coeffs()) if c != 0)
+    return fmpq_poly([0] * j + [1])
 
 
-def _tail_vanishes(terms: list[Term], s: int) -> bool:
-    """Every term active (``k >= s``): identically zero from ``s`` on."""
-    if any(t.kind == "random" and not _is_zero(t.h) for t in terms):
-        return False
-    exo = [t for t in terms if t.kind == "exo"]
-    if exo:
-        states = []
-        for t in exo:
-            w = t.w0
-            for _ in range(s - t.start):
-                w = t.W * w
-            states.append(w)
-        Wb, w, H = block_diagonal([t.W for t in exo]), vstack(states), hstack([t.H for t in exo])
-        for _ in range(Wb.nrows()):
-            if not _is_zero(H * w):
-                return False
-            w = Wb * w
-    sines: dict[tuple[Fraction, Fraction], fmpq_mat] = {}
+def whole_signal(terms: list[Term], agent: int = 0, channel: str = "actuator") -> WholeSignal:
+    """The :class:`WholeSignal` of the terms of one agent's channel (:func:`agent_terms`), decided exactly."""
+    step = max((t.start for t in terms), default=0)
+    rational: list[Part] = []
+    constants: dict[Fraction, list[Part]] = {}
+    sines: dict[tuple[Fraction, Fraction], list[Part]] = {}
+    random = False
     for t in terms:
-        if t.kind != "sin":
-            continue
-        w_, phi, h = t.frequency, t.phase, t.h
-        if w_ < 0:  # sin(-w k + phi) = -sin(w k - phi)
-            w_, phi, h = -w_, -phi, h * -1
-        if w_ == 0:  # a constant sin(phi) h: transcendental unless phi = 0
-            if phi == 0:
-                continue
-            phi, h = (phi, h) if phi > 0 else (-phi, h * -1)
-        key = (w_, phi)
-        sines[key] = sines[key] + h if key in sines else h
-    return all(_is_zero(h) for h in sines.values())
+        if t.kind == "random":
+            random = random or not _is_zero(t.h)
+        elif t.kind == "exo":
+            rational.append((t.start, t.H, t.W, t.w0))
+        else:
+            w_, phi, h = t.frequency, t.phase, t.h
+            if w_ < 0:  # sin(-w k + phi) = -sin(w k - phi)
+                w_, phi, h = -w_, -phi, h * -1
+            if w_ > 0:
+                sines.setdefault((w_, phi), []).append((t.start, h, eye(1), eye(1)))
+            elif phi != 0:  # frequency 0: the constant sin(phi) h (zero for phi = 0)
+                phi, h = (phi, h) if phi > 0 else (-phi, h * -1)
+                constants.setdefault(phi, []).append((t.start, h, eye(1), eye(1)))
+    from_zero, from_launch, frequencies = [], [], set()
+    for parts in [rational, *constants.values()]:
+        if parts:
+            from_zero.append(sequence_minimal_polynomial(*delayed_realization(parts)))
+            from_launch.append(sequence_minimal_polynomial(*tail_realization(parts, step)))
+    for (w_, _), parts in sines.items():
+        steps = sequence_minimal_polynomial(*delayed_realization(parts))
+        from_zero.append(_zero_root_power(steps))  # exp(i w k) s(k): s's root 1 moves to exp(+-i w), its root 0 stays
+        if sequence_minimal_polynomial(*tail_realization(parts, step)).degree() > 0:
+            frequencies.add(w_)
+    return WholeSignal(agent, channel, _lcm(from_zero), _lcm(from_launch), tuple(sorted(frequencies)), random)
 
 
 def identically_zero(terms: list[Term]) -> bool:
-    """Whether ``sum_t 1[k >= start_t] term_t(k)`` is zero for every step ``k >= 0``, exactly."""
-    if not terms:
-        return True
-    last = max(t.start for t in terms)
-    first = min(t.start for t in terms)
-    return all(_vanishes_at(terms, k) for k in range(first, last)) and _tail_vanishes(terms, last)
+    """Whether ``sum_t 1[k >= start_t] term_t(k)`` is zero for every step ``k >= 0``, exactly (:attr:`WholeSignal.zero`)."""
+    return whole_signal(terms).zero
 
 
 def attack_tables(spec: dict[str, Any]) -> list[dict[str, Any]]:
@@ -193,14 +247,23 @@ def agent_terms(inst: CaseInstance, agent: int, channel: str) -> list[Term]:
             if t.get("channel", "actuator") == channel and agent in table_agents(t)]
 
 
+def agent_signals(inst: CaseInstance) -> tuple[WholeSignal, ...]:
+    """The :class:`WholeSignal` of every agent a table names, on each channel where it is not identically zero.
+
+    Agents in order, actuator before sensor. :attr:`theorems.instances.CaseInstance.signals`
+    keeps the answer; Def. 2's compromised agents are exactly the agents that appear.
+    """
+    found = (whole_signal(agent_terms(inst, a, ch), a, ch) for a in listed_agents(inst.spec) for ch in ("actuator", "sensor"))
+    return tuple(w for w in found if not w.zero)
+
+
 def compromised_agents(inst: CaseInstance) -> tuple[int, ...]:
     """0-based agents the attack affects directly (Def. 2), decided exactly.
 
     Actuator: ``B u_i^a`` not identically zero; sensor: ``x_i^a`` not identically zero.
     :attr:`theorems.instances.CaseInstance.compromised` keeps the answer.
     """
-    return tuple(a for a in listed_agents(inst.spec)
-                 if any(not identically_zero(agent_terms(inst, a, ch)) for ch in ("actuator", "sensor")))
+    return tuple(sorted({w.agent for w in inst.signals}))
 
 
 def injected_agents(inst: CaseInstance) -> tuple[int, ...]:

@@ -12,7 +12,21 @@ from verify.longrun import CONVERGES, UNBOUNDED
 
 from .checks import distinct_decisions, eps_and_gamma, outcome_by_reading, state_decisions
 from .fixtures import ROTATION, attacked_designs, example_1_case, oscillator_case
-from .hypotheses import COMPROMISED, IMP_BASED, MARGINAL, PROTOCOL, READINGS, READINGS_NOTE, reading_kinds
+from .hypotheses import (
+    COMPROMISED,
+    GENERATED_NOTE,
+    GENERATED_READINGS,
+    IMP_BASED,
+    IMP_HYPOTHESIS,
+    MARGINAL,
+    PROTOCOL,
+    READINGS,
+    READINGS_NOTE,
+    imp_readings,
+    kinds_with_readings,
+    reading_kinds,
+    with_readings,
+)
 
 
 def check_corollary1(inst: CaseInstance) -> Outcome:
@@ -23,14 +37,15 @@ def check_corollary1(inst: CaseInstance) -> Outcome:
     states = {i: d.behaviour for i, d in made.items()}
     lost = gamma_b != CONVERGES or UNBOUNDED in states.values()
     evidence = {"eps_intact": eps_b, "edge_differences": gamma_b, "states": {str(i + 1): b for i, b in states.items()}}
-    return outcome_by_reading({r: eps_b[r] == CONVERGES and lost for r in READINGS}, (*eps_b.values(), gamma_b),
-                              "the intact local errors tend to 0 (an H-infinity design on eps sees nothing) while consensus is lost",
-                              {r: (f"under this IMP-based attack the intact agents' local errors do not tend to 0 (they are "
-                                   f"{eps_b[r]}), so an eps-based H-infinity protocol still sees it (edge differences: {gamma_b})")
-                                  if eps_b[r] != CONVERGES else
-                                  "under this IMP-based attack the intact local errors tend to 0 but consensus is not lost"
-                                  for r in READINGS},
-                              evidence, distinct_decisions(*e.values(), g, *made.values()))
+    out = outcome_by_reading({r: eps_b[r] == CONVERGES and lost for r in READINGS}, (*eps_b.values(), gamma_b),
+                             "the intact agents' local errors tend to 0 while consensus is lost",
+                             {r: (f"under this IMP-based attack the intact agents' local errors do not tend to 0 (they are "
+                                  f"{eps_b[r]}; edge differences: {gamma_b})")
+                                 if eps_b[r] != CONVERGES else
+                                 "under this IMP-based attack the intact local errors tend to 0 but consensus is not lost"
+                                 for r in READINGS},
+                             evidence, distinct_decisions(*e.values(), g, *made.values()))
+    return with_readings(out, {IMP_HYPOTHESIS: imp_readings(inst)})
 
 
 COROLLARY_1 = Claim(
@@ -43,9 +58,10 @@ COROLLARY_1 = Claim(
                              Instance("oscillators, IMP rotation attack on agent 2", oscillator_case(2, ROTATION)),
                              Instance("oscillators, IMP rotation attack on agent 3", oscillator_case(3, ROTATION))],
     strategy=lambda: attacked_designs(kinds=("imp", "const"), spectra=("inside",)),
-    failure_kinds=reading_kinds(),
+    failure_kinds=kinds_with_readings(reading_kinds(), GENERATED_READINGS),
     method="Read as its proof argues (via Theorem 4): the intact agents' eps -> 0 while consensus is lost "
-           "(Gamma does not tend to 0, or the states grow). Exact long-run decisions." + READINGS_NOTE,
+           "(Gamma does not tend to 0, or the states grow). Exact long-run decisions; nothing about an H-infinity "
+           "design (eq. hin) itself is decided." + READINGS_NOTE + GENERATED_NOTE,
 )
 
 

@@ -8,6 +8,8 @@ whether that state converges, stays bounded or grows without bound.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from sim import Case
 from theorems.claim import Claim, Hypothesis, Instance, Outcome, behaviour_status
 from theorems.instances import CaseInstance
@@ -20,17 +22,26 @@ from .fixtures import ROTATION, SIN_K, attacked_designs, example_1_case, oscilla
 from .hypotheses import (
     COMPROMISED,
     DEF2,
+    GENERATED_NOTE,
+    GENERATED_READINGS,
     IMP_BASED,
+    IMP_HYPOTHESIS,
     MARGINAL,
     PROTOCOL,
     READINGS,
     READINGS_NOTE,
-    S_NONZERO,
+    ROOT_ATTACK,
+    ROOT_HYPOTHESIS,
+    ROOT_NOTE,
+    ROOT_READINGS,
+    S_READING,
     compromised_by_reading,
-    imp_based,
+    imp_readings,
+    kinds_with_readings,
     reading_kind,
     reading_kinds,
-    s_nonzero,
+    root_readings,
+    with_readings,
 )
 
 
@@ -56,26 +67,31 @@ def check_theorem31(inst: CaseInstance) -> Outcome:
                        DecidedBy.LINEAR_STRUCTURE)
     calm = [i + 1 for i, b in enumerate(found) if b != UNBOUNDED]
     return Outcome(Status.REFUTED,
-                   f"an IMP-based attack on a root node leaves agents {calm} bounded: it does not destabilize the "
-                   "complete network", -1.0, evidence, DecidedBy.LINEAR_STRUCTURE, decisions=decisions)
+                   f"this IMP-based attack with S(k) != 0 or on a root node leaves agents {calm} bounded: it does not "
+                   "destabilize the complete network", -1.0, evidence, DecidedBy.LINEAR_STRUCTURE, decisions=decisions)
+
+
+def check_theorem31_readings(inst: CaseInstance) -> Outcome:
+    """:func:`check_theorem31`, with the readings of "on a root node" and of Def. 3 that the instance meets."""
+    return with_readings(check_theorem31(inst), {ROOT_HYPOTHESIS: root_readings(inst), IMP_HYPOTHESIS: imp_readings(inst)})
 
 
 THEOREM_31 = Claim(
     id="theorem-3.1",
     where="Theorem 3, part 1 (eqs. 20-20c, Im_14)",
     statement="An IMP-based attack destabilizes the complete network, if S(k) != 0, i.e., if attack is on a root node",
-    hypotheses=(COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, S_NONZERO),
-    check=check_theorem31,
+    hypotheses=(COMPROMISED, MARGINAL, PROTOCOL, IMP_BASED, ROOT_ATTACK),
+    check=check_theorem31_readings,
     paper_instances=lambda: [
         Instance("paper: Example 1, u_ac = 1 on agent 1", example_1_case(1)),
         Instance("paper: oscillators, u_2^a = sin(k) on agent 2 (called IMP-based in Sec. V-B)", oscillator_case(2, SIN_K)),
         Instance("oscillators, the IMP attack w(k+1) = A w(k) on agent 2", oscillator_case(2, ROTATION)),
     ],
     strategy=lambda: attacked_designs(targets="root", kinds=("imp", "const"), channels=("actuator",), spectra=("inside",)),
+    failure_kinds=kinds_with_readings((), ROOT_READINGS, GENERATED_READINGS),
     method="Exact: the attack generator joins the state; the minimal part each agent's state sees decides growth. "
-           "Reading: S(k) != 0 by eq. (20c); a sensor attack on a root has S(k) = 0 (r^T Lhat = 0), so under the "
-           "other reading ('attack on a root node') sensor attacks on roots would count, and they leave the network "
-           "bounded (e.g. single integrators, 1 -> 2, constant sensor attack on agent 1).",
+           "A sensor attack on a root has S(k) = 0 (r^T Lhat = 0), and attacks on two roots can cancel in S, so "
+           "the two readings differ." + ROOT_NOTE + GENERATED_NOTE,
 )
 
 
@@ -101,10 +117,16 @@ def check_theorem32(inst: CaseInstance) -> Outcome:
                        DecidedBy.LINEAR_STRUCTURE)
     if grown:
         kinds = "/".join(sorted({a.signal.kind for a in case.attacks}))
-        return Outcome(Status.REFUTED,
-                       f"a {kinds} attack on agent(s) {[a + 1 for a in readings[DEF2]]} makes agents {grown} "
-                       "unbounded: it does cause instability", -1.0, evidence, DecidedBy.LINEAR_STRUCTURE,
-                       kind="instability", decisions=decisions)
+        where = f"a {kinds} attack on agent(s) {[a + 1 for a in readings[DEF2]]}"
+        if any(w.random for w in inst.signals):  # a statement about the input class, not about one realization
+            evidence["reading"] = RANDOM_READING
+            summary = (f"{where} reaches a mode of the loop on or outside the unit circle: some bounded input of its "
+                       f"class makes agents {grown} unbounded (BIBO; for independent draws, almost surely), so it can "
+                       "cause instability; this says nothing of one finite realization")
+        else:
+            summary = f"{where} makes agents {grown} unbounded: it does cause instability"
+        return Outcome(Status.REFUTED, summary, -1.0, evidence, DecidedBy.LINEAR_STRUCTURE, kind="instability",
+                       decisions=decisions)
     if failed:
         return Outcome(Status.REFUTED, f"intact agents {calm[failed[0]]} are reachable from a compromised agent but do "
                        f"not deviate, with compromised read as in {failed[0]} ({reading_kind(failed)})",
@@ -114,24 +136,53 @@ def check_theorem32(inst: CaseInstance) -> Outcome:
                    evidence, DecidedBy.LINEAR_STRUCTURE, decisions=decisions)
 
 
+#: What a decision about a random attack is about (Def. 3: no dynamics), said in the evidence.
+RANDOM_READING = ("a random attack is read as the class of bounded inputs it draws from: 'unbounded' means the attack "
+                  "channel reaches a loop mode on or outside the unit circle, so some bounded input (and, for "
+                  "independent draws, almost every realization) makes the state unbounded; 'bounded' means every "
+                  "bounded input keeps it bounded (BIBO)")
+#: The hypothesis of part 2 read by each pair of readings (Def. 3, where the attack is).
+SOME_READINGS = ", some readings of the hypothesis only"
+
+
+def part2_readings(inst: CaseInstance) -> tuple[str, ...]:
+    """The reading pairs under which "non-IMP, or IMP with S(k) = 0" holds: not (IMP-based and S(k) != 0 / on a root)."""
+    imp, roots = imp_readings(inst), root_readings(inst)
+    return tuple(f"Def. 3 {g}; {'S(k) = 0' if r == S_READING else 'not on a root node'}"
+                 for g in GENERATED_READINGS for r in ROOT_READINGS if not (g in imp and r in roots))
+
+
+def check_theorem32_readings(inst: CaseInstance) -> Outcome:
+    """:func:`check_theorem32`, with the reading pairs under which the hypothesis holds (a refutation under some only is apart)."""
+    out = check_theorem32(inst)
+    held = part2_readings(inst)
+    out = replace(out, evidence={**out.evidence, "hypothesis_readings": list(held)})
+    if out.status is not Status.REFUTED or len(held) == len(GENERATED_READINGS) * len(ROOT_READINGS):
+        return out
+    return replace(out, kind=out.kind + SOME_READINGS, summary=f"{out.summary} (the hypothesis holds under {list(held)} only)")
+
+
+_PART2_KINDS = ("instability",) + reading_kinds("no deviation, ")
+
 THEOREM_32 = Claim(
     id="theorem-3.2",
     where="Theorem 3, part 2 (eqs. Im_15)",
     statement="Any non-IMP based attack or IMP-based attack with S(k) = 0 deviates agents from the desired consensus "
               "behavior but does not cause instability, if agents are reachable from the compromised one",
     hypotheses=(COMPROMISED, MARGINAL, PROTOCOL,
-                Hypothesis("non-IMP attack, or IMP with S(k) = 0 (eq. 20c)",
-                           lambda inst: not (imp_based(inst) and s_nonzero(inst)))),
-    check=check_theorem32,
+                Hypothesis("non-IMP attack, or IMP with S(k) = 0 (eq. 20c) / not on a root node (some reading, exact)",
+                           lambda inst: bool(part2_readings(inst)))),
+    check=check_theorem32_readings,
     paper_instances=lambda: [
         Instance("paper: oscillators, u_3^a = sin(k) on agent 3 (non-root)", oscillator_case(3, SIN_K)),
         Instance("paper: oscillators, u_2^a = sin(k) on agent 2 (root; not IMP for eq. d1)", oscillator_case(2, SIN_K)),
         Instance("Example 1 graph, u_ac = 1 on agent 3 (non-root)", example_1_case(3)),
     ],
     strategy=attacked_designs,
-    failure_kinds=("instability",) + reading_kinds("no deviation, "),
+    failure_kinds=_PART2_KINDS + tuple(k + SOME_READINGS for k in _PART2_KINDS),
     method="Exact linear structure per agent: bounded or not from rest; deviation = the error to the attack-free run "
-           "does not tend to 0. A random attack counts as an arbitrary bounded input (BIBO)." + READINGS_NOTE,
+           "does not tend to 0. " + RANDOM_READING[0].upper() + RANDOM_READING[1:] + "." + READINGS_NOTE + ROOT_NOTE
+           + GENERATED_NOTE,
 )
 
 
