@@ -85,7 +85,9 @@ def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None) -> Outcome
     every exact long-run decision the refutation rests on (``Outcome.decisions``) must
     agree with the reference simulator (:func:`theorems.linear.cross_check`); otherwise
     the refutation is ``inconclusive`` with both sides in the evidence. Refutations
-    decided over symbolic families (no case) are returned as they are.
+    decided over symbolic families (no case) are returned as they are. A confirmed
+    refutation carries the :attr:`Claim.setting` predicates its printed case misses
+    (``Outcome.outside``), which rank it (:func:`rank`).
 
     ``checked`` is the typed instance ``outcome`` was checked on: when the printed case
     types to the same instance (equal :attr:`Claim.identity`), ``outcome`` is the check of
@@ -105,19 +107,21 @@ def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None) -> Outcome
     if again.status is not Status.REFUTED:
         return Outcome(Status.INCONCLUSIVE, f"a counterexample did not re-verify on its printed values: {again.summary}",
                        0.0, {"first_found": outcome.summary, "recheck": again.evidence}, printed, again.decided_by)
+    outside = claim.outside_setting(data)
     if not again.decisions:
-        return replace(again, case=printed)
+        return replace(again, case=printed, outside=outside)
     # the second route: the reference simulator on every exact decision the refutation rests on
     case = data.case if isinstance(data, CaseInstance) else Case.from_dict(printed)
     try:
         check = cross_check(case, again.decisions)
     except ValueError as exc:  # a protocol the cross-check does not simulate
-        return replace(again, case=printed, evidence={**again.evidence, "simulation": f"not cross-checked: {exc}"})
+        return replace(again, case=printed, outside=outside,
+                       evidence={**again.evidence, "simulation": f"not cross-checked: {exc}"})
     evidence = {**again.evidence, "simulation": check.to_dict()}
     if check.disagreements:
         return Outcome(Status.INCONCLUSIVE, "the exact decision and the simulator disagree on a counterexample: "
                        + "; ".join(check.disagreements), 0.0, evidence, printed, again.basis.cross_checked(False))
-    return replace(again, case=printed, evidence=evidence, decided_by=again.basis.cross_checked(True))
+    return replace(again, case=printed, evidence=evidence, decided_by=again.basis.cross_checked(True), outside=outside)
 
 
 @dataclass(frozen=True)
@@ -166,9 +170,13 @@ def search(claim: Claim[Any], examples: int, rng_seed: int) -> SearchReport:
             return
         outcome = _checked(claim, data)
         target(-float(outcome.margin), label="closeness to violation")
+        outside = claim.outside_setting(data)
+        if claim.setting:  # toward the text's own setting, where a counterexample teaches most
+            target(-float(len(outside)), label="predicates of the text's setting missed")
         kept.setdefault(outcome.status, outcome)
         if outcome.status is Status.REFUTED:
-            raise _kind_error(outcome.kind)(data, outcome)
+            # in the setting or not is part of the kind hypothesis shrinks apart: shrinking keeps it
+            raise _kind_error(outcome.kind if not outside else f"{outcome.kind}, outside the setting")(data, outcome)
 
     found: list[_Counterexample] = []
     try:
@@ -189,7 +197,7 @@ def search(claim: Claim[Any], examples: int, rng_seed: int) -> SearchReport:
             confirmed.append(outcome)
         else:
             kept[Status.INCONCLUSIVE] = outcome
-    confirmed.sort(key=lambda o: claim.kind_rank(o.kind))
+    confirmed.sort(key=lambda o: rank(claim, o))
     return SearchReport(tried, vacuous, tuple(kept.values()), tuple(confirmed))
 
 
@@ -246,6 +254,8 @@ def check_case(claim: Claim[Any], case: dict[str, Any], source: str) -> Verdict:
         summary = outcome.summary
     evidence = {"case_file": source, "hypotheses": table, "decided_by": str(outcome.decided_by), "kind": outcome.kind
                 if outcome.status is Status.REFUTED else None, "conclusion": outcome.evidence, "method": claim.method,
+                **({"setting": [{"predicate": h.name, "holds": bool(h.holds(data))} for h in claim.setting]}
+                   if claim.setting and failed is None else {}),
                 "seconds": round(time.perf_counter() - start, 3)}
     return Verdict(outcome.status, claim.id, "claim", summary, evidence, cases=1,
                    counterexample=outcome.case if outcome.status is Status.REFUTED else None)
@@ -253,6 +263,24 @@ def check_case(claim: Claim[Any], case: dict[str, Any], source: str) -> Verdict:
 
 def _size(case: dict[str, Any] | None) -> int:
     return 0 if case is None else len(case_to_toml(case))
+
+
+def rank(claim: Claim[Any], outcome: Outcome) -> tuple[int, int, int]:
+    """Where a confirmed counterexample stands among the claim's, first to last: the strongest failure kind
+    first (:meth:`Claim.kind_rank`); within a kind, those in the text's setting first, then those missing fewer
+    of its predicates (:meth:`Claim.setting_rank`); then the smallest printed case."""
+    return claim.kind_rank(outcome.kind), claim.setting_rank(outcome.outside), _size(outcome.case)
+
+
+def setting_words(claim: Claim[Any], outcome: Outcome) -> str:
+    """Which setting a counterexample is in, as the evidence says it ("" for a claim without a setting)."""
+    if not claim.setting:
+        return ""
+    if outcome.outside is None:
+        return "setting not evaluated (no case)"
+    if not outcome.outside:
+        return "in the text's setting"
+    return "outside the text's setting: " + "; ".join(outcome.outside)
 
 
 #: Examples per shard of a search: a search of E examples runs as ``ceil(E / SHARD_EXAMPLES)``
@@ -515,13 +543,16 @@ def _assemble(claim: Claim[Any], known: Decided, done: Sequence[Searched], examp
     refuting = [Found(label, o) for label, o in paper_outcomes + stored if o.status is Status.REFUTED]
     refuting += [Found("symbolic family", o) for o in families if o.status is Status.REFUTED]
     refuting += [Found(f"search (seed {d.shard.seed})", o) for d in done for o in d.report.counterexamples]
-    # strongest kind first, then the smallest printed case (a paper instance before others of its size)
-    refuting.sort(key=lambda f: (claim.kind_rank(f.outcome.kind), _size(f.outcome.case)))
+    # strongest kind first, the text's setting first within a kind, then the smallest printed case (a paper
+    # instance before others of its size); none is dropped
+    refuting.sort(key=lambda f: rank(claim, f.outcome))
     counter = refuting[0].outcome if refuting else None
     if claim.aggregate is not None and paper_outcomes:
         summary = claim.aggregate([o for _, o in paper_outcomes])
     elif status is Status.REFUTED and counter is not None:
         summary = counter.summary
+        if claim.setting and counter.outside != ():
+            summary += f" [{setting_words(claim, counter)}]"
     elif status is Status.PROVED:
         summary = next(o.summary for _, o in paper_outcomes if o.status is Status.PROVED)
     elif status is Status.HOLDS:
@@ -557,8 +588,14 @@ def _assemble(claim: Claim[Any], known: Decided, done: Sequence[Searched], examp
                    **({"interrupted": {"shards_done": interrupted.shards_done, "shards": interrupted.shards}}
                       if interrupted is not None else {})},
         "counterexamples": [{"source": f.source, "kind": f.outcome.kind, "summary": f.outcome.summary,
-                             "decided_by": str(f.outcome.decided_by), "case": f.outcome.case} for f in refuting],
+                             "decided_by": str(f.outcome.decided_by), "case": f.outcome.case,
+                             **({"setting": setting_words(claim, f.outcome)} if claim.setting else {})}
+                            for f in refuting],
         "failure_kinds_found": kinds,
+        **({"setting": {"predicates": [h.name for h in claim.setting],
+                        "kinds_without_a_counterexample_in_it": [k for k in kinds if all(
+                            f.outcome.outside != () for f in refuting if f.outcome.kind == k)]}}
+           if claim.setting else {}),
         "not_reached": claim.not_reached,
         "method": claim.method,
         "seconds": round(known.seconds + sum(d.seconds for d in done), 3),

@@ -145,6 +145,11 @@ class Outcome:
         A refutation's counterexample as a case in the schema. The campaign sets it from
         :attr:`Claim.to_case` of the instance a check refuted, so checks leave it None; an
         outcome of :attr:`Claim.extra` carries its family's witness here.
+    outside : tuple of str or None
+        For a confirmed refutation, the names of the claim's :attr:`Claim.setting`
+        predicates its printed case does not meet (empty: in the text's own setting); None
+        when not evaluated (a family refuted without a case). Set by the campaign; it ranks
+        counterexamples and never filters them.
     """
 
     status: Status
@@ -155,6 +160,7 @@ class Outcome:
     kind: str = "refuted"
     decisions: tuple[Any, ...] = ()
     case: dict[str, Any] | None = None
+    outside: tuple[str, ...] | None = None
 
     @property
     def basis(self) -> Basis:
@@ -220,6 +226,14 @@ class Claim(Generic[T]):
         exactly). When a refuted instance's printed case types to an instance with the same
         key, :func:`theorems.campaign.confirm` takes the first check as the check of the
         printed case instead of running it again. None (the default): always run again.
+    setting : tuple of Hypothesis
+        The text's own setting beyond the hypotheses: its standing assumptions where the
+        statement relies on them (a marginally stable A, unit weights where a remark derives
+        with them) and non-degeneracy (something is coupled and injected). They rank the
+        counterexamples, never filter them: within a failure kind, those in the setting come
+        first, then those meeting more of it, then the smaller; the search pushes toward
+        them and shrinks those in the setting apart from the others. Evaluated only on
+        instances that meet the hypotheses.
     """
 
     id: str
@@ -237,6 +251,18 @@ class Claim(Generic[T]):
     failure_kinds: tuple[str, ...] = ("refuted",)
     not_reached: str = ""
     identity: Callable[[T], Hashable] | None = None
+    setting: tuple[Hypothesis[T], ...] = ()
+
+    def outside_setting(self, data: T) -> tuple[str, ...]:
+        """The names of the :attr:`setting` predicates ``data`` does not meet (empty: in the text's setting)."""
+        return tuple(h.name for h in self.setting if not h.holds(data))
+
+    def setting_rank(self, outside: tuple[str, ...] | None) -> int:
+        """How far an outcome's case is from the text's setting: 0 in it (or without a setting), else the
+        number of predicates it misses; one more than all of them when not evaluated."""
+        if not self.setting:
+            return 0
+        return len(self.setting) + 1 if outside is None else len(outside)
 
     def failed_hypotheses(self, data: T) -> list[str]:
         """The first hypothesis ``data`` does not satisfy, as a one-element list (empty if all hold).

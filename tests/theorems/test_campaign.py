@@ -105,6 +105,43 @@ def test_each_failure_kind_is_shrunk_apart_and_the_strongest_reported_first() ->
     assert v.counterexample == {"n": 900}
 
 
+ODD = Hypothesis("n odd (the planted setting)", lambda n: n % 2 == 1)
+IN_SETTING = Claim(
+    id="planted-setting", where="planted", statement="every n in [0, 1000] is below 500",
+    hypotheses=(), check=_below_500, paper_instances=lambda: [Instance("n = 600", {"n": 600})],
+    strategy=lambda: _numbers(0, 1000), method="comparison", setting=(ODD,), **NUMBERS,
+)
+
+
+def test_a_counterexample_in_the_setting_is_listed_first_and_none_is_dropped() -> None:
+    """Shrinking keeps in-setting apart (501, not the smaller 500 outside it); the out-of-setting ones stay
+    listed after it, each saying which setting it is in; the printed one is in the setting."""
+    v = run_claim(IN_SETTING, examples=300, rng_seed=0)
+    assert v.status is Status.REFUTED
+    listed = [(c["case"], c["setting"]) for c in v.evidence["counterexamples"]]
+    assert listed[0] == ({"n": 501}, "in the text's setting")
+    assert ({"n": 500}, "outside the text's setting: n odd (the planted setting)") in listed
+    assert ({"n": 600}, "outside the text's setting: n odd (the planted setting)") in listed
+    assert v.counterexample == {"n": 501} and "outside" not in v.summary
+    assert v.evidence["setting"] == {"predicates": [ODD.name], "kinds_without_a_counterexample_in_it": []}
+
+
+def test_without_a_counterexample_in_the_setting_the_verdict_says_so() -> None:
+    never = Hypothesis("n > 5000 (unreachable)", lambda n: n > 5000)
+    claim = Claim(id="planted-setting-never", where="planted", statement="every n in [0, 1000] is below 500",
+                  hypotheses=(), check=_below_500, paper_instances=lambda: [], strategy=lambda: _numbers(0, 1000),
+                  method="comparison", setting=(never,), **NUMBERS)
+    v = run_claim(claim, examples=100, rng_seed=0)
+    assert v.status is Status.REFUTED and v.counterexample == {"n": 500}
+    assert v.evidence["setting"]["kinds_without_a_counterexample_in_it"] == ["refuted"]
+    assert v.summary.endswith("[outside the text's setting: n > 5000 (unreachable)]")
+
+
+def test_check_case_tells_the_setting_of_its_case() -> None:
+    v = check_case(IN_SETTING, {"n": 700}, "n.toml")
+    assert v.status is Status.REFUTED and v.evidence["setting"] == [{"predicate": ODD.name, "holds": False}]
+
+
 def test_the_corpus_is_replayed_before_any_search(tmp_path) -> None:
     assert corpus.save("planted-false", {"n": 731}, "planted", root=tmp_path) is not None
     assert corpus.save("planted-false", {"n": 731}, "again", root=tmp_path) is None  # one file per case

@@ -9,7 +9,9 @@
 - :func:`resilient_behaviour`: ``x - xhat`` under the resilient protocol (Theorem 5, Sec. V);
 - :func:`symbolic_outcome`: a family decided by the symbolic engine as an Outcome, and
   :func:`graph_claim`, the form of the claims about the digraph alone (Sec. II-B, Lemmas 1
-  and 2, the Q2 step of Theorem 5).
+  and 2, the Q2 step of Theorem 5);
+- :data:`NON_DEGENERATE`, :data:`UNIT_WEIGHTS`: predicates of the text's own setting
+  (:attr:`theorems.claim.Claim.setting`), which rank a claim's counterexamples.
 
 ``eps_i`` is read as eq. (2) defines it, from the true states; under a sensor attack the
 error an agent measures (d91a, from ``x^c``) differs, and a neighbour that tracks a
@@ -24,10 +26,11 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
+from flint import fmpq_mat
 
 from sim import Case, Digraph, RunSettings, simulate
 from theorems import strategies
-from theorems.claim import Claim, Instance, Outcome, behaviour_status
+from theorems.claim import Claim, Hypothesis, Instance, Outcome, behaviour_status
 from theorems.instances import CaseInstance
 from theorems.linear import Decision, agent_output, decide, edge_differences, resilient_response
 from theorems.predicates import graph_of
@@ -133,13 +136,35 @@ def distinct_decisions(*decisions: Decision) -> tuple[Decision, ...]:
 
 
 def outcome_by_reading(ok: dict[str, bool], behaviours: Sequence[Behaviour], good: str, bad: dict[str, str],
-                       evidence: dict[str, Any], decisions: tuple[Decision, ...]) -> Outcome:
+                       evidence: dict[str, Any], decisions: tuple[Decision, ...], prefix: str = "") -> Outcome:
     """One outcome from the conclusion under each reading (as :func:`exact_outcome`); the kind names the readings
-    it fails under."""
+    it fails under, after ``prefix`` (how it fails, when a claim ranks that too)."""
     failed = [r for r in READINGS if not ok[r]]
-    out = exact_outcome(not failed, behaviours, good, bad[failed[0]] + f" ({reading_kind(failed)})" if failed else "",
-                        evidence, decisions)
-    return replace(out, kind=reading_kind(failed)) if failed and out.status is Status.REFUTED else out
+    kind = reading_kind(failed, prefix) if failed else ""
+    out = exact_outcome(not failed, behaviours, good, bad[failed[0]] + f" ({kind})" if failed else "", evidence,
+                        decisions)
+    return replace(out, kind=kind) if failed and out.status is Status.REFUTED else out
+
+
+# --- the text's setting (ranks counterexamples, never filters them) ---------------------------------
+
+
+def non_degenerate(inst: CaseInstance) -> bool:
+    """Something is coupled: ``c K != 0`` and ``B K != 0``, exactly (``B K = 0`` couples and injects nothing)."""
+    v = inst.values
+    zero = fmpq_mat(v.BK.nrows(), v.BK.ncols())
+    return v.c != 0 and v.BK != zero
+
+
+def unit_weights(inst: CaseInstance) -> bool:
+    """Every edge weight ``a_ij = 1`` exactly, as Remark 3 derives with."""
+    g = inst.case.graph
+    recv, send, w = g.edge_arrays
+    return all(g.exact_weight(i, j, wt) == 1 for i, j, wt in zip(recv, send, w))
+
+
+NON_DEGENERATE = Hypothesis("non-degenerate: c K != 0 and B K != 0, exactly (something is coupled)", non_degenerate)
+UNIT_WEIGHTS = Hypothesis("unit edge weights a_ij = 1, exactly (as the text derives with)", unit_weights)
 
 
 # --- the resilient protocol -------------------------------------------------------------------

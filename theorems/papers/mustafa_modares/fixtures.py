@@ -96,6 +96,20 @@ def oscillator_case(agent: int, signal: dict[str, Any]) -> dict[str, Any]:
             "attack": [{"agent": agent, "channel": "actuator", **signal}]}
 
 
+#: The oscillators' DARE gain of (d7)-(d8) with Q1 = I, R1 = 1: K = [sqrt(3) - 1, 0] exactly (step-binomial verifies
+#: it in Q(sqrt(3))); written with its first entry rounded and its second entry the exact 0 the float solver misses.
+OSCILLATOR_K = [[0.7320508075688772, 0.0]]
+
+
+def oscillator_kernel_case(agent: int) -> dict[str, Any]:
+    """The oscillators of eq. (d1) on the examples' 5-agent graph with :data:`OSCILLATOR_K`, ``c = 1``, and a
+    constant sensor attack ``x^a = [0, 1]`` on ``agent``: a direction in ker K, so the corrupted measurement
+    changes nobody's input (Def. 2 counts the agent compromised; eq. (10) sees no injection)."""
+    return {"agents": {"model": "oscillator"}, "graph": {"edges": FIVE_AGENT_EXAMPLE},
+            "gain": {"K": OSCILLATOR_K, "c": 1.0},
+            "attack": [{"agent": agent, "channel": "sensor", "signal": "const", "vector": [0.0, 1.0]}]}
+
+
 def compensated_oscillator_case(agent: int, signal: dict[str, Any]) -> dict[str, Any]:
     """:func:`oscillator_case` with the compensator (d9)-(d10) at theta = 0.3 (the paper gives neither theta nor c)."""
     return {"agents": {"model": "oscillator"}, "graph": {"edges": FIVE_AGENT_EXAMPLE},

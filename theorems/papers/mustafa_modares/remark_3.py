@@ -21,12 +21,20 @@ from verify.systems import consensus_projection
 from verify.verdict import DecidedBy
 
 from .fixtures import attacked_designs, example_1_case, oscillator_case
-from .hypotheses import COMPROMISED, PROTOCOL, SINGLE_ATTACK, s_nonzero
+from .checks import NON_DEGENERATE, UNIT_WEIGHTS
+from .hypotheses import COMPROMISED, MARGINAL, PROTOCOL, SINGLE_ATTACK, s_nonzero
 
 #: Two steady deviations this close (relative) count as equal, for the strict reading of "more".
 REMARK3_RTOL = 1e-9
 #: The basis of every outcome: floating-point steady-state gains of the exact loop.
 STEADY_GAINS = Basis(DecidedBy.NUMERIC, words="numeric (steady-state gains of the exact loop)")
+
+
+#: A case in the remark's own setting (A = 1 marginally stable, unit weights, something coupled): each follower of
+#: the path passes its in-neighbour's sinusoid on through a/(z - 1 + a), a = c K / 2 = 3/2, whose gain at z = e^i
+#: exceeds 1, so the farther agent deviates more.
+IN_SETTING_PATH = {"agents": {"A": [[1]], "B": [[1]]}, "graph": {"edges": [[1, 2], [2, 3], [3, 4]]},
+                   "gain": {"K": [[1]], "c": 3}, "attack": [{"agent": 2, "channel": "actuator", "signal": "sin"}]}
 
 
 def _steady(inst: CaseInstance, i: int) -> float:
@@ -121,14 +129,18 @@ REMARK_3 = Claim(
                            "distances from it", _something_to_compare)),
     check=check_remark3,
     paper_instances=lambda: [Instance("oscillators, u_3^a = sin(k) on agent 3 (non-root)", oscillator_case(3, {"signal": "sin"})),
-                             Instance("Example 1 graph, u_ac = 1 on agent 3 (non-root)", example_1_case(3))],
+                             Instance("Example 1 graph, u_ac = 1 on agent 3 (non-root)", example_1_case(3)),
+                             Instance("constructed in the remark's setting: single integrators on the path 1 -> 2 -> 3 -> 4 "
+                                      "(a_ij = 1), K = 1, c = 3, u_2^a = sin(k) on agent 2 (non-root)", IN_SETTING_PATH)],
     strategy=lambda: attacked_designs(kinds=("const", "sin"), channels=("actuator",), marginal=False, max_tables=1),
     failure_kinds=("farther-deviates-more", "equal-deviation"),
+    setting=(MARGINAL, UNIT_WEIGHTS, NON_DEGENERATE),
     method="Steady-state deviation |G_i(z) f| of each intact agent (numeric gains of the exact loop, on the "
            "disagreement subspace for a marginally stable A) against its graph distance from the attacked agent. "
            "'The more' is read two ways, reported apart as failure kinds: weak (a farther agent never deviates more) "
            "and strict (a closer agent always deviates more). With a marginally stable A and an attack on a root the "
-           "consensus direction is driven and no steady deviation exists to compare.",
+           "consensus direction is driven and no steady deviation exists to compare. Counterexamples are ranked by the "
+           "remark's own setting: a marginally stable A (Sec. III-B) and unit weights a_ij = 1 (eq. 2q), non-degenerate.",
     not_reached="sensor attacks, imp and random signals, several attacked agents (the remark speaks of one source)",
 )
 

@@ -22,21 +22,22 @@ from hypothesis import strategies as st
 from sim import Case
 from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
 from theorems.instances import CaseInstance
-from theorems.linear import agent_output, decide
+from theorems.linear import agent_output, decide, exact_signal
 from theorems.symbolic import GraphShape, SymbolicResult, matrix_text, normalized_laplacian
 from verify import Status
-from verify.exact import column, eye, fraction, kron, to_float, to_fmpq, zeros
+from verify.exact import column, eye, fraction, kron, submatrix, to_float, to_fmpq, zeros
 from verify.kernel import eigenvalue_enclosures
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, response
 from verify.spectrum import exact_normalized_laplacian
 from verify.systems import Loop
 from verify.verdict import DecidedBy
 
-from .checks import check_theorem1, outcome_by_reading, symbolic_outcome
-from .fixtures import attacked_designs, design_specs, example_1_case, oscillator_case, paper_designs
+from .checks import NON_DEGENERATE, check_theorem1, outcome_by_reading, symbolic_outcome
+from .fixtures import attacked_designs, design_specs, example_1_case, oscillator_case, oscillator_kernel_case, paper_designs
 from .hypotheses import (
     ASSUMPTION_1,
     COMPROMISED,
+    MARGINAL,
     PROTOCOL,
     READINGS,
     READINGS_NOTE,
@@ -75,10 +76,42 @@ def _reachable_intact(case: Case, attacked: tuple[int, ...]) -> list[int]:
     return sorted({int(i) for a in attacked for i in case.graph.reachable_from(a)} - set(attacked))
 
 
+#: How an intact reachable agent fails to deviate, strongest first: its deviation is identically zero (it never
+#: deviates, under every reading of "deviates"), or it tends to 0 (no deviation "at steady state", eq. 19).
+NEVER = "never deviates, "
+DIES_OUT = "deviation dies out, "
+
+
+def _never_deviates(inst: CaseInstance, i: int) -> bool:
+    """``x_i - xhat_i`` identically zero from ``e(0) = 0``, exactly: no table's injection reaches agent ``i``.
+
+    Every Markov parameter ``C_i M^j E`` (``j < dim M``, Cayley-Hamilton) of every table's exact
+    injection columns ``E`` (its vector, or the columns of an imp table's output ``C``)
+    vanishes. Sufficient for the deviation to be identically zero for the table's signal;
+    where it fails the agent may still never deviate (tables that cancel), and is then
+    counted as one whose deviation dies out, which is true too.
+    """
+    loop = inst.loop
+    M, C = loop.M, agent_output(inst.case, i)
+    for atk in inst.case.attacks:
+        x = exact_signal(atk.signal)
+        directions = [x.vector] if x.C is None else [submatrix(x.C, cols=[j]) for j in range(x.C.ncols())]
+        for d in directions:
+            v = loop.injection(atk.channel, atk.agents, d)
+            for _ in range(M.nrows()):
+                if any(e != 0 for e in (C * v).entries()):
+                    return False
+                v = M * v
+    return True
+
+
 def check_theorem22(inst: CaseInstance) -> Outcome:
     """Every intact agent reachable from a compromised one: ``x_i - xhat_i`` does not tend to 0.
 
-    Decided under both readings of "compromised" (:data:`.hypotheses.READINGS`).
+    Decided under both readings of "compromised" (:data:`.hypotheses.READINGS`). A failure
+    is of the kind ``never deviates`` when, under every reading it fails under, some intact
+    reachable agent's deviation is identically zero (:func:`_never_deviates`), else
+    ``deviation dies out``.
     """
     case = inst.case
     readings = compromised_by_reading(inst)
@@ -87,15 +120,24 @@ def check_theorem22(inst: CaseInstance) -> Outcome:
             for i in sorted(set().union(*reach.values()))}
     found = {i: d.behaviour for i, d in made.items()}
     calm = {r: [i + 1 for i in reach[r] if found[i] == CONVERGES] for r in READINGS}
+    never = {i + 1 for i in made if found[i] == CONVERGES and _never_deviates(inst, i)}
+    failed = [r for r in READINGS if calm[r]]
+    strongest = NEVER if failed and all(never & set(calm[r]) for r in failed) else DIES_OUT
     evidence = {"deviation": {str(i + 1): b for i, b in found.items()},
+                "identically_zero": sorted(never),
                 "readings": {r: {"compromised": [a + 1 for a in readings[r]], "intact_reachable": [i + 1 for i in reach[r]],
                                  "not_deviating": calm[r]} for r in READINGS}}
+
+    def bad(r: str) -> str:
+        zero = [i for i in calm[r] if i in never]
+        how = (f"never deviate (x_i - xhat_i identically zero, exact: agents {zero})" if strongest == NEVER else
+               "do not deviate at steady state (x_i - xhat_i tends to 0, exact: the deviation dies out)")
+        return f"intact agents {calm[r]} are reachable from a compromised agent but {how}, with compromised read as in {r}"
+
     return outcome_by_reading({r: not calm[r] for r in READINGS}, tuple(found.values()),
                               "every intact agent reachable from a compromised one deviates from the attack-free run "
                               "(both readings of 'compromised')",
-                              {r: f"intact agents {calm[r]} are reachable from a compromised agent but do not deviate, "
-                                  f"with compromised read as in {r}" for r in READINGS},
-                              evidence, tuple(made.values()))
+                              {r: bad(r) for r in READINGS}, evidence, tuple(made.values()), prefix=strongest)
 
 
 THEOREM_22 = Claim(
@@ -104,12 +146,18 @@ THEOREM_22 = Claim(
     hypotheses=(COMPROMISED, PROTOCOL),
     check=check_theorem22,
     paper_instances=lambda: [Instance("paper: oscillators, u_3^a = sin(k) on agent 3", oscillator_case(3, {"signal": "sin"})),
-                             Instance("paper: Example 1, u_ac = 1 on agent 1", example_1_case(1))],
+                             Instance("paper: Example 1, u_ac = 1 on agent 1", example_1_case(1)),
+                             Instance("the paper's oscillators with their exact DARE gain K = [sqrt(3) - 1, 0], sensor "
+                                      "attack x_3^a = [0, 1] (in ker K) on agent 3", oscillator_kernel_case(3))],
     strategy=lambda: attacked_designs(marginal=False),
-    failure_kinds=reading_kinds(),
+    failure_kinds=reading_kinds(NEVER) + reading_kinds(DIES_OUT),
+    setting=(NON_DEGENERATE, MARGINAL),
     method="Exact: for each intact agent reachable from a compromised one, does x_i - xhat_i (the attack's effect, "
            "from e(0) = 0) tend to 0? Deviation is read as the proof reads it (eq. 19, 'at steady state'): an attack "
-           "that dies out leaves no deviation. A random attack counts as an arbitrary bounded input." + READINGS_NOTE,
+           "that dies out leaves no deviation. A random attack counts as an arbitrary bounded input. The failures "
+           "are ranked: an agent that never deviates (x_i - xhat_i identically zero, exact: every Markov parameter "
+           "of the injection seen by it vanishes) refutes under every reading of 'deviates', one whose deviation "
+           "dies out only under the steady-state one." + READINGS_NOTE,
 )
 
 

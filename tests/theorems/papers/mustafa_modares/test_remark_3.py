@@ -40,3 +40,19 @@ def test_an_attack_on_an_agent_that_reaches_nobody_is_vacuous_not_holds() -> Non
 def test_a_holding_instance_says_how_many_pairs_it_compared() -> None:
     out = check_remark3(CaseInstance.parse(oscillator_case(3, SIN_K)))
     assert out.status is Status.HOLDS and "1 pair(s)" in out.summary and "closer one deviates more" in out.summary
+
+
+def test_a_counterexample_in_the_remarks_own_setting() -> None:
+    """A = 1, unit weights, something coupled: the farther agent 4 deviates more than agent 3 (|a/(e^i - 1 + a)| > 1
+    for a = 3/2), so the remark fails in the setting it is derived in, not only on weighted graphs or Schur A."""
+    from theorems.papers.mustafa_modares.remark_3 import IN_SETTING_PATH
+
+    inst = CaseInstance.parse(IN_SETTING_PATH)
+    assert REMARK_3.failed_hypotheses(inst) == [] and REMARK_3.outside_setting(inst) == ()
+    out = check_remark3(inst)
+    assert out.status is Status.REFUTED and out.kind == "farther-deviates-more"
+    a = 1.5
+    gain = a / abs(np.exp(1j) - 1 + a)
+    assert gain > 1 and np.isclose(out.evidence["steady_deviation"]["4"] / out.evidence["steady_deviation"]["3"], gain)
+    weighted = {**IN_SETTING_PATH, "graph": {"edges": [[1, 2], [2, 3, 2.0], [3, 4]]}}
+    assert REMARK_3.outside_setting(CaseInstance.parse(weighted)) == (REMARK_3.setting[1].name,)

@@ -76,3 +76,32 @@ def test_sum_bound_and_theorem_2_3() -> None:
 @pytest.mark.parametrize("claim_id", ["theorem-2.2", "theorem-2.3"])
 def test_every_exact_decision_of_a_claim_agrees_with_the_simulator(claim_id: str) -> None:
     assert_decisions_agree_with_simulator(claim_id)
+
+
+def test_an_intact_agent_that_never_deviates_is_the_strongest_kind_and_in_the_setting() -> None:
+    """The paper's oscillators, a sensor attack along ker K on agent 3: Def. 2 counts agent 3 compromised, nothing is
+    injected (eq. 10), so agents 4 and 5 never deviate (identically zero, exact): the strongest kind, in the text's
+    setting (something coupled, A marginally stable)."""
+    from theorems.papers.mustafa_modares.fixtures import oscillator_kernel_case
+    from theorems.papers.mustafa_modares.theorem_2 import NEVER, THEOREM_22, check_theorem22
+
+    inst = CaseInstance.parse(oscillator_kernel_case(3))
+    assert THEOREM_22.failed_hypotheses(inst) == [] and THEOREM_22.outside_setting(inst) == ()
+    assert inst.compromised == (2,) and inst.injected == ()
+    out = check_theorem22(inst)
+    assert out.status is Status.REFUTED and out.kind == f"{NEVER}Def. 2 reading only" == THEOREM_22.failure_kinds[1]
+    assert out.evidence["identically_zero"] == [4, 5] and "never deviate" in out.summary
+
+
+def test_a_decaying_attack_is_the_weaker_kind_and_b_zero_is_outside_the_setting() -> None:
+    from theorems.papers.mustafa_modares.theorem_2 import DIES_OUT, THEOREM_22, check_theorem22
+
+    decaying = {"agents": {"A": [[1.0]], "B": [[1.0]]}, "graph": {"edges": [[1, 2], [2, 1], [2, 3]]},
+                "gain": {"K": [[0.6180339887498948]], "c": 1.6},
+                "attack": [{"agent": 1, "channel": "sensor", "signal": "imp", "W": [[0.5]], "f0": [1.0]}]}
+    out = check_theorem22(CaseInstance.parse(decaying))
+    assert out.status is Status.REFUTED and out.kind.startswith(DIES_OUT) and out.evidence["identically_zero"] == []
+    assert THEOREM_22.kind_rank(out.kind) > THEOREM_22.kind_rank(f"{THEOREM_22.failure_kinds[2]}")
+    nothing = {"agents": {"A": [[0.5]], "B": [[0.0]]}, "graph": {"edges": [[1, 2]]}, "gain": {"K": [[0.0]], "c": 4.0},
+               "attack": [{"agent": 1, "channel": "sensor", "signal": "const"}]}
+    assert len(THEOREM_22.outside_setting(CaseInstance.parse(nothing))) == 2  # B K = 0, A = 1/2 not marginal
