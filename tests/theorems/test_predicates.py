@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 from decimal import Decimal
+from fractions import Fraction
 
 import numpy as np
+from flint import fmpq_mat, fmpq_poly
 from hypothesis import given
 from hypothesis import strategies as st
 
 from theorems.instances import CaseInstance
-from theorems.predicates import compromised_agents, every_listed_agent_compromised
+from theorems.predicates import WholeSignal, compromised_agents, every_listed_agent_compromised
 
 TWO_INPUTS = {"agents": {"A": [[1.0]], "B": [[1.0, 1.0]]}, "graph": {"edges": [[1, 2], [2, 3]], "agents": 3},
               "gain": {"K": [[0.3], [0.3]], "c": 1.0}}
@@ -104,3 +106,69 @@ def test_marginal_stability_is_decided_exactly() -> None:
     assert not marginally_stable([[0, -1], [1, 3]])  # self-reciprocal, roots off the circle
     assert not marginally_stable([[1, 1], [0, 1]])  # a Jordan block on the circle grows
     assert not marginally_stable([[0.5]])
+
+
+# --- each agent's whole signal (Def. 3, Theorem 4's constant) --------------------------------
+
+SI = {"agents": {"A": [[1.0]], "B": [[1.0]]}, "graph": {"edges": [[1, 2], [2, 3]], "agents": 3},
+      "gain": {"K": [[0.5]], "c": 1.0}}
+_Z_MINUS_1 = fmpq_poly([-1, 1])
+
+
+def _signal(*tables: dict) -> WholeSignal:
+    (whole,) = _with(SI, *tables).signals
+    return whole
+
+
+def test_tables_that_add_to_an_impulse_are_one_signal_generated_by_0_alone() -> None:
+    w = _signal({"agent": 2, "signal": "const"}, {"agent": 2, "signal": "const", "amplitude": -1.0, "start": 1})
+    assert w.from_zero == fmpq_poly([0, 1]) and w.from_launch == fmpq_poly([1])
+    assert not w.imp(fmpq_mat([[1]]), True) and not w.imp(fmpq_mat([[1]]), False) and not w.constant(True)
+
+
+def test_value_equivalent_rewritings_of_a_constant_are_one_constant() -> None:
+    writings = [
+        [{"agent": 2, "signal": "const", "amplitude": 2.0}],
+        [{"agent": 2, "signal": "imp", "W": [[1.0]], "f0": [2.0]}],
+        [{"agent": 2, "signal": "const"}, {"agent": 2, "signal": "imp", "W": [[1]], "f0": [1]}],  # split
+        [{"agent": 2, "signal": "imp", "W": [[1, 0], [0, 2]], "f0": [2, 0], "C": [[1, 1]]}],  # mode 2 never shown
+        [{"agent": 2, "signal": "sin", "frequency": 0.0, "phase": 1.0}],  # sin(1): constant
+    ]
+    for tables in writings + [list(reversed(t)) for t in writings]:
+        w = _signal(*tables)
+        assert w.constant(True) and w.constant(False) and w.imp(fmpq_mat([[1]]), True), tables
+
+
+def test_a_later_launch_is_constant_from_the_launch_on_only() -> None:
+    w = _signal({"agent": 2, "signal": "const", "start": 3})
+    assert w.from_zero == fmpq_poly([0, 0, 0, -1, 1]) and w.from_launch == _Z_MINUS_1
+    assert not w.constant(True) and w.constant(False)
+    steps = _signal({"agent": 2, "signal": "const"}, {"agent": 2, "signal": "const", "start": 3})  # 1, 1, 1, 2, 2, ...
+    assert not steps.constant(True) and steps.constant(False)
+
+
+def test_sinusoids_are_never_imp_unless_they_cancel() -> None:
+    sin = {"agent": 2, "signal": "sin", "frequency": 1.0}
+    assert _signal(sin).frequencies == (Fraction(1),) and not _signal(sin).imp(fmpq_mat([[1]]), False)
+    both = _signal(sin, {**sin, "frequency": -1.0, "phase": 3.0}, {"agent": 2, "signal": "const"})
+    assert both.frequencies == (Fraction(1),)  # sin(k) - sin(k - 3): different phases, no cancellation
+    assert _with(SI, sin, {**sin, "amplitude": -1.0}).signals == ()  # cancels: no attack at all
+    late = _signal({"agent": 2, "signal": "const"}, sin, {**sin, "amplitude": -1.0, "start": 2})
+    assert late.frequencies == () and late.from_zero == fmpq_poly([0, 0, -1, 1])  # sin(k) on k < 2 only: a transient
+
+
+_SCALAR_W = st.sampled_from([Fraction(1), Fraction(-1), Fraction(1, 2), Fraction(2)])
+
+
+@given(st.lists(st.tuples(_SCALAR_W, st.integers(-2, 2), st.integers(0, 3)), min_size=1, max_size=3))
+def test_the_whole_signal_from_k0_is_annihilated_exactly_by_its_minimal_polynomial(parts) -> None:
+    tables = [{"agent": 2, "signal": "imp", "W": [[w]], "f0": [Fraction(a)], "start": s} for w, a, s in parts]
+    inst = _with(SI, *tables)
+    f = [sum((a * w ** (k - s) for w, a, s in parts if k >= s), Fraction(0)) for k in range(16)]
+    if all(v == 0 for v in f):
+        assert inst.signals == () and inst.compromised == ()
+        return
+    (w,) = inst.signals
+    c = [Fraction(int(x.p), int(x.q)) for x in w.from_zero.coeffs()]
+    assert all(sum(c[i] * f[k + i] for i in range(len(c))) == 0 for k in range(16 - len(c) + 1))
+    assert w.zero is False and (w.from_zero % w.from_launch) == 0  # the tail's generator divides the whole's

@@ -28,3 +28,12 @@ def test_the_outcome_on_the_rotation_attack_matches_a_simulation() -> None:
 
 def test_every_exact_decision_of_the_claim_agrees_with_the_simulator() -> None:
     assert_decisions_agree_with_simulator("corollary-1")
+
+
+def test_the_evidence_says_only_what_was_decided() -> None:
+    """Nothing about an H-infinity design is decided: a refutation speaks of the intact agents' local errors only."""
+    from theorems.papers.mustafa_modares.fixtures import example_1_case
+    from verify import Status
+
+    out = check_corollary1(CaseInstance.parse(example_1_case(1)))
+    assert out.status is Status.REFUTED and "H-infinity" not in out.summary and "do not tend to 0" in out.summary

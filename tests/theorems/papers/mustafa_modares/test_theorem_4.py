@@ -21,3 +21,18 @@ def test_theorem_4_fails_on_the_papers_own_example() -> None:
 
 def test_every_exact_decision_of_the_claim_agrees_with_the_simulator() -> None:
     assert_decisions_agree_with_simulator("theorem-4")
+
+
+def test_value_equivalent_constants_get_the_same_verdict() -> None:
+    """An imp table W = [[1]], a sin of frequency 0, a split table: the same constant attack as u_ac = 1."""
+    from theorems import get_claim
+
+    claim = get_claim("theorem-4")
+    base = example_1_case(1)
+    for table in ({"signal": "imp", "W": [[1]], "f0": [1]}, {"signal": "sin", "frequency": 0.0, "phase": 1.0}):
+        inst = CaseInstance.parse({**base, "attack": [{"agent": 1, **table}]})
+        assert claim.failed_hypotheses(inst) == [] and claim.check(inst).status is Status.REFUTED
+    late = CaseInstance.parse({**base, "attack": [{"agent": 1, "signal": "const", "start": 2}]})
+    out = claim.check(late)
+    assert claim.failed_hypotheses(late) == [] and out.status is Status.REFUTED
+    assert out.kind.endswith("from the launch on only") and out.kind in claim.failure_kinds
