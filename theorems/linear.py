@@ -233,19 +233,21 @@ def attack_response(case: Case, C: fmpq_mat, from_rest: bool) -> LongRun:
         return superposed_response(M, C, fmpq_mat(n, 1) if from_rest else None, sinusoids=sinusoids, noise=noise)
     latest = max(e.start for e in exos)
     x = fmpq_mat(n, 1)
+    earlier: list[fmpq_mat] = []
     w: list[fmpq_mat | None] = [None] * len(exos)
     for k in range(latest + 1):
         w = [e.w0 if e.start == k else state for e, state in zip(exos, w)]
         if k == latest:
             break
         if from_rest:
+            earlier.append(x)
             x = M * x
             for e, state in zip(exos, w):
                 if state is not None:
                     x += e.E * state
         w = [e.W * state if state is not None else None for e, state in zip(exos, w)]
     return superposed_response(M, C, x if from_rest else None, hstack([e.E for e in exos]),
-                               block_diagonal([e.W for e in exos]), vstack(w), sinusoids, noise)
+                               block_diagonal([e.W for e in exos]), vstack(w), sinusoids, noise, earlier)
 
 
 # ----------------------------------------------------------------- simulator cross-check
@@ -589,17 +591,25 @@ class Decision:
         The attack's effect from ``x(0) = 0``, or every initial state.
     behaviour : Behaviour
         The exact decision.
+    bound : float or None
+        With a BOUNDED decision from rest: the rigorous upper bound of ``sup_k ||y(k)||``
+        (:attr:`verify.longrun.LongRun.bound`); None otherwise.
+    bound_detail : str
+        ``"sup ||y|| <= X (rigorous: ...)"``, or why there is no bound (empty unless BOUNDED).
     """
 
     label: str
     C: Any
     from_rest: bool
     behaviour: Behaviour
+    bound: float | None = None
+    bound_detail: str = ""
 
 
 def decide(case: Case, C: fmpq_mat, from_rest: bool, label: str) -> Decision:
-    """:func:`attack_response` on one output, kept as a :class:`Decision`."""
-    return Decision(label, C, from_rest, attack_response(case, C, from_rest).behaviour)
+    """:func:`attack_response` on one output, kept as a :class:`Decision` (with its bound)."""
+    run = attack_response(case, C, from_rest)
+    return Decision(label, C, from_rest, run.behaviour, run.bound, run.bound_detail)
 
 
 @dataclass(frozen=True)
@@ -803,21 +813,36 @@ def resilient_response(case: Case, C: Any = None, theta: Any = None) -> LongRun:
     sinusoids = [replace(sn, start=max(sn.start, s)) for _, sn in lifted.sinusoids]
     exos = [(on, before) for _, on, before in lifted.exosystems]
     if not exos:
-        return superposed_response(M, Ca, fmpq_mat(size, 1), sinusoids=sinusoids, noise=lifted.noise)
+        found = superposed_response(M, Ca, fmpq_mat(size, 1), sinusoids=sinusoids, noise=lifted.noise)
+    else:
+        found = _resilient_exosystems(M, Ca, lifted, exos, s, sinusoids)
+    if early and found.bound is not None:  # the bound counts them from the compensator's start only
+        return replace(found, bound=None, bound_detail=f"no bound: {len(early)} sin or random table(s) start before "
+                       f"the compensator (step {s}), and the state they leave there is not bounded here")
+    return found
+
+
+def _resilient_exosystems(M: fmpq_mat, Ca: fmpq_mat, lifted: ResilientInputs,
+                          exos: list[tuple[_Exosystem, _Exosystem]], s: int, sinusoids: list[Sinusoid]) -> LongRun:
+    """:func:`resilient_response` with const or imp tables: their exact state propagated from rest (the
+    standard loop before the compensator's start ``s``) to the latest start, then superposed."""
+    size = M.nrows()
     latest = max([on.start for on, _ in exos] + [s])
     z = fmpq_mat(size, 1)
+    earlier: list[fmpq_mat] = []
     w: list[fmpq_mat | None] = [None] * len(exos)
     for k in range(latest + 1):
         w = [on.w0 if on.start == k else state for (on, _), state in zip(exos, w)]
         if k == latest:
             break
+        earlier.append(z)
         z = (M if k >= s else lifted.standard) * z
         for (on, before), state in zip(exos, w):
             if state is not None:
                 z += (on.E if k >= s else before.E) * state
         w = [on.W * state if state is not None else None for (on, _), state in zip(exos, w)]
     return superposed_response(M, Ca, z, hstack([on.E for on, _ in exos]), block_diagonal([on.W for on, _ in exos]),
-                               vstack(w), sinusoids, lifted.noise)
+                               vstack(w), sinusoids, lifted.noise, earlier)
 
 
 def _run_resilient(case: Case, attacks: Sequence[Attack], steps: int) -> np.ndarray:
@@ -923,4 +948,5 @@ class ResilientDecision(Decision):
 def decide_resilient(case: Case, C: Any = None, label: str = "x - xhat") -> ResilientDecision:
     """:func:`resilient_response` on one output (rows over ``x - xhat``; default the identity)."""
     Cx = eye(case.graph.n * case.model.n) if C is None else C
-    return ResilientDecision(label, Cx, True, resilient_response(case, Cx).behaviour)
+    run = resilient_response(case, Cx)
+    return ResilientDecision(label, Cx, True, run.behaviour, run.bound, run.bound_detail)

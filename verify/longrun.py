@@ -36,7 +36,9 @@ and arbitrary bounded inputs term by term (roots keyed exactly by their irreduci
 
 from __future__ import annotations
 
+import math
 from collections import OrderedDict
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from fractions import Fraction
@@ -84,12 +86,31 @@ class Root:
 
 @dataclass(frozen=True)
 class LongRun:
-    """The decided behaviour of the output and the roots that decided it."""
+    """The decided behaviour of the output and the roots that decided it.
+
+    Attributes
+    ----------
+    behaviour : Behaviour
+    roots : tuple of Root
+    dimension : int
+        The dimension of the minimal part(s) that decided it.
+    detail : str
+        What decided it, in words.
+    bound : float or None
+        When BOUNDED from a given state (:func:`superposed_response`): a rigorous upper
+        bound of ``sup_k ||y(k)||_2`` over every step from that state on, rounded up to a
+        float (see :func:`modal_sup`); None when none was established, and
+        ``bound_detail`` says why.
+    bound_detail : str
+        ``"sup ||y|| <= X (rigorous)"`` with how it was found, or why there is no bound.
+    """
 
     behaviour: Behaviour
     roots: tuple[Root, ...]
     dimension: int
     detail: str
+    bound: float | None = None
+    bound_detail: str = ""
 
 
 def _primitive_columns(X: fmpz_mat) -> fmpz_mat:
@@ -663,6 +684,178 @@ def _steady_ranks(Mx: fmpq_mat, Cx: fmpq_mat, omega: Fraction, classes: list[tup
         return (1, 1) if any(not h[i, 0].contains(0) for i in range(h.nrows())) else (0, 1)
 
 
+# ------------------------------------------------------------------ rigorous bounds on sup ||y||
+
+#: Working precisions (bits) of :func:`modal_sup`, tried in order until its modal system is solved.
+BOUND_PRECISIONS = (128, 512)
+#: The roots of each irreducible factor as balls, by (factor, precision): a bound reads them again.
+_ROOT_BALLS: OrderedDict[tuple[Any, ...], tuple[acb, ...]] = OrderedDict()
+
+
+def _factor_roots(factor: tuple[str, ...], prec: int) -> tuple[acb, ...]:
+    """The roots of the monic factor with these coefficients (degree 0 up), as balls at ``prec`` bits."""
+    def compute() -> tuple[acb, ...]:
+        with ctx.workprec(prec):
+            return tuple(z for z, _ in fmpq_poly([fmpq(c) for c in factor]).complex_roots())
+    return _remember(_ROOT_BALLS, (factor, prec), compute, MODES_CACHE_SIZE)
+
+
+def _root_ball(mode: Mode, prec: int, located: int = 200) -> acb:
+    """The root of ``mode`` as a ball at ``prec`` bits: the one of its factor's roots inside the ball that
+    :func:`_located_modes` isolated at ``located`` bits (the factor's roots are distinct, so exactly one)."""
+    isolated = _factor_roots(mode.factor, located)[mode.index]
+    if prec == located:
+        return isolated
+    found = [z for z in _factor_roots(mode.factor, prec) if z.overlaps(isolated)]
+    return found[0] if len(found) == 1 else isolated
+
+
+def _float_up(x: arb) -> float:
+    """A float that is at least every point of ``x`` (its upper end, rounded up)."""
+    top = x.upper()
+    value = float(top)
+    return value if arb(value) >= top else math.nextafter(value, math.inf)
+
+
+def _norm_up(entries: Sequence[acb]) -> arb:
+    """A ball whose upper end bounds the 2-norm of a complex vector given by balls (from the entries'
+    upper ends, so a ball around 0 gives a finite bound, not the square root of a negative number)."""
+    total = arb(0)
+    for e in entries:
+        top = abs(e).upper()
+        total += top * top
+    return total.upper().sqrt()
+
+
+def modal_sup(modes: Sequence[Mode], values: Callable[[], acb_mat], width: int,
+              summed: bool = False) -> tuple[arb | None, str]:
+    """A rigorous bound of ``sup_k sum_g ||y_g(k)||_2`` (``summed``: of ``sum_k``) over ``k >= 0``.
+
+    ``y(k)`` is a sequence of vectors annihilated by ``prod (z - lambda)^e`` over the modes
+    (each mode's root ``lambda`` and its multiplicity ``e``), so ``y(k) = sum_lambda sum_(j < e)
+    c_(lambda, j) binom(k, j) lambda^(k - j)``. The coefficients are solved in balls from
+    ``y(0), ..., y(D - 1)`` (``D = sum e``, a confluent Vandermonde system), and each term is
+    bounded by ``||c|| sup_k binom(k, j) |lambda|^(k - j)``: 1 for ``j = 0`` (``|lambda| <= 1``),
+    else at most ``sum_k binom(k, j) r^(k - j) = (1 - r)^-(j + 1)`` with ``r`` the upper end of
+    ``|lambda| < 1`` (that sum also when ``summed``). ``y_g`` are the consecutive groups of
+    ``width`` entries of ``y``.
+
+    Parameters
+    ----------
+    modes : sequence of Mode
+        Located roots (:func:`_modes`); a root on the circle must be simple (and ``summed``
+        False), every other root inside.
+    values : callable
+        ``values()`` returns the ``D x (groups * width)`` matrix of ``y(0), ..., y(D - 1)`` (row
+        ``k`` is ``y(k)``) as balls at the working precision it is called under; it is called
+        once per precision of :data:`BOUND_PRECISIONS` until the system is solved.
+    width : int
+        Entries per group.
+    summed : bool
+        Bound the sum over ``k`` instead of the supremum.
+
+    Returns
+    -------
+    (arb or None, str)
+        The bound (read its upper end), or None and why there is none.
+    """
+    terms = [(m, j) for m in modes for j in range(m.root.multiplicity)]
+    for m in modes:
+        loc = m.root.location
+        if loc is Location.ON and (summed or m.root.multiplicity > 1) or loc not in (Location.ON, Location.INSIDE):
+            return None, f"a root {m.root.value:.4g} {loc} (x{m.root.multiplicity}) bounds no {'sum' if summed else 'supremum'}"
+    if not terms:
+        return arb(0), "no mode"
+    D = len(terms)
+    for prec in BOUND_PRECISIONS:
+        with ctx.workprec(prec):
+            roots = {id(m): _root_ball(m, prec) for m in modes}
+            V = acb_mat(D, D)
+            for col, (m, j) in enumerate(terms):
+                z = roots[id(m)]
+                for k in range(j, D):
+                    V[k, col] = acb(math.comb(k, j)) * z ** (k - j)
+            try:
+                Y = values()
+                if Y.nrows() != D:
+                    raise ValueError(f"modal_sup has {Y.nrows()} values; expected {D} (the multiplicities' sum)")
+                X = V.solve(Y)
+            except ZeroDivisionError:  # a singular ball: more bits
+                continue
+            total = arb(0)
+            for row, (m, j) in enumerate(terms):
+                if m.root.location is Location.ON and not summed:
+                    factor = arb(1)
+                else:
+                    r = abs(roots[id(m)]).upper()
+                    if not r < 1:
+                        return None, f"|{m.root.value:.4g}| not proved below 1 at {prec} bits"
+                    factor = arb(1) if j == 0 and not summed else 1 / (1 - r) ** (j + 1)
+                for g in range(0, X.ncols(), width):
+                    total += _norm_up([X[row, c] for c in range(g, g + width)]) * factor
+            if total.is_finite():
+                return total, f"{D} modal coefficients in balls ({prec} bits)"
+    return None, f"the modal system of {D} roots is not solved in balls at {BOUND_PRECISIONS[-1]} bits"
+
+
+def _exact_values(M: fmpq_mat, start: fmpq_mat, C: fmpq_mat, D: int) -> fmpq_mat:
+    """``C M^k start`` for ``k = 0..D-1``, exactly, row ``k`` the entries column after column."""
+    rows = []
+    v = start
+    for _ in range(D):
+        y = C * v
+        rows.append([y[i, j] for j in range(y.ncols()) for i in range(y.nrows())])
+        v = M * v
+    return fmpq_mat(rows) if rows else fmpq_mat(0, C.nrows() * start.ncols())
+
+
+def _sequence_sup(modes: Sequence[Mode], M: fmpq_mat, start: fmpq_mat, C: fmpq_mat,
+                  summed: bool = False) -> tuple[arb | None, str]:
+    """:func:`modal_sup` of ``C M^k start`` (one group per column of ``start``), from its exact values."""
+    Y = _exact_values(M, start, C, sum(m.root.multiplicity for m in modes))
+    return modal_sup(modes, lambda: acb_mat(Y), C.nrows(), summed)
+
+
+def _sinusoid_sup(Mx: fmpq_mat, Cx: fmpq_mat, key: tuple[Fraction, Fraction, int], b: fmpq_mat) -> tuple[arb | None, str]:
+    """A rigorous bound of ``sup_k ||y(k)||`` for ``x+ = M x + sin(w k + phi) b`` from rest at step ``s``.
+
+    ``x(k) = Im(exp(i (w k + phi)) q) - M^(k - s) Im(exp(i theta) q)``, ``q = (zI - M)^-1 b``,
+    ``z = exp(i w)``, ``theta = w s + phi``: the steady state's part is at most ``||C q||``,
+    the free response's is :func:`modal_sup` on the modes reached from ``b`` (``q`` lies in
+    their Krylov space).
+    """
+    w, phi, start = key
+    modes, _ = _modes(Mx, b, Cx)
+    D = sum(m.root.multiplicity for m in modes)
+    n = Mx.nrows()
+    steady: list[arb] = []
+
+    def values() -> acb_mat:
+        z = _unit(w)
+        A = acb_mat(n, n)
+        for i in range(n):
+            for j in range(n):
+                A[i, j] = (z if i == j else acb(0)) - acb(arb(Mx[i, j]))
+        q = A.solve(acb_mat(b))
+        Ca = acb_mat(Cx)
+        steady[:] = [_norm_up([e for e in (Ca * q).entries()])]
+        e = _unit(w * start + phi)
+        v = acb_mat(n, 1, [acb((e * x).imag) for x in q.entries()])
+        Ma = acb_mat(Mx)
+        rows = []
+        for _ in range(D):
+            rows.append((Ca * v).entries())
+            v = Ma * v
+        return acb_mat(rows) if rows else acb_mat(0, Cx.nrows())
+
+    free, how = modal_sup(modes, values, Cx.nrows())
+    if free is None:
+        return None, how
+    if not steady:  # nothing reached from b is seen: y = 0
+        return arb(0), how
+    return steady[0] + free, how
+
+
 def superposed_response(
     M: Any,
     C: Any,
@@ -672,6 +865,7 @@ def superposed_response(
     w0: Any = None,
     sinusoids: Any = (),
     noise: Any = None,
+    earlier: Sequence[fmpq_mat] = (),
 ) -> LongRun:
     """Decide ``y = C x`` for ``x+ = M x + E w + sum_j sinusoid_j(k) + N u(k)``, ``w+ = W w``.
 
@@ -715,19 +909,29 @@ def superposed_response(
         Sinusoidal inputs; same frequency, phase and start are summed exactly first (two
         opposite ones cancel).
     noise : array_like or fmpq_mat, optional
-        Columns along which independent arbitrary bounded inputs enter.
+        Columns along which independent arbitrary bounded inputs enter, each input in
+        ``[-1, 1]`` (the bound assumes it; the behaviour does not).
+    earlier : sequence of fmpq_mat
+        The rational part's states (columns over ``M``'s space) at the steps before the one
+        of ``x0``, when ``x0`` was reached from them: their outputs join the bound.
 
     Returns
     -------
     LongRun
         The behaviour, the roots of every part, the sum of the parts' dimensions and a
-        detail naming each part's contribution.
+        detail naming each part's contribution. When BOUNDED from a given ``x0``, ``bound``
+        is a rigorous upper bound of ``sup ||y(k)||_2`` over the steps of ``earlier`` and
+        every step from ``x0``'s on: the rational part's (the larger of ``earlier``'s exact
+        outputs and :func:`modal_sup` from ``x0``), plus each sinusoid's (its steady state and
+        free response, from rest at its start), plus the bounded inputs' (the sum over
+        ``k`` of the impulse response's norm, each input in ``[-1, 1]``).
     """
     Mx, Cx = _exact(M, "M"), _exact(C, "C")
     n = Mx.nrows()
     parts: list[str] = []
     every = x0 is None
-    rational, dim = _modes(*_augmented(Mx, E, W, w0, Cx, fmpq_mat(n, 1) if every else x0))
+    Ma, Z0, Ca = _augmented(Mx, E, W, w0, Cx, fmpq_mat(n, 1) if every else x0)
+    rational, dim = _modes(Ma, Z0, Ca)
     terms: dict[tuple[tuple[str, ...], int], list[Any]] = {(m.factor, m.index): [m.root, m.root.multiplicity, 0, False]
                                                            for m in rational}
     roots = [m.root for m in rational]
@@ -762,8 +966,10 @@ def superposed_response(
         else:
             low, high = 0, e_f  # the coefficients may cancel
         lo, hi = max(lo, _term_ranks(root.location, low)[0]), max(hi, _term_ranks(root.location, high)[1])
-    if noise is not None:
-        found, ndim = _modes(Mx, _exact(noise, "noise"), Cx)
+    found: tuple[Mode, ...] = ()
+    N = None if noise is None else _exact(noise, "noise")
+    if N is not None:
+        found, ndim = _modes(Mx, N, Cx)
         dim += ndim
         roots += [m.root for m in found]
         if any(m.root.location in (Location.ON, Location.OUTSIDE) for m in found):
@@ -780,4 +986,23 @@ def superposed_response(
         lo, hi = max(lo, f_lo), max(hi, f_hi)
         parts.append(f"free loop from every initial state (dimension {idim})")
     behaviour = _ORDER[lo] if lo == hi else UNDECIDED
-    return LongRun(behaviour, tuple(roots), dim, "; ".join(parts))
+    if behaviour is not BOUNDED:
+        return LongRun(behaviour, tuple(roots), dim, "; ".join(parts))
+    if every:
+        return LongRun(behaviour, tuple(roots), dim, "; ".join(parts), None,
+                       "no bound: it scales with the initial state, which is not given")
+    rational_sup, how = _sequence_sup(rational, Ma, Z0, Ca)
+    if rational_sup is not None and earlier:
+        before = max(_norm_up([acb(arb(v)) for v in (Cx * x).entries()]).upper() for x in earlier)
+        rational_sup, how = rational_sup.upper().max(before), f"{how} and {len(earlier)} earlier steps exactly"
+    parts_sup = [("rational part", rational_sup, how)]
+    parts_sup += [(f"sinusoid at frequency {float(key[0]):g}", *_sinusoid_sup(Mx, Cx, key, col)) for key, col in merged.items()]
+    if N is not None:  # each source in [-1, 1]: at most the sum over k of the impulse response's norm
+        parts_sup.append(("bounded input", *_sequence_sup(found, Mx, N, Cx, summed=True)))
+    missing = [f"{name}: {how}" for name, value, how in parts_sup if value is None]
+    if missing:
+        return LongRun(behaviour, tuple(roots), dim, "; ".join(parts), None, "no rigorous bound (" + "; ".join(missing) + ")")
+    bound = _float_up(sum((value for _, value, _ in parts_sup), arb(0)))
+    how = "; ".join(f"{name} by {how}" for name, _, how in parts_sup)
+    return LongRun(behaviour, tuple(roots), dim, "; ".join(parts), bound,
+                   f"sup ||y|| <= {bound:.6g} (rigorous: the sum of the parts' bounds; {how})")

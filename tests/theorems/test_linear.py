@@ -7,13 +7,16 @@ from decimal import Decimal
 from fractions import Fraction
 from typing import Any
 
+import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from case_files import SCENARIOS
 from sim import Case, load_case
 from theorems.linear import (
+    _run,
+    _run_resilient,
     agent_output,
     agrees,
     attack_response,
@@ -27,6 +30,7 @@ from theorems.linear import (
 )
 from theorems.strategies import agent_models, attacks, coupling_gains, dare_gains, digraphs
 from verify import to_fmpq_mat
+from verify.exact import to_float
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED
 
 EXAMPLE_1 = {"agents": {"model": "single-integrator"}, "graph": {"name": "example-1"}, "gain": {"K": [[1.0]], "c": 1.0}}
@@ -350,3 +354,39 @@ def test_a_twentieth_digit_written_as_decimal_or_fraction_decides_like_the_net_v
     frequency_apart = _case(EXAMPLE_1, {**one, "amplitude": 1},
                             {**one, "amplitude": -1, **({"frequency": Decimal("0.3") + delta} if kind == "sin" else {})})
     assert all(_exact(frequency_apart, i) == (CONVERGES if kind == "const" else _exact(unit, i)) for i in range(4))
+
+
+# ------------------------------------------------------------- the rigorous bound of a bounded decision
+
+def _sup(X: np.ndarray, C: Any) -> float:
+    return float(np.max(np.linalg.norm(X @ to_float(C).T, axis=1)))
+
+
+@settings(max_examples=12)
+@given(attacked_cases())
+def test_the_bound_of_a_bounded_decision_is_at_least_the_simulated_sup(case: Case) -> None:
+    X = _run(case, case.attacks, np.zeros((case.graph.n, case.model.n)), 1200)
+    for i in range(case.graph.n):
+        C = agent_output(case, i)
+        made = decide(case, C, True, f"x_{i + 1}")
+        if made.behaviour != BOUNDED:
+            assert made.bound is None
+            continue
+        assert made.bound is not None, made.bound_detail
+        assert made.bound >= _sup(X, C) * (1 - 1e-9), made.bound_detail
+        assert made.bound_detail.startswith(f"sup ||y|| <= {made.bound:.6g}")
+
+
+def test_the_bound_counts_the_steps_before_the_latest_start_and_the_resilient_protocol() -> None:
+    # a pulse on agent 1 from step 2 to 5 (opposite tables): the outputs peak before the latest start
+    pulse = _case(EXAMPLE_1, _const(1, start=2), _const(1, -1.0, start=5), _const(3, 0.5, start=40))
+    X = _run(pulse, pulse.attacks, np.zeros((4, 1)), 600)
+    for i in range(4):
+        made = decide(pulse, agent_output(pulse, i), True, f"x_{i + 1}")
+        assert made.behaviour == BOUNDED and made.bound >= _sup(X, agent_output(pulse, i)) * (1 - 1e-9)
+        assert "earlier steps exactly" in made.bound_detail
+    sine = {"agent": 2, "channel": "sensor", "signal": "sin", "frequency": 0.5, "phase": 0.2, "start": 3}
+    calm = _case(ROTATION_RESILIENT, sine, _const(2, start=2))
+    made = decide_resilient(calm)
+    assert made.behaviour == BOUNDED and made.bound is not None
+    assert made.bound >= _sup(_run_resilient(calm, calm.attacks, 3000), made.C) * (1 - 1e-9)

@@ -389,3 +389,106 @@ def test_two_minimal_parts_with_one_minimal_polynomial_locate_its_roots_once(mon
     second = lr._modes(scaled, fmpq_mat([[1], [0]]), fmpq_mat([[1, 0]]))
     assert first == second and len(located) == 1
     assert sorted(round(m.root.value.imag) for m in first[0]) == [-1, 1]
+
+
+# ----------------------------------------------------------------- rigorous bounds on sup ||y||
+
+def _float_sup(M: np.ndarray, C: np.ndarray, x0: np.ndarray, steps: int) -> float:
+    x, top = x0.astype(float), 0.0
+    for _ in range(steps):
+        top = max(top, float(np.linalg.norm(C @ x)))
+        x = M @ x
+    return top
+
+
+#: A rotation with rational entries (3-4-5): its eigenvalues are exactly on the unit circle.
+PYTHAGOREAN = fmpq_mat([[fmpq(3, 5), fmpq(-4, 5)], [fmpq(4, 5), fmpq(3, 5)]])
+
+
+def test_a_bounded_response_states_a_rigorous_bound() -> None:
+    # y(k) = 2 (1/2)^k + rotation: sup is attained; the bound is at least it and not far above
+    M = fmpq_mat([[fmpq(1, 2), 0, 0], [0, fmpq(3, 5), fmpq(-4, 5)], [0, fmpq(4, 5), fmpq(3, 5)]])
+    run = superposed_response(M, fmpq_mat([[1, 1, 0]]), fmpq_mat([[2], [1], [0]]))
+    assert run.behaviour == BOUNDED and run.bound is not None
+    assert 3 <= run.bound <= 3 * (1 + 1e-12)  # |2 (1/2)^k + cos(k t)| <= 3, equal at k = 0
+    assert run.bound_detail.startswith("sup ||y|| <= 3") and "rigorous" in run.bound_detail
+    every = superposed_response(M, fmpq_mat([[1, 1, 0]]), None)
+    assert every.behaviour == BOUNDED and every.bound is None and "initial state" in every.bound_detail
+    assert superposed_response(M, fmpq_mat([[1, 0, 0]]), fmpq_mat([[2], [1], [0]])).bound is None  # converges: no bound asked
+
+
+def test_the_bound_covers_a_jordan_chain_inside_the_circle() -> None:
+    # (0.9 I + N)^k from e_2: k 0.9^(k-1), peak about 3.9 near k = 9
+    M = fmpq_mat([[fmpq(9, 10), 1, 0], [0, fmpq(9, 10), 0], [0, 0, -1]])
+    x0 = fmpq_mat([[0], [1], [1]])
+    run = superposed_response(M, fmpq_mat([[1, 0, 1]]), x0)
+    assert run.behaviour == BOUNDED and run.bound is not None
+    Mf = np.array([[0.9, 1, 0], [0, 0.9, 0], [0, 0, -1]])
+    assert run.bound >= _float_sup(Mf, np.array([[1.0, 0, 1]]), np.array([0.0, 1, 1]), 400)
+
+
+@st.composite
+def bounded_systems(draw: st.DrawFn) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat]:
+    """A rotation and a triangular part inside the circle (repeated diagonals: Jordan chains), mixed by an
+    integer change of basis; an integer output and start."""
+    size = draw(st.integers(1, 3))
+    diag = draw(st.lists(st.sampled_from([fmpq(0), fmpq(1, 2), fmpq(-4, 5), fmpq(9, 10)]), min_size=size, max_size=size))
+    n = size + 2
+    M = fmpq_mat(n, n)
+    for i in range(2):
+        for j in range(2):
+            M[i, j] = PYTHAGOREAN[i, j]
+    for i in range(size):
+        M[2 + i, 2 + i] = diag[i]
+        for j in range(i + 1, size):
+            M[2 + i, 2 + j] = draw(st.integers(-2, 2))
+    T = fmpq_mat(n, n)
+    for i in range(n):
+        T[i, i] = 1
+        for j in range(i + 1, n):
+            T[i, j] = draw(st.integers(-1, 1))
+    ints = st.integers(-3, 3)
+    C = fmpq_mat([[draw(ints) for _ in range(n)] for _ in range(draw(st.integers(1, 2)))])
+    x0 = fmpq_mat([[draw(ints)] for _ in range(n)])
+    return T * M * T.inv(), C, x0
+
+
+@given(bounded_systems())
+def test_the_bound_is_at_least_every_value_of_a_bounded_output(system: tuple[fmpq_mat, fmpq_mat, fmpq_mat]) -> None:
+    M, C, x0 = system
+    run = superposed_response(M, C, x0)
+    if run.behaviour != BOUNDED:
+        return
+    assert run.bound is not None, run.bound_detail
+    Mf, Cf, xf = (np.array([[float(v) for v in row] for row in X.tolist()]) for X in (M, C, x0))
+    assert run.bound >= _float_sup(Mf, Cf, xf[:, 0], 600) * (1 - 1e-9)
+
+
+def test_sinusoid_and_bounded_input_bounds_cover_their_responses() -> None:
+    # a sinusoid near the rotation's angle atan2(4, 3): a large but finite steady state
+    omega = Fraction(927295218, 10**9)  # within 1e-9 of 0.9272952180016122
+    M, C, b = PYTHAGOREAN, fmpq_mat([[1, 0]]), fmpq_mat([[0], [1]])
+    run = superposed_response(M, C, fmpq_mat(2, 1), sinusoids=[Sinusoid(b, omega, Fraction(1, 3), start=2)])
+    assert run.behaviour == BOUNDED and run.bound is not None
+    Mf = np.array([[0.6, -0.8], [0.8, 0.6]])
+    x, top = np.zeros(2), 0.0
+    for k in range(20000):
+        top = max(top, abs(x[0]))
+        x = Mf @ x + (np.sin(float(omega) * k + 1 / 3) if k >= 2 else 0.0) * np.array([0.0, 1.0])
+    assert run.bound >= top and run.bound > 1e8  # 1 / |exp(i omega) - lambda| is about 1e9
+    stable = fmpq_mat([[fmpq(1, 2), fmpq(1, 4)], [0, fmpq(-1, 3)]])
+    noisy = superposed_response(stable, fmpq_mat([[1, 1]]), fmpq_mat(2, 1), noise=fmpq_mat([[1], [2]]))
+    assert noisy.behaviour == BOUNDED and noisy.bound is not None
+    rng = np.random.default_rng(0)
+    Sf, x, top = np.array([[0.5, 0.25], [0, -1 / 3]]), np.zeros(2), 0.0
+    for _ in range(5000):
+        top = max(top, abs(x.sum()))
+        x = Sf @ x + rng.choice([-1.0, 1.0]) * np.array([1.0, 2.0])
+    assert noisy.bound >= top
+
+
+def test_modal_sup_refuses_what_it_cannot_bound() -> None:
+    growing = superposed_response(fmpq_mat([[1, 1], [0, 1]]), fmpq_mat([[1, 0]]), fmpq_mat([[0], [1]]))
+    assert growing.behaviour == UNBOUNDED and growing.bound is None
+    on_circle = superposed_response(PYTHAGOREAN, fmpq_mat([[1, 0]]), fmpq_mat(2, 1), noise=fmpq_mat([[1], [0]]))
+    assert on_circle.behaviour == UNBOUNDED and on_circle.bound is None  # a random walk on the circle
