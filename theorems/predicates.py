@@ -4,23 +4,23 @@ Definition 2 calls an agent *compromised* when the attacker affects it directly.
 ``[[attack]]`` table that injects nothing (an actuator attack with ``B u^a`` identically
 zero, such as ``B = [1, 1]`` and ``vector = [1, -1]``; a zero amplitude; two tables that
 cancel) leaves its agent intact, so such an instance is never a counterexample to a
-claim about compromised agents. "Identically zero" is decided exactly, on the values as
-written (decimals as the rationals they spell, floats as their binary values):
+claim about compromised agents. Every predicate on an attack is decided on the agent's
+*whole* signal per channel (the sum of its tables, each from its own start:
+:class:`WholeSignal`), exactly, on the values as written (decimals as the rationals they
+spell, floats as their binary values):
 
-* ``const`` and ``imp`` tables are exponential polynomials with algebraic ratios (the
-  eigenvalues of ``W``); their sum is joined into one exact exosystem and vanishes from
-  step ``s`` on iff the output map kills its Krylov space.
+* ``const`` and ``imp`` tables are one rational exosystem from ``k = 0`` (a delay line
+  releases each table at its start, :func:`verify.imp.delayed_realization`), whose exact
+  minimal polynomial is the minimal generator's (:func:`verify.imp.sequence_minimal_polynomial`):
+  the signal is identically zero iff it is 1, constant iff it is ``z - 1``, IMP-based
+  (Def. 3) iff its roots are eigenvalues of ``A``.
 * ``sin`` tables ``a sin(w k + phi) v`` with rational ``w, phi``: ``exp(i w)`` is
   transcendental, so these never cancel against the exosystem part, and by
   Lindemann-Weierstrass the factors ``exp(i phi)`` of distinct rational phases are
-  linearly independent over the algebraic numbers: a sum of sines vanishes iff the
-  coefficients of each (frequency, phase) group cancel. At one step the same argument
-  applies to the values ``sin(theta)`` of distinct rational arguments.
+  linearly independent over the algebraic numbers: the sines of one (frequency, phase)
+  group cancel only among themselves. Frequency 0 is the constant ``sin(phi) a v``.
 * ``random`` tables draw independent uniform values: not identically zero unless the
-  amplitude or the output map is zero.
-
-Before the latest ``start`` the active tables change; each step there is checked on its
-own, exactly.
+  amplitude or the output map is zero; no dynamics (Def. 3).
 """
 
 from __future__ import annotations

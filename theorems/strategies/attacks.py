@@ -156,7 +156,8 @@ def _attack_table(
         W = draw(st.sampled_from(generators))
         q = len(W)
         table["W"] = W
-        table["f0"] = draw(_vectors(q))
+        # no zero in f0 (nor in C): the signal shows every mode of W, so W's spectrum is the signal's (Def. 3 on values)
+        table["f0"] = draw(st.lists(st.sampled_from(_NONZERO), min_size=q, max_size=q))
         if q != dim or draw(st.booleans()):
             entries = draw(st.lists(st.sampled_from(_NONZERO), min_size=dim * q, max_size=dim * q))
             table["C"] = [entries[i * q : (i + 1) * q] for i in range(dim)]

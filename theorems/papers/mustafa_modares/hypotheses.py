@@ -3,9 +3,12 @@
 The engine decides the general facts exactly (:mod:`theorems.predicates`: which agents an
 attack affects, marginal stability, Lemma 1's left null vector); this module states the
 paper's conditions on them: Assumption 1, the certified protocol of Theorems 1-3, Def. 2's
-compromised agents, Def. 3's IMP-based attacks, ``S(k)`` of eq. (20c), the single
-integrators of Theorem 4, and the two readings of "compromised" (Def. 2 and eq. (10))
-under which the claims about intact agents are decided and reported apart. Every
+compromised agents, Def. 3's IMP-based attacks and Theorem 4's constant attack (on each
+attacked agent's whole signal, for every ``k >= 0`` or from the launch on), ``S(k)`` of
+eq. (20c) and the graph's root set ("on a root node"), the single integrators of
+Theorem 4, and the readings under which the claims are decided and reported apart: of
+"compromised" (Def. 2 and eq. (10)), of Def. 3 (:data:`GENERATED_READINGS`) and of
+"S(k) != 0, i.e., if attack is on a root node" (:data:`ROOT_READINGS`). Every
 predicate on a case takes its typed instance (:class:`theorems.instances.CaseInstance`),
 parsed once, and reads the values it shares with the checks from it.
 """
