@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 from flint import acb, acb_mat, arb, ctx, fmpq, fmpq_mat, fmpq_poly, fmpz, fmpz_mat, nmod_mat
 
-from .exact import block, column, eye, hstack, submatrix, to_float, to_fmpq, vstack, zeros
+from .exact import block, column, eye, hstack, submatrix, to_fmpq, vstack, zeros
 from .kernel import to_fmpq_mat
 
 
@@ -542,14 +542,18 @@ def response(M: Any, E: Any, W: Any, w0: Any, C: Any, x0: Any | None = None) -> 
     return LongRun(classify(roots), roots, dim, f"minimal part of dimension {dim}; roots: {_describe(roots)}")
 
 
-def sinusoid_response(M: Any, E: Any, C: Any, frequency: float, x0: Any | None = None) -> LongRun:
+def sinusoid_response(M: Any, E: Any, C: Any, frequency: Fraction | float, x0: Any | None = None) -> LongRun:
     """Output of ``x+ = M x + E u`` under ``u(k) = sin(frequency k + phase) v`` (any ``v``, phase).
 
     The loop's own minimal part (reached from the input and the initial states, seen by
     ``C``) decides: a root outside, or a repeated one on the circle, makes ``y``
     unbounded; otherwise ``y`` is bounded, since ``exp(i frequency)`` is never a root of
-    the rational loop for a nonzero rational frequency (no resonance), and it does not
-    tend to 0 unless the loop's gain at that frequency vanishes.
+    the rational loop for a nonzero rational frequency (no resonance). It does not tend
+    to 0 when the input reaches what ``C`` sees (some ``C M^j E`` nonzero, exactly): the
+    steady state ``Im(exp(i (frequency k + phase)) C (zI - M)^-1 E v)`` is then nonzero for
+    some ``v``, since ``(zI - M)^-1`` at the transcendental ``z = exp(i frequency)`` is a
+    polynomial in ``M`` with algebraically independent coefficients (Lindemann-Weierstrass).
+    Otherwise the free loop decides.
     """
     Mx, Ex, Cx = _exact(M, "M"), _exact(E, "E"), _exact(C, "C")
     n = Mx.nrows()
@@ -560,11 +564,10 @@ def sinusoid_response(M: Any, E: Any, C: Any, frequency: float, x0: Any | None =
     loop = classify(roots)
     if loop in (UNBOUNDED, UNDECIDED):
         return LongRun(loop, roots, dim, f"the loop's minimal part is {loop}")
-    z = np.exp(1j * frequency)
-    Mf, Ef, Cf = (to_float(X) for X in (Mx, Ex, Cx))
-    gain = float(np.linalg.norm(Cf @ np.linalg.solve(z * np.eye(n) - Mf, Ef), 2))
-    behaviour = BOUNDED if gain > 1e-12 * max(1.0, float(np.linalg.norm(Cf, 2) * np.linalg.norm(Ef, 2))) else UNDECIDED
-    return LongRun(behaviour, roots, dim, f"loop {loop}; gain at exp(i {frequency:g}) is {gain:.4g} (no resonance)")
+    if _seen(Mx, Ex, Cx):
+        return LongRun(BOUNDED, roots, dim, f"loop {loop}; the input reaches the output: a nonzero steady state "
+                       f"at exp(i {float(frequency):g}) (no resonance)")
+    return LongRun(loop, roots, dim, f"loop {loop}; the input never reaches the output")
 
 
 def bibo_response(M: Any, E: Any, C: Any, x0: Any | None = None) -> LongRun:

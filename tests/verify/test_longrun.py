@@ -492,3 +492,10 @@ def test_modal_sup_refuses_what_it_cannot_bound() -> None:
     assert growing.behaviour == UNBOUNDED and growing.bound is None
     on_circle = superposed_response(PYTHAGOREAN, fmpq_mat([[1, 0]]), fmpq_mat(2, 1), noise=fmpq_mat([[1], [0]]))
     assert on_circle.behaviour == UNBOUNDED and on_circle.bound is None  # a random walk on the circle
+
+
+def test_a_sinusoid_is_decided_exactly_however_small_its_gain() -> None:
+    tiny = sinusoid_response(fmpq_mat([[fmpq(1, 2)]]), fmpq_mat([[fmpq(1, 10**20)]]), fmpq_mat([[1]]), Fraction(1, 3))
+    assert tiny.behaviour == BOUNDED  # its gain is about 1e-20: a float threshold would not tell
+    unseen = sinusoid_response(fmpq_mat([[fmpq(1, 2), 0], [0, fmpq(1, 3)]]), fmpq_mat([[1], [0]]), fmpq_mat([[0, 1]]), 1.0)
+    assert unseen.behaviour == CONVERGES
