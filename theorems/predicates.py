@@ -146,11 +146,6 @@ class WholeSignal:
     frequencies: tuple[Fraction, ...]
     random: bool
 
-    @property
-    def zero(self) -> bool:
-        """Identically zero on ``k >= 0`` (no attack on this channel)."""
-        return self.from_zero.degree() == 0 and not self.frequencies and not self.random
-
     def generated(self, from_zero: bool) -> fmpq_poly | None:
         """The minimal polynomial of the signal's rational generator on the reading's steps, or None.
 
@@ -184,10 +179,22 @@ def _zero_root_power(mu: fmpq_poly) -> fmpq_poly:
     return fmpq_poly([0] * j + [1])
 
 
-def whole_signal(terms: list[Term], agent: int = 0, channel: str = "actuator") -> WholeSignal:
-    """The :class:`WholeSignal` of the terms of one agent's channel (:func:`agent_terms`), decided exactly."""
-    step = max((t.start for t in terms), default=0)
-    rational: list[Part] = []
+@dataclass(frozen=True)
+class _Coordinates:
+    """The parts of a channel's signal that cannot cancel one another (see :class:`WholeSignal`).
+
+    ``rational``: one list of parts per rational coordinate (the exosystem part, each
+    frequency-0 ``sin(phi)``); ``sines``: the step-sequence parts of each sinusoid group,
+    by frequency ``w > 0``; ``random``: a random part that is not zero.
+    """
+
+    rational: tuple[list[Part], ...]
+    sines: tuple[tuple[Fraction, list[Part]], ...]
+    random: bool
+
+
+def _coordinates(terms: list[Term]) -> _Coordinates:
+    exo: list[Part] = []
     constants: dict[Fraction, list[Part]] = {}
     sines: dict[tuple[Fraction, Fraction], list[Part]] = {}
     random = False
@@ -195,7 +202,7 @@ def whole_signal(terms: list[Term], agent: int = 0, channel: str = "actuator") -
         if t.kind == "random":
             random = random or not _is_zero(t.h)
         elif t.kind == "exo":
-            rational.append((t.start, t.H, t.W, t.w0))
+            exo.append((t.start, t.H, t.W, t.w0))
         else:
             w_, phi, h = t.frequency, t.phase, t.h
             if w_ < 0:  # sin(-w k + phi) = -sin(w k - phi)
@@ -205,22 +212,44 @@ def whole_signal(terms: list[Term], agent: int = 0, channel: str = "actuator") -
             elif phi != 0:  # frequency 0: the constant sin(phi) h (zero for phi = 0)
                 phi, h = (phi, h) if phi > 0 else (-phi, h * -1)
                 constants.setdefault(phi, []).append((t.start, h, eye(1), eye(1)))
-    from_zero, from_launch, frequencies = [], [], set()
-    for parts in [rational, *constants.values()]:
-        if parts:
-            from_zero.append(sequence_minimal_polynomial(*delayed_realization(parts)))
-            from_launch.append(sequence_minimal_polynomial(*tail_realization(parts, step)))
-    for (w_, _), parts in sines.items():
+    rational = tuple(parts for parts in [exo, *constants.values()] if parts)
+    return _Coordinates(rational, tuple((w_, parts) for (w_, _), parts in sines.items()), random)
+
+
+def whole_signal(terms: list[Term], agent: int = 0, channel: str = "actuator") -> WholeSignal:
+    """The :class:`WholeSignal` of the terms of one agent's channel (:func:`agent_terms`), decided exactly."""
+    step = max((t.start for t in terms), default=0)
+    coords = _coordinates(terms)
+    from_zero = [sequence_minimal_polynomial(*delayed_realization(parts)) for parts in coords.rational]
+    from_launch = [sequence_minimal_polynomial(*tail_realization(parts, step)) for parts in coords.rational]
+    frequencies = set()
+    for w_, parts in coords.sines:
         steps = sequence_minimal_polynomial(*delayed_realization(parts))
         from_zero.append(_zero_root_power(steps))  # exp(i w k) s(k): s's root 1 moves to exp(+-i w), its root 0 stays
         if sequence_minimal_polynomial(*tail_realization(parts, step)).degree() > 0:
             frequencies.add(w_)
-    return WholeSignal(agent, channel, _lcm(from_zero), _lcm(from_launch), tuple(sorted(frequencies)), random)
+    return WholeSignal(agent, channel, _lcm(from_zero), _lcm(from_launch), tuple(sorted(frequencies)), coords.random)
+
+
+def _vanishes(parts: list[Part]) -> bool:
+    """The sequence of :func:`verify.imp.delayed_realization` is zero for every ``k >= 0``: at its first D steps (Cayley-Hamilton)."""
+    X, x, H = delayed_realization(parts)
+    for _ in range(X.nrows()):
+        if not _is_zero(H * x):
+            return False
+        x = X * x
+    return True
 
 
 def identically_zero(terms: list[Term]) -> bool:
-    """Whether ``sum_t 1[k >= start_t] term_t(k)`` is zero for every step ``k >= 0``, exactly (:attr:`WholeSignal.zero`)."""
-    return whole_signal(terms).zero
+    """Whether ``sum_t 1[k >= start_t] term_t(k)`` is zero for every step ``k >= 0``, exactly.
+
+    Each coordinate of :class:`WholeSignal` on its own (they cannot cancel one another):
+    the signal is zero iff its :class:`WholeSignal` would have minimal polynomial 1, no
+    sinusoid and no random part, decided here without the minimal polynomials.
+    """
+    coords = _coordinates(terms)
+    return not coords.random and all(_vanishes(parts) for parts in [*coords.rational, *(p for _, p in coords.sines)])
 
 
 def attack_tables(spec: dict[str, Any]) -> list[dict[str, Any]]:
@@ -251,10 +280,10 @@ def agent_signals(inst: CaseInstance) -> tuple[WholeSignal, ...]:
     """The :class:`WholeSignal` of every agent a table names, on each channel where it is not identically zero.
 
     Agents in order, actuator before sensor. :attr:`theorems.instances.CaseInstance.signals`
-    keeps the answer; Def. 2's compromised agents are exactly the agents that appear.
+    keeps the answer; Def. 2's compromised agents (:func:`compromised_agents`) are exactly the agents that appear.
     """
-    found = (whole_signal(agent_terms(inst, a, ch), a, ch) for a in listed_agents(inst.spec) for ch in ("actuator", "sensor"))
-    return tuple(w for w in found if not w.zero)
+    channels = ((a, ch, agent_terms(inst, a, ch)) for a in listed_agents(inst.spec) for ch in ("actuator", "sensor"))
+    return tuple(whole_signal(terms, a, ch) for a, ch, terms in channels if not identically_zero(terms))
 
 
 def compromised_agents(inst: CaseInstance) -> tuple[int, ...]:
@@ -263,7 +292,8 @@ def compromised_agents(inst: CaseInstance) -> tuple[int, ...]:
     Actuator: ``B u_i^a`` not identically zero; sensor: ``x_i^a`` not identically zero.
     :attr:`theorems.instances.CaseInstance.compromised` keeps the answer.
     """
-    return tuple(sorted({w.agent for w in inst.signals}))
+    return tuple(a for a in listed_agents(inst.spec)
+                 if any(not identically_zero(agent_terms(inst, a, ch)) for ch in ("actuator", "sensor")))
 
 
 def injected_agents(inst: CaseInstance) -> tuple[int, ...]:

@@ -127,12 +127,11 @@ def sequence_minimal_polynomial(X: fmpq_mat, x0: fmpq_mat, H: fmpq_mat) -> fmpq_
     for _ in range(2 * D):
         ys.append(H * x)
         x = X * x
-    windows = [vstack(ys[j:j + D]) for j in range(D + 1)]
-    for d in range(D + 1):
-        R, rank = hstack(windows[:d + 1]).rref()
-        if rank == d:  # windows 0..d-1 independent (d is the first dependency): pivots in them, in order
-            return fmpq_poly([-R[i, d] for i in range(d)] + [1])
-    raise AssertionError("unreachable: D + 1 windows in a space reached in D dimensions are dependent")
+    R, rank = hstack([vstack(ys[j:j + D]) for j in range(D + 1)]).rref()
+    # columns 0..d-1 pivots in rows 0..d-1 (unit columns): column d is one iff R[d, d] != 0; the first that is
+    # not is the first dependency, with its coefficients in rows 0..d-1 (there is one: D + 1 columns, rank <= D)
+    d = next(j for j in range(D + 1) if j >= rank or R[j, j] == 0)
+    return fmpq_poly([-R[i, d] for i in range(d)] + [1])
 
 
 def delayed_realization(parts: list[Part]) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat]:

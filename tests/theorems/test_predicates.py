@@ -171,4 +171,4 @@ def test_the_whole_signal_from_k0_is_annihilated_exactly_by_its_minimal_polynomi
     (w,) = inst.signals
     c = [Fraction(int(x.p), int(x.q)) for x in w.from_zero.coeffs()]
     assert all(sum(c[i] * f[k + i] for i in range(len(c))) == 0 for k in range(16 - len(c) + 1))
-    assert w.zero is False and (w.from_zero % w.from_launch) == 0  # the tail's generator divides the whole's
+    assert w.from_zero.degree() > 0 and (w.from_zero % w.from_launch) == 0  # the tail's generator divides the whole's
