@@ -32,18 +32,23 @@ boxes of :func:`verify.spectrum.laplacian_modes`. Only those decisions make the
 from __future__ import annotations
 
 import dataclasses
+import enum
+from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
-from flint import fmpq_mat
+import sympy as sp
+from flint import fmpq_mat, fmpq_poly
+from sympy.polys.matrices import DomainMatrix
 
 from sim import CaseError, Design
 
-from .exact import block_diagonal, eye, kron, submatrix, symmetric_part, to_float, to_fmpq
+from .exact import block_diagonal, eye, kron, submatrix, symmetric_part, to_float, to_fmpq, zeros
 from .kernel import is_positive_definite_exact, is_positive_semidefinite_exact, to_fmpq_mat
+from .longrun import Location, minimal_roots
 from .region import Interval
 from .spectrum import LaplacianModes, exact_normalized_laplacian, laplacian_modes
 from .systems import design_values, resilient_loop
@@ -410,3 +415,311 @@ def theorem5_verdict(
                    "comparisons are in the evidence.")
     return Verdict(status, "theorem-5-conditions", "check", summary, evidence, cases=len(readings),
                    tolerance={"comparison": "exact (strict inequalities as printed) where decided; floats otherwise"})
+
+
+# --- theta -> 0+: the steady part of x - xhat as an exact function of theta ----------------------
+
+#: The variables of the resilient loop's response: ``theta`` and the z-transform variable ``s``.
+THETA, S = sp.symbols("theta s")
+_RING = sp.QQ[THETA, S]
+_T, _S = _RING.convert(THETA), _RING.convert(S)
+
+
+class LimitKind(enum.StrEnum):
+    """How a persistent part of ``x - xhat`` behaves as theta -> 0+ (the values are the JSON's texts)."""
+
+    VANISHES = "vanishes"
+    """Its amplitude is O(theta) (or identically 0)."""
+    PERSISTS = "tends to a nonzero limit"
+    """Its amplitude tends to a positive limit."""
+    GROWS = "grows"
+    """Its amplitude grows without bound as theta -> 0+ (or the response grows in k)."""
+    UNDECIDED = "undecided"
+
+
+@dataclass(frozen=True, eq=False)
+class AffineLoop:
+    """The resilient loop ``z+ = (M0 + theta M1) z + E(theta) u`` on ``z = (x - xhat, d)``, exactly.
+
+    ``M0`` is the loop at theta = 0 and ``M1`` its slope; ``states`` the rows of ``x - xhat``
+    (``N n``), the others the compensator states ``d`` (``N m``). The loop of
+    :func:`verify.systems.resilient_loop` has ``M0 = [[A_c, -I kron B], [0, 0]]`` and
+    ``M1 = [[0, 0], [c Lhat kron K, I]]``; :func:`theta_limit` checks that form exactly.
+    """
+
+    M0: fmpq_mat
+    M1: fmpq_mat
+    states: int
+
+
+@dataclass(frozen=True)
+class ThetaLimit:
+    """One persistent part of ``x - xhat`` (the attack's frequencies ``where``) as theta -> 0+, decided exactly.
+
+    ``order``: the amplitude is of exact order ``theta^order`` (None when it vanishes
+    identically or is undecided). ``limit_loop_schur``: the response's other poles at
+    theta = 0 lie strictly inside the unit circle (so, by continuity of the roots, for
+    every theta in some (0, theta0) the response is bounded and this part is its steady
+    amplitude); None when not decided. ``limit_amplitude``: for a nonzero finite limit,
+    its 2-norm in floating point (for reading only).
+    """
+
+    source: str
+    where: str
+    kind: LimitKind
+    order: int | None
+    limit_loop_schur: bool | None
+    detail: str
+    limit_amplitude: float | None = None
+
+
+def _element(x: Any) -> Any:
+    return _RING.ring.ground_new(x)
+
+
+def _domain(X: fmpq_mat) -> DomainMatrix:
+    return DomainMatrix([[_element(X[i, j]) for j in range(X.ncols())] for i in range(X.nrows())],
+                        (X.nrows(), X.ncols()), _RING)
+
+
+def _coefficients(f: Any) -> dict[int, fmpq_poly]:
+    """``f(theta, s) = sum_i theta^i c_i(s)``: the ``c_i`` by ``i`` (the nonzero ones)."""
+    rows: dict[int, dict[int, Any]] = {}
+    for (i, j), c in f.terms():
+        rows.setdefault(i, {})[j] = c
+    return {i: fmpq_poly([row.get(j, 0) for j in range(max(row) + 1)]) for i, row in rows.items()}
+
+
+def _order(entries: Sequence[Any], phi: fmpq_poly | None) -> int | None:
+    """The least ``i`` at which some entry's ``c_i`` is nonzero at the roots of ``phi``.
+
+    ``phi`` None: at a point that is no root of any nonzero rational polynomial (a
+    transcendental ``e^{i omega}``), i.e. ``c_i`` nonzero as a polynomial. None when every
+    coefficient vanishes there.
+    """
+    orders = [min((i for i, c in _coefficients(f).items() if (c if phi is None else c % phi) != 0), default=None)
+              for f in entries]
+    found = [o for o in orders if o is not None]
+    return min(found) if found else None
+
+
+def _divide(f: Any, phi: fmpq_poly) -> tuple[Any, int]:
+    """``f = phi^k g`` with ``phi`` not dividing ``g`` (``phi`` a polynomial in ``s``): ``(g, k)``."""
+    p = _in_s(phi)
+    k = 0
+    while True:
+        q, r = f.div(p)
+        if r != 0:
+            return f, k
+        f, k = q, k + 1
+
+
+def _in_s(phi: fmpq_poly) -> Any:
+    """``phi`` as an element of ``QQ[theta, s]``."""
+    return sum((_element(c) * _S**j for j, c in enumerate(phi.coeffs())), _RING.zero)
+
+
+def _companion(phi: fmpq_poly) -> fmpq_mat:
+    c = [x / phi.coeffs()[-1] for x in phi.coeffs()]
+    d = len(c) - 1
+    C = fmpq_mat(d, d)
+    for i in range(1, d):
+        C[i, i - 1] = 1
+    for i in range(d):
+        C[i, d - 1] = -c[i]
+    return C
+
+
+def _locations(phi: fmpq_poly) -> set[Location]:
+    """Where the roots of ``phi`` lie (rigorous balls, :func:`verify.longrun.minimal_roots` of its companion)."""
+    if phi.degree() < 1:
+        return set()
+    C = _companion(phi)
+    roots, _ = minimal_roots(C, eye(C.nrows()), eye(C.nrows()))
+    return {r.location for r in roots}
+
+
+def _limit_schur(f: Any) -> bool | None:
+    """Every root in ``s`` of ``f(theta, s)`` inside the unit circle for every small theta > 0.
+
+    True when ``f(0, s)`` keeps the degree of ``f`` in ``s`` and has every root strictly
+    inside (the roots are continuous in theta); False when it has a root strictly outside;
+    None otherwise.
+    """
+    c = _coefficients(f)
+    c0 = c.get(0)
+    degree = max(p.degree() for p in c.values())
+    if c0 is None or c0.degree() < degree:
+        return None
+    where = _locations(c0)
+    return True if where <= {Location.INSIDE} else False if Location.OUTSIDE in where else None
+
+
+def _response(loop: AffineLoop, C: fmpq_mat, b: DomainMatrix, scale: Any = None) -> tuple[list[Any], Any]:
+    """``C e`` of ``(sI - M(theta)) z = b / scale``, cancelled: (numerators, denominator) over ``QQ[theta, s]``.
+
+    The compensator states are eliminated exactly: ``(s - theta) d = theta M1_de e + b_d``
+    gives ``[(s - theta)(sI - A_c) - theta M0_ed M1_de] e = (s - theta) b_e + M0_ed b_d``.
+    """
+    M0, M1, Nn = loop.M0, loop.M1, loop.states
+    size = M0.nrows()
+    e, d = range(Nn), range(Nn, size)
+    form = (submatrix(M0, d, range(size)) == zeros(size - Nn, size) and submatrix(M1, e, range(size)) == zeros(Nn, size)
+            and submatrix(M1, d, d) == eye(size - Nn))
+    if not form:
+        raise ValueError("the loop is not of the resilient form [[A_c, M_ed], [theta M_de, theta I]]")
+    Mee, Med = submatrix(M0, e, e), submatrix(M0, e, d)
+    I = DomainMatrix.eye(Nn, _RING)
+    P = (I * _S - _domain(Mee)) * (_S - _T) - _domain(Med * submatrix(M1, d, e)) * _T
+    be, bd = b.extract(list(e), list(range(b.shape[1]))), b.extract(list(d), list(range(b.shape[1])))
+    num, den = P.solve_den(be * (_S - _T) + _domain(Med) * bd)
+    Y = (_domain(C) * num).to_list_flat()
+    den = den if scale is None else den * scale
+    g = den
+    for y in Y:
+        g = g.gcd(y)
+    return [y.exquo(g) for y in Y], den.exquo(g)
+
+
+def _text(phi: fmpq_poly) -> str:
+    """``z = r`` for a linear factor, else the roots of ``phi`` in ``s``."""
+    c = phi.coeffs()
+    return f"z = {-c[0] / c[1]}" if phi.degree() == 1 else f"the roots of {str(phi).replace('x', 's')}"
+
+
+def _value(p: fmpq_poly | None, z: complex) -> complex:
+    return 0j if p is None else complex(np.polyval([complex(c) for c in reversed(p.coeffs())], z))
+
+
+def _amplitude(Y: Sequence[Any], a: int, denominator: fmpq_poly, z: complex) -> float | None:
+    """``|(c_a(y)(z))_y| / |denominator(z)|`` in floats: a limit's size, for reading only (None if not finite)."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        size = float(np.linalg.norm([_value(_coefficients(y).get(a), z) for y in Y]) / abs(_value(denominator, z)))
+    return size if np.isfinite(size) else None
+
+
+def _kind(order: int | None) -> LimitKind:
+    return LimitKind.VANISHES if order is None or order > 0 else LimitKind.PERSISTS if order == 0 else LimitKind.GROWS
+
+
+@dataclass(frozen=True, eq=False)
+class Exosystem:
+    """One table's generator on ``z``: ``z+ = M z + (E0 + theta E1) w``, ``w+ = W w``, ``w(start) = w0``, exactly."""
+
+    E0: fmpq_mat
+    E1: fmpq_mat
+    W: fmpq_mat
+    w0: fmpq_mat
+    start: int
+
+
+def exosystem_limit(loop: AffineLoop, C: fmpq_mat, tables: Sequence[Exosystem], source: str) -> list[ThetaLimit]:
+    """The persistent parts of ``C (x - xhat)`` under the exosystem tables together, from rest, as theta -> 0+.
+
+    Table ``j`` alone gives ``Y_j(theta, s) = C e`` of ``(sI - M) z = E_j(theta) (sI - W_j)^-1 w0_j``
+    (the z-transform of ``w_j`` without its factor ``s``, nonzero on the circle), exact
+    and cancelled; the tables together give ``sum_j s^(L - start_j) Y_j`` up to the
+    factor ``s^L`` (``L`` the latest start; a shift leaves the poles and the order of the
+    residues in theta as they are), cancelled again. For each irreducible factor ``phi``
+    of the generators' denominators with a root not proved inside the unit circle: when
+    ``phi`` divides the cancelled denominator once and its roots are on the circle, the
+    steady part there is the residue ``Y_n(theta, lambda) / (phi'(lambda) D2(theta, lambda))``
+    at each root ``lambda``, whose exact order in theta is that of the numerator's first
+    theta-coefficient not divisible by ``phi`` minus the denominator's (the same for every
+    root: divisibility by ``phi`` is exact). A factor dividing it more than once, or with a
+    root outside, makes the response grow (for all but finitely many theta).
+    """
+    latest = max(x.start for x in tables)
+    Y: list[Any] | None = None
+    den, vden = _RING.one, _RING.one
+    for x in tables:
+        q = x.W.nrows()
+        vnum, vd = (DomainMatrix.eye(q, _RING) * _S - _domain(x.W)).solve_den(_domain(x.w0))
+        Yj, dj = _response(loop, C, (_domain(x.E0) + _domain(x.E1) * _T) * vnum, vd)
+        shift = _S ** (latest - x.start)
+        Y = [y * shift for y in Yj] if Y is None else [a * dj + b * den * shift for a, b in zip(Y, Yj)]
+        den, vden = den * dj, vden * vd
+    g = den
+    for y in Y:
+        g = g.gcd(y)
+    Y, den = [y.exquo(g) for y in Y], den.exquo(g)
+    _, factors = _coefficients(vden)[0].factor()
+    rest = den
+    for phi, _ in factors:
+        rest, _ = _divide(rest, phi)
+    schur = _limit_schur(rest)
+    out = []
+    for phi, _ in factors:
+        where = _locations(phi)
+        if where <= {Location.INSIDE}:
+            continue
+        D2, k = _divide(den, phi)
+        text = _text(phi)
+        if k == 0:
+            out.append(ThetaLimit(source, text, LimitKind.VANISHES, None, schur, "cancelled: x - xhat does not see it"))
+        elif Location.UNDECIDED in where:
+            out.append(ThetaLimit(source, text, LimitKind.UNDECIDED, None, schur, "where its roots lie is undecided"))
+        elif Location.OUTSIDE in where:
+            out.append(ThetaLimit(source, text, LimitKind.GROWS, None, schur,
+                                  "a root outside the unit circle is seen by x - xhat: it grows in k"))
+        elif k > 1:
+            out.append(ThetaLimit(source, text, LimitKind.GROWS, None, schur,
+                                  f"a pole of order {k} on the unit circle: x - xhat grows in k for all but finitely many theta"))
+        else:
+            a, b = _order(Y, phi), _order([D2], phi)
+            order, amp = a - b, None
+            if order == 0:
+                lead = _coefficients(D2)[b] * phi.derivative()
+                sizes = [_amplitude(Y, a, lead, complex(z)) for z in np.roots([complex(c) for c in reversed(phi.coeffs())])]
+                amp = None if None in sizes else max(sizes)
+            out.append(ThetaLimit(source, text, _kind(order), order, schur,
+                                  f"the residue there is of exact order theta^{order} as theta -> 0+", amp))
+    return out
+
+
+def sinusoid_limit(loop: AffineLoop, C: fmpq_mat, columns: Sequence[tuple[fmpq_mat, fmpq_mat, Fraction]],
+                   frequency: Fraction, source: str) -> ThetaLimit:
+    """The steady phasor of ``C (x - xhat)`` at ``z = e^{i frequency}`` as theta -> 0+, exactly.
+
+    ``columns``: ``(E0, E1, phase)`` per phase, the input ``sin(frequency k + phase) E(theta)``.
+    For a rational ``frequency != 0``, ``z`` is transcendental (Lindemann-Weierstrass), so a
+    rational polynomial in ``s`` vanishes at ``z`` only when it is zero: the order in theta
+    of ``Y(theta, z)`` is that of its first nonzero theta-coefficient minus the
+    denominator's, decided exactly. Several phases: their sum's order is the least one
+    when a single phase attains it (else undecided: they might cancel).
+    """
+    z = complex(np.exp(1j * float(frequency)))
+    orders, schur, amps = [], [], []
+    for E0, E1, _ in columns:
+        Y, den = _response(loop, C, _domain(E0) + _domain(E1) * _T)
+        a, b = _order(Y, None), _order([den], None)
+        orders.append(None if a is None else a - b)
+        schur.append(_limit_schur(den))
+        amps.append(_amplitude(Y, a, _coefficients(den)[b], z) if orders[-1] == 0 else None)
+    found = [o for o in orders if o is not None]
+    low = min(found, default=None)
+    where = f"z = e^(+-{frequency} i)"
+    loop_schur = True if all(x is True for x in schur) else False if False in schur else None
+    if low is not None and orders.count(low) > 1:
+        return ThetaLimit(source, where, LimitKind.UNDECIDED, None, loop_schur,
+                          "tables of different phases reach the same order in theta: a cancellation is not excluded")
+    amp = amps[orders.index(low)] if low == 0 else None
+    return ThetaLimit(source, where, _kind(low), low, loop_schur,
+                      "the steady phasor is of exact order theta^%s as theta -> 0+" % low if low is not None
+                      else "the steady phasor is identically 0", amp)
+
+
+def noise_limit(loop: AffineLoop, C: fmpq_mat, N0: fmpq_mat, N1: fmpq_mat, source: str) -> ThetaLimit:
+    """The gain from arbitrary bounded inputs on the columns ``N0 + theta N1`` to ``C (x - xhat)``, as theta -> 0+.
+
+    Its transfer function's order in theta at all but finitely many ``s`` (its first nonzero
+    theta-coefficient as a polynomial, minus the denominator's): order <= 0 means the gain at
+    those frequencies does not shrink (the worst case over bounded inputs of this size);
+    order >= 1 with the limit loop Schur means the impulse response is O(theta) in l1.
+    """
+    Y, den = _response(loop, C, _domain(N0) + _domain(N1) * _T)
+    a = _order(Y, None)
+    order = None if a is None else a - _order([den], None)
+    return ThetaLimit(source, "every frequency (arbitrary bounded inputs)", _kind(order), order, _limit_schur(den),
+                      f"the transfer function is of exact order theta^{order} at all but finitely many frequencies"
+                      if order is not None else "the transfer function is identically 0")

@@ -5,9 +5,10 @@ error loop ``z = (x - xhat, d)`` of :func:`verify.systems.resilient_loop`, built
 generators in the state, decides boundedness for any number of ``[[attack]]`` tables
 (:func:`theorems.linear.resilient_response`: the superposition of
 :func:`theorems.linear.attack_response`, by :func:`verify.longrun.superposed_response`).
-"The bound can be made arbitrarily small" is read as: the steady-state size of ``x - xhat``
-goes to 0 as ``theta`` ranges over (0, theta_max); it is measured numerically by the loop's
-gain at the attacks' frequencies over a grid of ``theta`` (a floating computation, said so).
+"The bound can be made arbitrarily small" is read as the proof reads it, theta -> 0+ (the
+bound (d12bb) shrinks with theta): every persistent part of ``x - xhat`` is an exact rational
+function of theta on the loop ``M0 + theta M1`` (:func:`theta_limits`, by
+:mod:`verify.theorem5`), and its order as theta -> 0+ decides, never a grid of theta.
 The hypotheses are decided exactly: Theorem 5's ranges by the rigorous fields of
 :func:`verify.theorem5.theorem5_readings`.
 
@@ -19,6 +20,7 @@ Lyapunov function (d16) (``step-lyapunov-d16``).
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from collections.abc import Iterable, Sequence
 from dataclasses import replace
@@ -31,11 +33,11 @@ from flint import fmpq_mat
 from hypothesis import assume
 from hypothesis import strategies as st
 
-from sim import Case, Digraph, dare_gain
+from sim import Attack, Case, Digraph, dare_gain
 from theorems import strategies
 from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
 from theorems.instances import CaseInstance
-from theorems.linear import ResilientDecision, resilient_inputs, resilient_response
+from theorems.linear import ResilientDecision, exact_signal, resilient_inputs, resilient_response
 from theorems.predicates import every_listed_agent_compromised
 from theorems.symbolic import (
     LAMBDA,
@@ -56,14 +58,25 @@ from theorems.symbolic import (
 )
 from verify import Status
 from verify.dare import design_riccati, solve_riccati
-from verify.exact import eye, fraction, submatrix, to_float
-from verify.longrun import UNBOUNDED, UNDECIDED
+from verify.exact import eye, fraction, submatrix
+from verify.longrun import UNBOUNDED
 from verify.region import admissible_c
 from verify.spectrum import exact_rows, nonzero_eigenvalues
-from verify.theorem5 import Theorem5Reading, lyapunov_d16, theorem5_readings
+from verify.theorem5 import (
+    AffineLoop,
+    Exosystem,
+    LimitKind,
+    Theorem5Reading,
+    ThetaLimit,
+    exosystem_limit,
+    lyapunov_d16,
+    noise_limit,
+    sinusoid_limit,
+    theorem5_readings,
+)
 from verify.verdict import DecidedBy
 
-from .checks import check_theorem1, graph_claim, resilient_behaviour
+from .checks import check_theorem1, graph_claim
 from .fixtures import compensated_oscillator_case, design_specs, paper_designs
 from .hypotheses import ASSUMPTION_1, COMPROMISED, PROTOCOL
 
@@ -150,27 +163,24 @@ STEP_EQ_D8 = Claim(
 
 # --- theorem-5 --------------------------------------------------------------------------------
 
-THETA_GRID = (0.9, 0.5, 0.3, 0.1, 0.03, 0.01, 0.001)
-#: Points on the unit circle where the gain to a random (arbitrary bounded) input is sampled.
-_CIRCLE = tuple(np.exp(1j * np.linspace(0, np.pi, 257)))
-#: Two frequency points closer than this are one (the steady state there is one phasor).
-_SAME_POINT = 1e-12
-
 #: What the search cannot draw (every signal kind, both channels, starts and one to three tables are drawn).
 NOT_REACHED = ("agents with several inputs (m > 1) and agents whose A is not marginally stable: the search draws "
                "n <= 2, m = 1 and marginally stable A")
 
-#: The bases of Theorem 5's outcomes past boundedness: x - xhat bounded (exact linear structure),
-#: and its steady size over theta (numeric scan).
-BOUNDED_AND_SMALL = Basis(DecidedBy.LINEAR_STRUCTURE, DecidedBy.NUMERIC, "exact linear structure + numeric theta scan")
-BOUNDED_NOT_SMALL = Basis(DecidedBy.LINEAR_STRUCTURE, DecidedBy.NUMERIC, "exact boundedness + numeric theta scan")
+#: The bases of Theorem 5's outcomes past boundedness: x - xhat bounded at the case's theta (exact linear
+#: structure) and its steady part as theta -> 0+ (exact rational functions of theta, sympy).
+BOUNDED_AND_LIMIT = Basis(DecidedBy.LINEAR_STRUCTURE, DecidedBy.SYMBOLIC,
+                          "exact linear structure + exact limit theta -> 0+")
 
-STEADY_SIZE_METHOD = (
-    "steady size of x - xhat under all tables at once: at each frequency point z, the 2-norm of the loop's gain "
-    "(zI - M)^-1 restricted to x - xhat applied to the inputs at z (const tables and same-frequency sin tables as "
-    "their summed phasor, so opposite tables cancel; imp tables by their input columns at each eigenvalue of W), "
-    "plus the largest gain over the unit circle of the random tables' columns; the terms are summed over the "
-    "frequencies, an upper estimate of the steady amplitude of the sum (floating point)")
+THETA_LIMIT_METHOD = (
+    "the resilient loop z+ = (M0 + theta M1) z + E(theta) u on z = (x - xhat, d) is affine in theta (checked exactly at "
+    "theta = 0, 1, 2); its response C (sI - M(theta))^-1 E(theta) U(s) is built exactly in QQ[theta, s] (d eliminated), "
+    "cancelled, and each persistent part read as theta -> 0+: const and imp tables (one exosystem per start) by the "
+    "residue at each factor of their generator with a root on the unit circle (divisibility by the factor exact), sin "
+    "tables by the phasor at the transcendental point e^(i omega) (a nonzero rational polynomial does not vanish there), "
+    "random tables by the transfer function at all but finitely many frequencies (the worst case over bounded inputs); "
+    "the order of theta in each is exact. limit_loop_schur: the other poles at theta = 0 strictly inside the unit "
+    "circle (rigorous balls), so for small theta the loop keeps x - xhat bounded and the part is its steady amplitude")
 
 
 def _describe(case: Case) -> str:
@@ -178,57 +188,61 @@ def _describe(case: Case) -> str:
     return parts[0] if len(parts) == 1 else f"{len(parts)} attacks ({'; '.join(parts)})"
 
 
-def steady_size(case: Case, theta: float) -> float:
-    """Numerical size of the steady error, over every table (see :data:`STEADY_SIZE_METHOD`)."""
-    lifted = resilient_inputs(case, theta)
-    if lifted.detail:
-        return float("inf")
-    Mf = to_float(lifted.M)
-    Nn = lifted.states
-    phasors: dict[tuple[float, float], tuple[complex, np.ndarray]] = {}
+def _table(atk: Attack) -> str:
+    return f"{atk.signal.kind} {atk.channel} attack on agent(s) {[i + 1 for i in atk.agents]}"
 
-    def add_phasor(z: complex, column: np.ndarray) -> None:
-        key = next((k for k, (w, _) in phasors.items() if abs(w - z) <= _SAME_POINT), None)
-        if key is None:
-            phasors[(z.real, z.imag)] = (z, column)
+
+def _undecided(source: str, why: str) -> ThetaLimit:
+    return ThetaLimit(source, "", LimitKind.UNDECIDED, None, None, why)
+
+
+def theta_limits(case: Case) -> tuple[ThetaLimit, ...]:
+    """Each persistent part of ``x - xhat`` as theta -> 0+, decided exactly (see :data:`THETA_LIMIT_METHOD`).
+
+    The loop and every table's input on ``z`` come from :func:`theorems.linear.resilient_inputs`
+    at theta = 0 and 1 (slope), checked affine at theta = 2. The const and imp tables are
+    read together (:func:`verify.theorem5.exosystem_limit`, each from its own start), sin
+    tables by frequency, random tables together. A table starting before the compensator
+    leaves the loop a state at its start that this reading does not follow: undecided.
+    """
+    at = [resilient_inputs(case, Fraction(t)) for t in (0, 1, 2)]
+    whole = "every table"
+    if at[0].detail:
+        return (_undecided(whole, at[0].detail),)
+    affine = at[2].M - at[0].M == 2 * (at[1].M - at[0].M)
+    if not affine:
+        return (_undecided(whole, "the loop is not affine in theta"),)
+    loop = AffineLoop(at[0].M, at[1].M - at[0].M, at[0].states)
+    C = eye(loop.states)
+    first = case.design.compensator.start
+    if any(a.signal.start < first for a in case.attacks):
+        return (_undecided(whole, f"a table starts before the compensator (step {first})"),)
+    out: list[ThetaLimit] = []
+    exos = [(atk, Exosystem(on0.E, on1.E - on0.E, on0.W, on0.w0, on0.start))
+            for (atk, on0, _), (_, on1, _) in zip(at[0].exosystems, at[1].exosystems)]
+    if exos:
+        source = "; ".join(_table(a) for a, _ in exos)
+        if len(exos) > 1 and any(a.signal.kind == "sin" for a, _ in exos):
+            out.append(_undecided(source, "a constant sin table (a transcendental value) beside other tables"))
         else:
-            phasors[key] = (phasors[key][0], phasors[key][1] + column)
-
-    gains: list[tuple[complex, np.ndarray]] = []
-    for atk, on, _ in lifted.exosystems:
-        s = atk.signal
-        E = to_float(on.E).astype(complex)
-        if s.kind == "imp":
-            for z in np.linalg.eigvals(to_float(on.W)):
-                gains.append((complex(z), E))
-        else:  # const (w = 1), or a constant sin table: its value is sin(phase) times the column
-            add_phasor(1.0 + 0j, E[:, :1] * (np.sin(s.phase) if s.kind == "sin" else 1.0))
-    for _, sn in lifted.sinusoids:
-        w, phi, col = sn.frequency, sn.phase, to_float(sn.column).reshape(-1, 1).astype(complex)
-        if w < 0:  # sin(-w k + phi) = -sin(w k - phi)
-            w, phi, col = -w, -phi, -col
-        add_phasor(complex(np.exp(1j * w)), np.exp(1j * phi) * col)
-    groups: list[tuple[complex, list[np.ndarray]]] = []
-    for z, col in list(phasors.values()) + gains:
-        for w, cols in groups:
-            if abs(w - z) <= _SAME_POINT:
-                cols.append(col)
-                break
+            out += exosystem_limit(loop, C, [x for _, x in exos], source)
+    freqs: dict[Fraction, tuple[list[Attack], dict[Fraction, list[fmpq_mat]]]] = {}
+    for (atk, s0), (_, s1) in zip(at[0].sinusoids, at[1].sinusoids):
+        x = exact_signal(atk.signal)
+        sign = 1 if x.frequency > 0 else -1  # sin(-w k + p) = -sin(w k - p); a start leaves the phasor as it is
+        tables, phases = freqs.setdefault(sign * x.frequency, ([], {}))
+        tables.append(atk)
+        E0, E1 = s0.column * sign, (s1.column - s0.column) * sign
+        if sign * x.phase in phases:
+            phases[sign * x.phase] = [phases[sign * x.phase][0] + E0, phases[sign * x.phase][1] + E1]
         else:
-            groups.append((z, [col]))
-
-    def gain(z: complex, cols: np.ndarray) -> float:
-        G = np.linalg.solve(z * np.eye(Mf.shape[0]) - Mf, cols)[:Nn]
-        return float(np.linalg.norm(G, 2)) if np.all(np.isfinite(G)) else float("inf")
-
-    try:
-        total = sum(gain(z, np.hstack(cols)) for z, cols in groups)
-        if lifted.noise is not None:
-            Nf = to_float(lifted.noise).astype(complex)
-            total += max(gain(z, Nf) for z in _CIRCLE)
-    except np.linalg.LinAlgError:
-        return float("inf")
-    return float(total)
+            phases[sign * x.phase] = [E0, E1]
+    for omega, (tables, phases) in freqs.items():
+        out.append(sinusoid_limit(loop, C, [(E0, E1, phi) for phi, (E0, E1) in phases.items()], omega,
+                                  "; ".join(_table(a) for a in tables)))
+    if at[0].noise is not None:
+        out.append(noise_limit(loop, C, at[0].noise, at[1].noise - at[0].noise, "the random tables"))
+    return tuple(out)
 
 
 def loop_readings(inst: CaseInstance) -> list[Theorem5Reading]:
@@ -248,22 +262,15 @@ def loop_readings(inst: CaseInstance) -> list[Theorem5Reading]:
     return theorem5_readings(replace(design, graph=graph), eig, adm)
 
 
-def _theta_bound(inst: CaseInstance) -> float:
-    """The largest theta bound over the readings whose c range holds (0 when none does).
-
-    Floating point on purpose (``theta_bound``, ``c_ok``): it only chooses the grid of the
-    numeric theta scan; the hypotheses themselves are decided exactly (:func:`ranges_hold`).
-    """
-    return max((r.theta_bound for r in loop_readings(inst) if r.c_ok), default=0.0)
-
-
 def check_theorem5(inst: CaseInstance) -> Outcome:
-    """x - xhat bounded (exact), and its steady size going to 0 over the allowed theta (numeric).
+    """x - xhat bounded at the case's theta (exact), and its steady part vanishing as theta -> 0+ (exact).
 
     Every ``[[attack]]`` table acts at once (independent signals, channels, agents and
     starts). Failure kinds, strongest first: ``unbounded`` (x - xhat grows without bound at
-    the case's theta, exact) and ``not-small`` (bounded, but its steady size does not
-    shrink over the allowed thetas at which the loop keeps it bounded). The exact decision
+    the case's theta, or for all but finitely many theta; exact) and ``not-small`` (bounded,
+    but some steady part of x - xhat does not tend to 0 as theta -> 0+: :func:`theta_limits`).
+    ``holds``, not ``proved``: boundedness over the whole stated range of theta is not
+    decided (only at the case's theta and near 0). The exact decision
     at the case's theta is returned in ``decisions`` (a :class:`theorems.linear.ResilientDecision`)
     for the simulator's cross-check.
     """
@@ -282,26 +289,42 @@ def check_theorem5(inst: CaseInstance) -> Outcome:
         return Outcome(status,
                        f"with the compensator (theta = {theta:g}), {_describe(case)} drives x - xhat without bound",
                        -2.0, evidence, DecidedBy.LINEAR_STRUCTURE, kind="unbounded", decisions=decisions)
-    limit = _theta_bound(inst)
-    grid = [t for t in THETA_GRID if t < limit] or [theta]
-    stable = [t for t in grid if t == theta or resilient_behaviour(case, t) not in (UNBOUNDED, UNDECIDED)]
-    scan = {t: steady_size(case, t) for t in stable}
-    evidence["steady_size_by_theta"] = {str(t): v for t, v in scan.items()}
-    evidence["steady_size_method"] = STEADY_SIZE_METHOD
-    evidence["theta_scan"] = (f"theta in {grid} below the readings' bound {limit:.4g} (floating point: it only chooses "
-                              "the grid); only thetas where x - xhat is bounded (exact) enter the scan")
-    sizes = list(scan.values())
-    small = min(sizes) <= 1e-3 * max(max(sizes), 1e-300) or max(sizes) < 1e-12
-    if small:
-        return Outcome(Status.HOLDS, "x - xhat stays bounded (exact) and its steady size shrinks with theta (numeric).",
-                       1.0, evidence, BOUNDED_AND_SMALL, decisions=decisions)
-    best = min(scan, key=lambda t: scan[t])
-    return Outcome(Status.REFUTED,
-                   f"x - xhat stays bounded here (theta = {theta:g}), but its steady size cannot be made small through "
-                   f"theta: it is {scan[best]:.3g} at best (theta = {best:g}), over the allowed thetas {list(scan)} at "
-                   "which the loop keeps it bounded (numeric gain of the exact loop)",
-                   -min(sizes), evidence, BOUNDED_NOT_SMALL, kind="not-small",
-                   decisions=decisions)
+    limits = theta_limits(case)
+    evidence["theta_to_0"] = [dataclasses.asdict(x) for x in limits]
+    evidence["theta_to_0_method"] = THETA_LIMIT_METHOD
+    evidence["bounded_over_the_theta_range"] = (f"decided exactly at the case's theta = {theta:g} only (and, by the "
+                                                "limit loop, for every theta in some (0, theta0) where limit_loop_schur "
+                                                "is true); not decided over the whole stated range")
+    failing = [x for x in limits if x.kind in (LimitKind.PERSISTS, LimitKind.GROWS)]
+    if failing:
+        worst = next((x for x in failing if x.kind is LimitKind.GROWS and x.order is None), failing[0])
+        grows = worst.kind is LimitKind.GROWS and worst.order is None
+        if grows:
+            what = f"drives x - xhat without bound for all but finitely many theta ({worst.detail})"
+        elif worst.kind is LimitKind.GROWS:
+            what = f"leaves a steady part of x - xhat at {worst.where} that grows like theta^{worst.order} as theta -> 0+"
+        else:
+            size = "" if worst.limit_amplitude is None else f" (2-norm about {worst.limit_amplitude:.3g})"
+            what = f"leaves a steady part of x - xhat at {worst.where} whose limit as theta -> 0+ is not 0{size}"
+        bounded_near_0 = ("" if grows else " (for small theta the loop keeps x - xhat bounded)" if worst.limit_loop_schur
+                          else " (whether the loop keeps x - xhat bounded for small theta is not decided: either way the "
+                          "bound does not shrink)")
+        return Outcome(Status.REFUTED,
+                       f"x - xhat stays bounded here (theta = {theta:g}), but the bound cannot be made arbitrarily small "
+                       f"through theta: {worst.source} {what}{bounded_near_0}; decided exactly on the loop as a rational "
+                       "function of theta",
+                       -1.0, evidence, BOUNDED_AND_LIMIT, kind="unbounded" if grows else "not-small",
+                       decisions=decisions)
+    open_parts = [x for x in limits if x.kind is LimitKind.UNDECIDED or x.limit_loop_schur is not True]
+    if open_parts:
+        return Outcome(Status.INCONCLUSIVE,
+                       f"x - xhat stays bounded here (theta = {theta:g}, exact); as theta -> 0+ no part was shown not to "
+                       f"vanish, but {open_parts[0].source}: {open_parts[0].detail or 'the limit loop is not proved Schur'}",
+                       0.0, evidence, BOUNDED_AND_LIMIT, decisions=decisions)
+    return Outcome(Status.HOLDS,
+                   f"x - xhat stays bounded at theta = {theta:g} and for every small theta, and every steady part of it "
+                   "vanishes as theta -> 0+ (both exact); bounded over the whole stated range of theta is not decided.",
+                   1.0, evidence, BOUNDED_AND_LIMIT, decisions=decisions)
 
 
 def ranges_hold(inst: CaseInstance) -> bool:
@@ -367,11 +390,13 @@ THEOREM_5 = Claim(
     strategy=in_range_designs,
     failure_kinds=("unbounded", "not-small"),
     not_reached=NOT_REACHED,
-    method="Exact boundedness of x - xhat on the resilient loop with every table's attack generator in the state "
-           "(superposed); the 'arbitrarily small' part numerically: the loop's gain at the attacks' frequencies, summed "
-           "over frequencies, over theta in "
-           f"{list(THETA_GRID)}. The paper's own instances meet the ranges under no reading (c = 1 < 2 / lambda_m), "
-           "so they are reported as vacuous: their behaviour is in the compensator check of certify.",
+    method="Exact boundedness of x - xhat at the case's theta on the resilient loop with every table's attack generator "
+           "in the state (superposed); 'the bound can be made arbitrarily small through theta' read as the proof reads "
+           "it, theta -> 0+ (the bound (d12bb) shrinks with theta): each persistent part of x - xhat as an exact rational "
+           "function of theta and its order as theta -> 0+ (see the evidence's theta_to_0_method). The paper states "
+           "neither c nor theta: its instances here use c = 1 and theta = 0.3, our choices, and with c = 1 they are "
+           "outside Theorem 5's c range under every reading (c = 1 < 2 / lambda_m), hence vacuous; whether any c meets "
+           "the range and Lemma 3's Schur condition on the paper's graph is the theorem-5-conditions check of certify.",
 )
 
 

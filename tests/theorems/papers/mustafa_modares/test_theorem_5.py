@@ -3,8 +3,10 @@ simulator cross-check, the exactly decided hypotheses) and the steps of its proo
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections import Counter
+from fractions import Fraction
 from decimal import Decimal
 from typing import Any
 
@@ -21,10 +23,12 @@ from theorems.linear import (
     ResilientDecision,
     agrees,
     cross_check,
+    resilient_inputs,
     resilient_response,
     simulated_resilient_behaviour,
 )
 from theorems.papers.mustafa_modares import theorem_5
+from theorems.papers.mustafa_modares.fixtures import compensated_oscillator_case
 from theorems.papers.mustafa_modares.theorem_5 import (
     THEOREM_5,
     check_d16,
@@ -33,14 +37,15 @@ from theorems.papers.mustafa_modares.theorem_5 import (
     in_range_designs,
     pinned_counterexample,
     ranges_hold,
-    steady_size,
     step_q2_positive_check,
+    theta_limits,
 )
 from theorems.symbolic import GraphShape, SymbolicResult
 from theorems.instances import CaseInstance
 from verify import Status
+from verify.exact import to_float
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED
-from verify.theorem5 import theorem5_readings
+from verify.theorem5 import LimitKind, theorem5_readings
 
 #: Theorem 5's ranges hold here (exactly, some reading); x - xhat is bounded at theta = 0.05, unbounded at 0.4.
 ROTATION = {
@@ -70,7 +75,7 @@ def test_several_tables_are_in_the_claims_class() -> None:
     spec = _spec(_const(1), {"agent": 2, "channel": "sensor", "signal": "sin", "frequency": 0.5, "start": 3})
     assert claim.failed_hypotheses(CaseInstance.parse(spec)) == []
     out = check_theorem5(CaseInstance.parse(spec))
-    assert out.evidence["tables"] == 2 and "summed over the frequencies" in out.evidence["steady_size_method"]
+    assert out.evidence["tables"] == 2 and len(out.evidence["theta_to_0"]) == 2  # z = 1 and e^(+-i/2)
     assert [type(d) for d in out.decisions] == [ResilientDecision]
 
 
@@ -99,15 +104,18 @@ def test_an_unbounded_case_is_refuted_and_the_simulation_grows() -> None:
     assert sim.behaviour == UNBOUNDED and sim.deterministic.growth > 10
 
 
-def test_not_small_with_two_tables_uses_the_steady_size_of_the_sum() -> None:
-    one = Case.from_dict(_spec(_const(1)))
-    two = Case.from_dict(_spec(_const(1), _const(1, 0.5)))
-    opposite = Case.from_dict(_spec(_const(1), _const(1, -1.0)))
-    assert steady_size(two, 0.05) == pytest.approx(1.5 * steady_size(one, 0.05))  # one frequency: one phasor
-    assert steady_size(opposite, 0.05) == 0.0
-    mixed = Case.from_dict(_spec(_const(1), {"agent": 1, "signal": "sin", "frequency": 0.5}))
-    sine = Case.from_dict(_spec({"agent": 1, "signal": "sin", "frequency": 0.5}))
-    assert steady_size(mixed, 0.05) == pytest.approx(steady_size(one, 0.05) + steady_size(sine, 0.05))
+def test_tables_at_one_frequency_are_summed_before_the_limit() -> None:
+    """One exosystem for the const tables of one start: amplitudes add, opposite tables cancel exactly."""
+    one = theta_limits(Case.from_dict(_spec(_const(1))))
+    two = theta_limits(Case.from_dict(_spec(_const(1), _const(1, 0.5))))
+    opposite = theta_limits(Case.from_dict(_spec(_const(1), _const(1, -1.0))))
+    assert [x.kind for x in one] == [x.kind for x in two] == [LimitKind.PERSISTS]
+    assert two[0].limit_amplitude == pytest.approx(1.5 * one[0].limit_amplitude)
+    assert [(x.kind, x.order) for x in opposite] == [(LimitKind.VANISHES, None)]
+    mixed = theta_limits(Case.from_dict(_spec(_const(1), {"agent": 1, "signal": "sin", "frequency": 0.5})))
+    assert sorted(x.where for x in mixed) == ["z = 1", "z = e^(+-1/2 i)"]
+    apart = theta_limits(Case.from_dict(_spec(_const(1), _const(1, -1.0, start=4))))  # each from its own start
+    assert [(x.kind, x.order) for x in apart] == [(LimitKind.VANISHES, None)]
     out = check_theorem5(CaseInstance.parse(_spec(_const(1), _const(2, 0.5, start=4))))
     assert out.status is Status.REFUTED and out.kind == "not-small"
 
@@ -158,7 +166,7 @@ def test_paper_instances_keep_their_behaviour() -> None:
     for inst in THEOREM_5.paper_instances():
         case = Case.from_dict(inst.case)
         assert resilient_response(case).behaviour == BOUNDED
-        assert np.isfinite(steady_size(case, 0.1))
+        assert {x.kind for x in theta_limits(case)} == {LimitKind.PERSISTS}  # the compensator fades out as theta -> 0
 
 
 def test_every_exact_decision_of_the_claim_agrees_with_the_simulator() -> None:
@@ -259,6 +267,61 @@ def test_theorem_5_error_does_not_shrink_with_theta() -> None:
         traj = simulate(Case.from_dict(spec))
         finals.append(np.abs(traj.x[-1] - traj.xhat[-1]).max())
     assert min(finals) > 0.5
+
+
+#: Single integrators on the path 1 -> 2 with Q1 = 1, R1 = 100 (K = 2 / (1 + sqrt(401))): Theorem 5's ranges hold
+#: (lambda_m = 1/2, c in (4, 4.58)); agent 1 has no in-neighbour, so its compensator never acts (d_1+ = theta d_1).
+INTEGRATORS = {"agents": {"A": [[1]], "B": [[1]]}, "graph": {"edges": [[1, 2]], "agents": 2},
+               "gain": {"Q": [[1]], "R": [[100]], "c": 4.3}, "compensator": {"theta": 0.05}}
+
+
+@pytest.mark.parametrize(("agent", "channel", "kind", "limit"), [
+    (2, "actuator", "not-small", 2 * (1 + 401 ** 0.5) / 2 / 4.3),  # e_2 -> 2 u / (c K): the standard protocol's error
+    (2, "sensor", "not-small", 1.0),
+    (1, "sensor", "not-small", 1.0),  # agent 2 follows x_1 + x^a
+    (1, "actuator", "unbounded", None),  # the root's error integrates u for every theta
+])
+def test_integrators_on_a_path_are_refuted_by_the_limit_theta_to_0(agent: int, channel: str, kind: str,
+                                                                      limit: float | None) -> None:
+    spec = {**INTEGRATORS, "attack": [{"agent": agent, "channel": channel, "signal": "const"}]}
+    inst = CaseInstance.parse(spec)
+    assert THEOREM_5.failed_hypotheses(inst) == []
+    out = check_theorem5(inst)
+    assert out.status is Status.REFUTED and out.kind == kind
+    if limit is not None:
+        [part] = out.evidence["theta_to_0"]
+        assert (part["where"], part["kind"], part["order"], part["limit_loop_schur"]) == ("z = 1", LimitKind.PERSISTS, 0, True)
+        assert part["limit_amplitude"] == pytest.approx(limit)
+        assert "theta_grid" not in json.dumps(out.evidence, default=str)
+
+
+def test_the_decision_is_the_limit_not_a_grid_of_theta() -> None:
+    """The limit does not depend on the case's theta, and matches the float response at tiny thetas."""
+    cases = [Case.from_dict({**INTEGRATORS, "compensator": {"theta": t},
+                             "attack": [{"agent": 2, "signal": "const"}]}) for t in (0.05, 0.3)]
+    a, b = (theta_limits(c) for c in cases)
+    assert a == b or [dataclasses.astuple(x) for x in a] == [dataclasses.astuple(x) for x in b]
+    sizes = []
+    for theta in ("1e-3", "1e-5"):  # z = 1 is also the loop's (unexcited) consensus mode: iterate from rest
+        li = resilient_inputs(cases[0], Fraction(theta))
+        M, E, z = to_float(li.M), to_float(li.exosystems[0][1].E)[:, 0], np.zeros(li.M.nrows())
+        for _ in range(400):
+            z = M @ z + E
+        sizes.append(np.linalg.norm(z[:li.states]))
+    assert sizes == pytest.approx([a[0].limit_amplitude] * 2, rel=1e-2)
+    assert not hasattr(theorem_5, "THETA_GRID")
+
+
+def test_the_paper_oscillators_keep_a_nonzero_error_as_theta_goes_to_0() -> None:
+    """Attack on the non-root agent 3 (scenario oscillator-attack-3-compensated): the phasor at e^(i) tends to the
+    standard protocol's (the compensator d+ = theta (...) fades out), checked against float solves at small theta."""
+    case = Case.from_dict(compensated_oscillator_case(3, {"signal": "sin"}))
+    [part] = theta_limits(case)
+    assert (part.kind, part.order, part.limit_loop_schur) == (LimitKind.PERSISTS, 0, True)
+    li = resilient_inputs(case, Fraction("1e-6"))
+    col = to_float(li.sinusoids[0][1].column)[:, 0]
+    phasor = np.linalg.solve(np.exp(1j) * np.eye(li.M.nrows()) - to_float(li.M), col)[:li.states]
+    assert np.linalg.norm(phasor) == pytest.approx(part.limit_amplitude, rel=1e-4)
 
 
 def test_the_lyapunov_function_d16_is_not_positive_definite() -> None:
