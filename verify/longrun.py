@@ -730,6 +730,27 @@ def _norm_up(entries: Sequence[acb]) -> arb:
     return total.upper().sqrt()
 
 
+def _chain_peak(r: arb, j: int) -> arb:
+    """An upper bound of ``max_(k >= j) binom(k, j) rho^(k - j)`` for every ``0 <= rho <= r < 1`` (``r`` exact).
+
+    The terms grow in ``rho``, so ``r`` bounds them; in ``k`` they rise while
+    ``r (k + 1) >= k + 1 - j``, i.e. up to about ``k* = j / (1 - r)``, and fall after, so the
+    largest over a window of integers around ``k*`` (from its enclosure) is the maximum; 1
+    for ``j = 0``. Beyond ``k* = 10^6``, the sum ``(1 - r)^-(j + 1)`` over every ``k`` instead.
+    """
+    if j == 0:
+        return arb(1)
+    r = r.upper()
+    peak = arb(j) / (1 - r)
+    if not (peak.is_finite() and peak < 10**6 and peak.rad() < 1):
+        return 1 / (1 - r) ** (j + 1)  # the sum over k bounds the peak too
+    best = arb(0)
+    first = max(j, math.floor(float(peak.lower())) - 2)
+    for k in range(first, max(first, math.ceil(float(peak.upper())) + 2) + 1):  # k* among them
+        best = best.max(arb(math.comb(k, j)) * r ** (k - j))
+    return best
+
+
 def modal_sup(modes: Sequence[Mode], values: Callable[[], acb_mat], width: int,
               summed: bool = False) -> tuple[arb | None, str]:
     """A rigorous bound of ``sup_k sum_g ||y_g(k)||_2`` (``summed``: of ``sum_k``) over ``k >= 0``.
@@ -739,8 +760,8 @@ def modal_sup(modes: Sequence[Mode], values: Callable[[], acb_mat], width: int,
     c_(lambda, j) binom(k, j) lambda^(k - j)``. The coefficients are solved in balls from
     ``y(0), ..., y(D - 1)`` (``D = sum e``, a confluent Vandermonde system), and each term is
     bounded by ``||c|| sup_k binom(k, j) |lambda|^(k - j)``: 1 for ``j = 0`` (``|lambda| <= 1``),
-    else at most ``sum_k binom(k, j) r^(k - j) = (1 - r)^-(j + 1)`` with ``r`` the upper end of
-    ``|lambda| < 1`` (that sum also when ``summed``). ``y_g`` are the consecutive groups of
+    else the peak over ``k`` at ``r``, the upper end of ``|lambda| < 1`` (:func:`_chain_peak`); when
+    ``summed``, by ``||c|| sum_k binom(k, j) r^(k - j) = ||c|| (1 - r)^-(j + 1)``. ``y_g`` are the consecutive groups of
     ``width`` entries of ``y``.
 
     Parameters
@@ -793,7 +814,7 @@ def modal_sup(modes: Sequence[Mode], values: Callable[[], acb_mat], width: int,
                     r = abs(roots[id(m)]).upper()
                     if not r < 1:
                         return None, f"|{m.root.value:.4g}| not proved below 1 at {prec} bits"
-                    factor = arb(1) if j == 0 and not summed else 1 / (1 - r) ** (j + 1)
+                    factor = (1 / (1 - r) ** (j + 1)) if summed else _chain_peak(r, j)
                 for g in range(0, X.ncols(), width):
                     total += _norm_up([X[row, c] for c in range(g, g + width)]) * factor
             if total.is_finite():

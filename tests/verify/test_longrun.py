@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from fractions import Fraction
+from math import comb
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from flint import fmpq, fmpq_mat
+from flint import arb, fmpq, fmpq_mat
 
 from verify.longrun import (
     BOUNDED,
@@ -21,6 +22,7 @@ from verify.longrun import (
     Sinusoid,
     response,
     sinusoid_response,
+    _chain_peak,
     superposed_response,
 )
 
@@ -499,3 +501,10 @@ def test_a_sinusoid_is_decided_exactly_however_small_its_gain() -> None:
     assert tiny.behaviour == BOUNDED  # its gain is about 1e-20: a float threshold would not tell
     unseen = sinusoid_response(fmpq_mat([[fmpq(1, 2), 0], [0, fmpq(1, 3)]]), fmpq_mat([[1], [0]]), fmpq_mat([[0, 1]]), 1.0)
     assert unseen.behaviour == CONVERGES
+
+
+@pytest.mark.parametrize(("r", "j"), [(fmpq(9, 10), 1), (fmpq(99, 100), 2), (fmpq(1, 2), 3), (fmpq(0), 4), (fmpq(3, 4), 4)])
+def test_the_peak_of_a_jordan_chain_term_is_bounded_tightly(r: fmpq, j: int) -> None:
+    peak = max(comb(k, j) * float(r) ** (k - j) for k in range(j, 5000))
+    bound = float(_chain_peak(arb(r).upper(), j).upper())
+    assert peak * (1 - 1e-12) <= bound <= peak * (1 + 1e-9)
