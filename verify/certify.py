@@ -11,9 +11,10 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+import numpy as np
 from flint import fmpq_mat
 
-from sim import Case, augmented_graph
+from sim import Case, Design, augmented_graph
 
 from .consensus import check_modes, consensus_verdict_from
 from .dare import dare_verdict, design_riccati
@@ -35,6 +36,11 @@ MAX_DENSE_CHECK_AGENTS = 100
 #: (a few seconds at 10,000 agents, 10 to 30 s at 100,000 on two cores for the named
 #: families, linear in the edges but for the arcs of a cycle); past it they end ``inconclusive``.
 MAX_SPECTRUM_AGENTS = 100_000
+
+#: Largest magnitude of an entry of ``B``, ``K``, ``Q1``, ``R1``, ``P1`` for the float bounds of
+#: ``theorem-5-conditions`` (products of up to five of them, e.g. ``K^T B^T P1 B K``, must stay
+#: finite in floats); past it the check ends ``inconclusive`` at once, naming the entry.
+MAX_FLOAT_MAGNITUDE = 1e50
 
 CHECK_IDS = ("dare", "consensus", "sync-region", "compensator", "theorem-5-conditions", "hinf")
 
@@ -116,6 +122,22 @@ def compensator_verdict(case: Case) -> Verdict:
     return Verdict(status, "compensator", "check", summary, evidence, cases=1, tolerance=tolerance)
 
 
+def float_range_problem(design: Design) -> str | None:
+    """The first entry of ``B``, ``K``, ``Q1``, ``R1`` or scipy's ``P1`` (floats) whose magnitude
+    exceeds :data:`MAX_FLOAT_MAGNITUDE`, in words, or None when all are within it."""
+    dare = design.dare
+    named = [("agents.B", design.model.B), ("gain.K (from the DARE)", design.K)]
+    if dare is not None:
+        named += [("gain.Q", dare.Q), ("gain.R", dare.R), ("P1 (scipy)", dare.P)]
+    for field, X in named:
+        big = np.argwhere(~(np.abs(np.asarray(X, dtype=float)) <= MAX_FLOAT_MAGNITUDE))
+        if big.size:
+            i, j = big[0]
+            return (f"{field}[{i + 1}][{j + 1}] is {float(X[i, j]):.3g}; expected a magnitude at most "
+                    f"{MAX_FLOAT_MAGNITUDE:g}, where the float bounds of this check stay finite")
+    return None
+
+
 def too_large(check: str, agents: int, limit: str = "MAX_DENSE_CHECK_AGENTS") -> Verdict:
     """The ``inconclusive`` verdict of a check skipped past its agent limit (a constant of this module)."""
     value = globals()[limit]
@@ -149,6 +171,10 @@ def certify(case: Case) -> list[Verdict]:
         verdicts.append(compensator_verdict(case))
         if design.dare is not None and graph.n > MAX_DENSE_CHECK_AGENTS:
             verdicts.append(too_large("theorem-5-conditions", graph.n))
+        elif design.dare is not None and (problem := float_range_problem(design)) is not None:
+            verdicts.append(Verdict(Status.INCONCLUSIVE, "theorem-5-conditions", "check",
+                                    f"not decided: {problem}.", {"float_range": problem}, cases=0,
+                                    tolerance={"max_float_magnitude": MAX_FLOAT_MAGNITUDE}))
         elif design.dare is not None:
             eig = nonzero_eigenvalues(graph)  # of the pinned Laplacian, with a leader
             verdicts.append(theorem5_verdict(design, eig, admissible_c(design.model.A, design.BK, list(eig)),

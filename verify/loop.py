@@ -92,7 +92,8 @@ class DcGain:
     pole : bool
         ``z = 1`` is a pole of ``C (zI - M)^-1 E`` (decided exactly): the DC gain is infinite.
     value : float
-        Largest singular value of the exact DC gain matrix, rounded (``inf`` at a pole).
+        Largest singular value of the exact DC gain matrix, rounded (``inf`` at a pole, or
+        when the finite gain exceeds the float range).
     detail : str
         How it was decided, in one phrase.
     """
@@ -103,7 +104,9 @@ class DcGain:
 
     def to_json(self) -> float | str:
         """The value for a Verdict's evidence: the float, or ``"infinite (pole at z = 1)"``."""
-        return "infinite (pole at z = 1)" if self.pole else self.value
+        if self.pole:
+            return "infinite (pole at z = 1)"
+        return self.value if math.isfinite(self.value) else "finite, beyond the float range"
 
 
 def _pivots(R: fmpq_mat, rank: int) -> list[int]:
@@ -132,9 +135,14 @@ def _kernel(X: fmpq_mat) -> fmpq_mat:
 
 
 def _norm2(G: fmpq_mat) -> float:
-    """Largest singular value of an exact matrix, from its rounded entries."""
-    Gf = to_float(G)
-    return float(np.linalg.norm(Gf, 2)) if np.all(np.isfinite(Gf)) else math.inf
+    """Largest singular value of an exact matrix, from its rounded entries (``inf`` beyond the float range)."""
+    try:
+        Gf = to_float(G)
+    except OverflowError:
+        return math.inf
+    with np.errstate(all="ignore"):
+        norm = float(np.linalg.norm(Gf, 2))
+    return norm if math.isfinite(norm) else math.inf
 
 
 def dc_gain(M: fmpq_mat, E: fmpq_mat, C: fmpq_mat) -> DcGain:

@@ -14,7 +14,7 @@ scipy's ``P`` is not it. The disk is therefore bounded rigorously in two ways, w
 floats (:func:`guaranteed_disk`):
 
 * the disk of ``P*`` itself: ``P - tH <= P* <= P + tH`` is proved by exact checks
-  (:func:`riccati_bracket`), and since ``K*^T Rbar* K* = A^T P* A - P* + Q1`` is affine
+  (:func:`verify.dare.riccati_bracket`), and since ``K*^T Rbar* K* = A^T P* A - P* + Q1`` is affine
   in ``P*``, ``mu*`` is bracketed by exact definiteness checks;
 * the disk on which ``P`` proves the design's own ``K`` Schur: for any symmetric ``P``
   and any ``K``, ``P - M^H P M = Q1 - K^T[|1 - s|^2 Rbar - |s|^2 R1]K - D + conj(s) K^T G
@@ -36,14 +36,11 @@ from flint import fmpq_mat
 
 from sim import Design
 
-from .dare import RiccatiSolution
+from .dare import RiccatiSolution, positive_definite
 from .exact import eye, fraction, symmetric_part, to_float, to_fmpq
 from .memo import Memo, array_key
 from .kernel import (
-    KernelError,
-    is_positive_definite_exact,
     is_positive_semidefinite_exact,
-    schur_certificate,
     to_fmpq_mat,
 )
 from .spectrum import LaplacianModes, Mode
@@ -52,8 +49,6 @@ from .verdict import Status, Verdict
 
 #: Largest relative widening of a rigorous bracket around a float estimate before giving up.
 MAX_BRACKET_WIDTH = 1e3
-#: Multiples of the residual of ``P`` tried as the half-width ``t`` of the DARE bracket.
-BRACKET_FACTORS = (2, 8, 64, 1024)
 
 
 def _sqrt_up(x: Fraction) -> Fraction:
@@ -67,13 +62,6 @@ def _sqrt_up(x: Fraction) -> Fraction:
 def _frobenius_up(X: fmpq_mat) -> Fraction:
     """An exact rational upper bound of the Frobenius norm (hence of the spectral norm)."""
     return _sqrt_up(sum((fraction(X[i, j]) ** 2 for i in range(X.nrows()) for j in range(X.ncols())), Fraction(0)))
-
-
-def _pd(X: fmpq_mat, name: str) -> bool:
-    try:
-        return is_positive_definite_exact(X, name)
-    except KernelError:
-        return False
 
 
 def _psd(X: fmpq_mat, name: str) -> bool:
@@ -91,19 +79,21 @@ def _pencil_estimate(M: fmpq_mat, W: fmpq_mat) -> float | None:
 
 def _upper_bound(M: fmpq_mat, W: fmpq_mat, estimate: float, name: str) -> Fraction | None:
     """A rational ``hi`` with ``hi W - M > 0`` exactly (so ``lambda_max(W^-1 M) < hi`` when
-    ``W > 0``), moved outward from the float estimate; None if none is found."""
+    ``W > 0``), moved outward from the float estimate; None if none is found (also when the
+    floats that propose it leave the float range)."""
     Wf = to_float(W)
     try:
-        w_min = float(np.min(np.linalg.eigvalsh((Wf + Wf.T) / 2)))
-    except np.linalg.LinAlgError:
+        with np.errstate(all="ignore"):
+            w_min = float(np.min(np.linalg.eigvalsh((Wf + Wf.T) / 2)))
+            scale = max(abs(estimate), float(np.linalg.norm(to_float(M))) / w_min, 1e-300)
+    except (np.linalg.LinAlgError, ValueError):
         return None
-    if not w_min > 0:
+    if not (w_min > 0 and math.isfinite(scale) and math.isfinite(estimate)):
         return None
-    scale = max(abs(estimate), float(np.linalg.norm(to_float(M))) / w_min, 1e-300)
     width = 1e-12
-    while width <= MAX_BRACKET_WIDTH:
+    while width <= MAX_BRACKET_WIDTH and math.isfinite(estimate + width * scale):
         hi = Fraction(estimate + width * scale)
-        if _pd(to_fmpq(hi) * W - M, name):
+        if positive_definite(to_fmpq(hi) * W - M, name):
             return hi
         width *= 10
     return None
@@ -113,7 +103,7 @@ def _lower_bound(M: fmpq_mat, W: fmpq_mat, estimate: float, name: str) -> Fracti
     """A rational ``lo >= 0`` with ``lo W - M`` not positive semidefinite exactly (so
     ``lambda_max(W^-1 M) > lo``), or 0 (the trivial bound) if none is found."""
     width = 1e-12
-    while width < 1:
+    while width < 1 and math.isfinite(estimate):
         lo = Fraction(max(estimate - width * abs(estimate), 0.0))
         if lo == 0:
             return Fraction(0)
@@ -121,84 +111,6 @@ def _lower_bound(M: fmpq_mat, W: fmpq_mat, estimate: float, name: str) -> Fracti
             return lo
         width *= 10
     return Fraction(0)
-
-
-@dataclass(frozen=True, eq=False)
-class RiccatiBracket:
-    """A proved enclosure ``P - t H <= P* <= P + t H`` (Loewner order) of the exact
-    stabilizing solution ``P*`` of the standard DARE.
-
-    With ``res(X) = A^T X A - X - A^T X B (R + B^T X B)^-1 B^T X A + Q`` and, for every
-    symmetric ``X`` with ``Rbar(X) > 0``, the exact identity
-    ``res(X + E) = res(X) + Ac(X)^T E Ac(X) - E - Ac(X)^T E B (Rbar(X) + B^T E B)^-1 B^T E Ac(X)``:
-    ``res(P + tH) <= 0`` with ``A - B K(P + tH)`` Schur gives ``P* <= P + tH``, and
-    ``res(P - tH) >= 0`` gives ``P - tH <= P*`` (``P*`` is stabilizing). ``H`` is a float
-    proposal (``H - Ac^T H Ac = I``), taken as its binary value; every check is exact.
-
-    Attributes
-    ----------
-    P, H : fmpq_mat
-        The centre (scipy's ``P``, symmetrized exactly) and the direction.
-    t : Fraction
-        The half-width.
-    residual : float
-        Largest ``|eigenvalue|`` of ``res(P)`` (float estimate), which set ``t``.
-    """
-
-    P: fmpq_mat
-    H: fmpq_mat
-    t: Fraction
-    residual: float
-
-
-def _riccati_parts(A: fmpq_mat, B: fmpq_mat, Q: fmpq_mat, R: fmpq_mat, X: fmpq_mat) -> tuple[fmpq_mat, fmpq_mat] | None:
-    """``res(X)`` and ``A - B K(X)`` exactly, or None unless ``Rbar(X) > 0`` exactly."""
-    rbar = R + B.transpose() * X * B
-    if not _pd(rbar, "Rbar"):
-        return None
-    BtXA = B.transpose() * X * A
-    K = rbar.solve(BtXA)
-    res = symmetric_part(A.transpose() * X * A - X - BtXA.transpose() * K + Q)
-    return res, A - B * K
-
-
-def riccati_bracket(A: Any, B: Any, Q: Any, R: Any, P: Any) -> RiccatiBracket | None:
-    """Prove ``P - tH <= P* <= P + tH`` for the stabilizing solution ``P*`` (see
-    :class:`RiccatiBracket`), or return None when no ``t`` of :data:`BRACKET_FACTORS`
-    times the residual passes every check.
-
-    ``Q`` and ``R`` must be symmetric positive definite (checked exactly here), so that
-    ``P*`` exists once some ``A - BK`` is Schur and is the unique stabilizing solution.
-    """
-    Ax, Bx, Qx, Rx = (to_fmpq_mat(X, name) for X, name in ((A, "A"), (B, "B"), (Q, "Q1"), (R, "R1")))
-    Px = symmetric_part(to_fmpq_mat(P, "P1"))
-    if not (Qx.transpose() == Qx and Rx.transpose() == Rx and _pd(Qx, "Q1") and _pd(Rx, "R1")):
-        return None
-    parts = _riccati_parts(Ax, Bx, Qx, Rx, Px)
-    if parts is None:
-        return None
-    res, Ac = parts
-    n = Ax.nrows()
-    try:
-        acf = to_float(Ac)
-        Hf = sla.solve_discrete_lyapunov(acf.T, np.eye(n))
-    except (np.linalg.LinAlgError, ValueError):
-        return None
-    if not np.all(np.isfinite(Hf)):
-        return None
-    Hx = symmetric_part(to_fmpq_mat((Hf + Hf.T) / 2, "H"))
-    rho = float(np.max(np.abs(np.linalg.eigvalsh(to_float(res)))))
-    candidates = [Fraction(0)] if all(res[i, j] == 0 for i in range(n) for j in range(n)) else []
-    candidates += [Fraction(rho) * k for k in BRACKET_FACTORS if rho > 0]
-    for t in candidates:
-        hi = _riccati_parts(Ax, Bx, Qx, Rx, Px + to_fmpq(t) * Hx)
-        lo = _riccati_parts(Ax, Bx, Qx, Rx, Px - to_fmpq(t) * Hx)
-        if hi is None or lo is None:
-            continue
-        if (_psd(-hi[0], "-res(P + tH)") and _psd(lo[0], "res(P - tH)")
-                and schur_certificate(hi[1], name="A - B K(P + tH)").certified):
-            return RiccatiBracket(Px, Hx, t, rho)
-    return None
 
 
 @dataclass(frozen=True)
@@ -220,7 +132,7 @@ class Disk:
     s_max : Fraction
         The bound on ``|s|`` that ``design_mu_upper`` assumes.
     bracket : Fraction or None
-        The half-width ``t`` of :class:`RiccatiBracket`.
+        The half-width ``t`` of :class:`verify.dare.RiccatiBracket`.
     residual_bound : Fraction or None
         The rational ``e >= ||D|| + 2 s_max ||K^T G||`` of the module docstring.
     detail : str
@@ -280,12 +192,12 @@ def guaranteed_disk(sol: RiccatiSolution, Q: Any, R: Any, B: Any, A: Any = None,
     if A is None:
         return Disk(radius, None, None, detail="float estimate only (A not given)")
     Ax = to_fmpq_mat(A, "A")
-    bracket = riccati_bracket(Ax, Bx, Qx, Rx, sol.P)
+    bracket = sol.enclosure
     notes = []
     mu_lo = mu_hi = None
     if bracket is None:
-        notes.append("the exact DARE solution could not be bracketed around scipy's P (or Q1, R1 are not exactly "
-                     "symmetric positive definite)")
+        notes.append("the exact DARE solution could not be enclosed around scipy's P refined by Newton steps "
+                     "(or Q1, R1 are not exactly symmetric positive definite)")
     else:
         P, H, t = bracket.P, bracket.H, to_fmpq(bracket.t)
         MP = symmetric_part(Ax.transpose() * P * Ax - P + Qx)
@@ -298,7 +210,8 @@ def guaranteed_disk(sol: RiccatiSolution, Q: Any, R: Any, B: Any, A: Any = None,
             notes.append("mu of the exact DARE solution could not be bounded above")
             mu_lo = None
         else:
-            notes.append(f"P* bracketed within t = {float(bracket.t):.3g} (times H) of scipy's P; mu* in "
+            notes.append(f"P* bracketed within t = {float(bracket.t):.3g} (times H) of scipy's P refined by "
+                         f"{bracket.newton_steps} Newton steps; mu* in "
                          f"[{float(mu_lo):.12g}, {float(mu_hi):.12g}]")
     design_hi = e = None
     Kx = to_fmpq_mat(sol.K if K is None else K, "K")
@@ -309,7 +222,7 @@ def guaranteed_disk(sol: RiccatiSolution, Q: Any, R: Any, B: Any, A: Any = None,
     G = Bx.transpose() * Px * Ax - rbar * Kx
     e = _frobenius_up(D) + 2 * Fraction(s_max) * _frobenius_up(Kx.transpose() * G)
     W = Qx - to_fmpq(e) * eye(Qx.nrows())
-    if _pd(Px, "P1") and _pd(W, "Q1 - e I"):
+    if positive_definite(Px, "P1") and positive_definite(W, "Q1 - e I"):
         est = _pencil_estimate(MK, W)
         if est is not None:
             design_hi = _upper_bound(MK, W, est, "mu (Q1 - e I) - K^T Rbar K")

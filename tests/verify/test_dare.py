@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 
 import numpy as np
@@ -110,7 +111,7 @@ def test_design_riccati_checks_the_weights_and_system_as_written(tmp_path) -> No
     K = sp.Matrix(1, 2, lambda i, j: sp.Rational(Fraction(float(sol.K[i, j]))))
     res = A.T * P * A - P - A.T * P * B * (R + B.T * P * B).inv() * B.T * P * A + Q
     exact_norm = max(sum(abs(res[i, j]) for i in range(2)) for j in range(2))
-    assert sol.residual == float(exact_norm)
+    assert Fraction(math.nextafter(sol.residual, 0)) < Fraction(str(exact_norm)) <= Fraction(sol.residual)  # rounded up
     assert sol.closed_loop == schur_certificate(to_fmpq_mat([[Fraction(str(x)) for x in row] for row in (A - B * K).tolist()]),
                                                 name="A - BK")
     assert np.array_equal(sol.K, d.K)  # the design's gain is the one checked

@@ -14,8 +14,9 @@ from hypothesis import strategies as st
 
 from sim import AgentModel, Case
 from verify import Status
-from verify.dare import design_riccati, solve_riccati
-from verify.region import admissible_c, guaranteed_disk, riccati_bracket, spectral_radius_grid, sync_region_verdict
+from verify.dare import dare_verdict, design_riccati, riccati_bracket, solve_riccati
+from verify.kernel import to_fmpq_mat
+from verify.region import admissible_c, guaranteed_disk, spectral_radius_grid, sync_region_verdict
 from verify.spectrum import laplacian_modes
 
 
@@ -62,11 +63,13 @@ def test_golden_ratio_disk_has_radius_exactly_one() -> None:
     sol = solve_riccati([[1]], [[1]], [[1]], [[1]])
     bracket = riccati_bracket([[1]], [[1]], [[1]], [[1]], sol.P)
     assert bracket is not None
+    mpmath.mp.dps = 80
     phi = (1 + mpmath.sqrt(5)) / 2
-    centre = mpmath.mpf(float(sol.P[0, 0]))
-    t, h = bracket.t, bracket.H[0, 0]
+    c, t, h = bracket.P[0, 0], bracket.t, bracket.H[0, 0]
+    centre = mpmath.mpf(int(c.p)) / int(c.q)  # scipy's P refined by Newton steps
     width = mpmath.mpf(t.numerator) / t.denominator * mpmath.mpf(int(h.p)) / int(h.q)
     assert centre - width <= phi <= centre + width
+    assert width < 1e-30 and bracket.newton_steps >= 1
     disk = guaranteed_disk(sol, [[1]], [[1]], [[1]], [[1]], s_max=3)
     assert disk.mu_lower < 1 < disk.mu_upper
     assert disk.mu_upper - disk.mu_lower < Fraction(1, 10**9)
@@ -88,20 +91,27 @@ def test_boundary_of_the_golden_disk_is_decided_exactly(c: str, status: Status) 
     assert v.evidence["c_exact"] == str(Fraction(Decimal(c)))
 
 
-def test_inaccurate_P_is_not_falsely_proved() -> None:
+def test_inaccurate_P_is_refined_and_never_proves_what_the_exact_solution_refutes() -> None:
     """A P off by 1e-6 (residual 1e-6) makes the float disk |1 - s| < 1 + 3e-7; s = 2 + 1e-7 lies
-    outside the true disk, so the check must not prove it (the float bracket of mu did)."""
+    outside the true disk. The enclosure starts from that P, refines it by Newton steps and
+    encloses P* tightly, so the check refutes as with scipy's P, and the dare check does not
+    accept the inaccurate P."""
     d = _single_integrator_case("4.0000002").design
     sol = design_riccati(d)
     assert sync_region_verdict(d, laplacian_modes(d.graph), sol).status is Status.REFUTED
-    bad = dataclasses.replace(sol, P=sol.P * (1 - 1e-6))
-    float_mu = float(bad.K[0, 0] ** 2 * (1 + bad.P[0, 0]))
+    P = sol.P * (1 - 1e-6)
+    float_mu = float(sol.K[0, 0] ** 2 * (1 + P[0, 0]))
     assert (1 + 1e-7) ** 2 * float_mu * (1 + 1e-9) < 1  # the float disk contains s
+    enclosure = riccati_bracket([[1]], [[1]], [[1]], [[1]], P)
+    assert enclosure is not None and enclosure.newton_steps >= 2 and enclosure.radius < Fraction(1, 10**20)
+    bad = dataclasses.replace(sol, P=P, enclosure=enclosure,
+                              relative_error=enclosure.relative_distance_bounds(to_fmpq_mat(P)))
     v = sync_region_verdict(d, laplacian_modes(d.graph), bad)
-    assert v.status is Status.INCONCLUSIVE
-    assert v.evidence["riccati_bracket_t"] > 1e-7
+    assert v.status is Status.REFUTED
     lo, hi = v.evidence["disk_mu_bounds"]
-    assert lo < 1 < hi
+    assert lo <= 1 <= hi and hi - lo < 1e-11
+    assert 0.9e-6 < bad.relative_error[0] <= bad.relative_error[1] < 1.1e-6
+    assert dare_verdict(bad).status is Status.INCONCLUSIVE
 
 
 @given(st.integers(-30, 30), st.integers(1, 30), st.integers(1, 20), st.integers(1, 20))
