@@ -58,3 +58,13 @@ def test_without_attacks_keeps_the_design_and_drops_only_the_tables() -> None:
     assert inst.case.attacks and EXAMPLE_1["attack"]  # the original is untouched
     assert calm.without_attacks() is calm
     assert calm.compromised == () and isinstance(calm.loop.M, fmpq_mat)
+
+
+def test_the_whole_signals_are_kept_per_agent_and_channel_and_agree_with_compromised() -> None:
+    inst = CaseInstance.parse({**EXAMPLE_1, "attack": [{"agent": 1, "signal": "const"},
+                                                       {"agent": 3, "channel": "sensor", "signal": "const"},
+                                                       {"agent": 3, "channel": "sensor", "signal": "const", "amplitude": -1.0},
+                                                       {"agent": 2, "signal": "sin", "frequency": 1.0}]})
+    assert inst.signals is inst.signals  # cached
+    assert [(w.agent, w.channel) for w in inst.signals] == [(0, "actuator"), (1, "actuator")]  # agent 3's tables cancel
+    assert tuple(sorted({w.agent for w in inst.signals})) == inst.compromised == (0, 1)

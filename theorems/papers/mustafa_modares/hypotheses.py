@@ -82,7 +82,11 @@ def s_identically_zero(inst: CaseInstance, r: list[Fraction]) -> bool:
 
 
 def s_nonzero(inst: CaseInstance) -> bool:
-    """``S(k) != 0`` (eq. 20c): not identically zero, exactly (see :func:`s_identically_zero`)."""
+    """``S(k) != 0`` (eq. 20c, "S(k) = sum_j p_1j f_j(k)"): not identically zero, exactly (see :func:`s_identically_zero`).
+
+    The formula reading of Theorem 3's "S(k) != 0, i.e., if attack is on a root node";
+    :func:`on_root` is the other (:data:`ROOT_READINGS`).
+    """
     return not s_identically_zero(inst, [fraction(x) for x in inst.left_null_vector])
 
 
@@ -171,10 +175,14 @@ def constant_attack(inst: CaseInstance) -> bool:
 
 
 def on_root(inst: CaseInstance) -> bool:
-    """"The attack is on a root node": some compromised agent (Def. 2) is in the graph's root set.
+    """Some compromised agent (Def. 2) is in the graph's root set, exactly.
 
-    A root reaches every node (Sec. II-A); Lemma 1: ``p_i > 0`` iff ``i`` is a root. Its
-    negation is Corollary 2's "on the non-root node": no compromised agent is a root.
+    The paper's words: "S(k) != 0, i.e., if attack is on a root node" (Theorem 3) and "an
+    IMP-based attack on the root node" (Corollary 2); "a node is called a root node if it
+    can reach all other nodes of the graph through a directed path" (Sec. II-A), and
+    Lemma 1: ``p_i > 0`` iff ``i`` is a root. Decided on the graph and on the agents whose
+    injection is not identically zero, whatever the channel. Its negation is Corollary 2's
+    "on the non-root node": no compromised agent is a root.
     """
     roots = {int(a) for a in inst.case.graph.root_set}
     return any(a in roots for a in inst.compromised)
