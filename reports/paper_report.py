@@ -181,6 +181,11 @@ def _claim_section(v: Verdict, paper: Paper, drawn: set[str]) -> list[str]:
     lines = [f"## `{v.id}`: **{v.status.value}**", "", f"*{claim.where}.* {claim.statement}.", ""]
     if claim.hypotheses:
         lines += ["**Hypotheses:** " + "; ".join(h.name for h in claim.hypotheses) + ".", ""]
+    setting = v.evidence.get("setting")
+    if setting:
+        lines += ["**The text's setting** (ranks the counterexamples, filters none): " + "; ".join(setting["predicates"])
+                  + "." + (" No counterexample in it was found for: " + ", ".join(setting["kinds_without_a_counterexample_in_it"])
+                           + "." if setting["kinds_without_a_counterexample_in_it"] else ""), ""]
     lines += [f"**Method:** {claim.method}", "", f"**Result:** {v.summary}", ""]
     paper = v.evidence.get("paper_instances", [])
     if paper:
@@ -206,13 +211,19 @@ def _claim_section(v: Verdict, paper: Paper, drawn: set[str]) -> list[str]:
         lines += [f"**Not reached by the search:** {v.evidence['not_reached']}.", ""]
     found = v.evidence.get("counterexamples", [])
     if len(found) > 1:
-        lines += ["| counterexample from | failure kind | summary |", "|---|---|---|"]
-        lines += [f"| {markdown_cell(c['source'])} | {c['kind']} | {markdown_cell(c['summary'])} |" for c in found[:12]]
+        if setting:
+            lines += ["| counterexample from | failure kind | setting | summary |", "|---|---|---|---|"]
+            lines += [f"| {markdown_cell(c['source'])} | {c['kind']} | {markdown_cell(c['setting'])} | "
+                      f"{markdown_cell(c['summary'])} |" for c in found[:12]]
+        else:
+            lines += ["| counterexample from | failure kind | summary |", "|---|---|---|"]
+            lines += [f"| {markdown_cell(c['source'])} | {c['kind']} | {markdown_cell(c['summary'])} |" for c in found[:12]]
         if len(found) > 12:
-            lines.append(f"| ... {len(found) - 12} more (see `verdicts.json`) | | |")
+            lines.append(f"| ... {len(found) - 12} more (see `verdicts.json`) |" + " |" * (3 if setting else 2))
         lines.append("")
     if v.counterexample:
-        head = f" ({found[0]['kind']}, from {found[0]['source']})" if found else ""
+        where = f"; {found[0]['setting']}" if found and found[0].get("setting") else ""
+        head = f" ({found[0]['kind']}, from {found[0]['source']}{where})" if found else ""
         lines += [f"**Counterexample**{head}: `dmas-verify check {v.id} --case FILE` on this case refutes the claim "
                   "again; it also pastes into `dmas-verify simulate` or `certify`:", "", "```toml",
                   case_to_toml(v.counterexample).rstrip(), "```", ""]

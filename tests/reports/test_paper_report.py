@@ -134,3 +134,113 @@ def test_the_figures_are_drawn_as_tasks_and_the_same_as_here(report: Path, tmp_p
     for job in jobs:
         _png_is_a_real_figure(there / job.name)
         assert (there / job.name).read_bytes() == (here / job.name).read_bytes()
+
+
+# --- every line of the committed report is true of the case it stands next to ------------------------------------
+
+#: A float's rounding residue printed where the value is exact ("real parts <= 1.57e-16" for an exact 0).
+_RESIDUE = re.compile(r"\d(?:\.\d+)?e-(?:1[2-9]|[2-9]\d)\b")
+#: A claim of exactness in a summary: it must rest on an exact or rigorous decision, not a numeric one.
+_EXACT_WORDS = re.compile(r"\bexact(?:ly)?\b")
+#: A line saying an agent's overall injection (eq. 10) is not identically zero.
+_INJECTION_NONZERO = re.compile(r"injection[^;]*not identically zero")
+_ROOT = re.compile(r"\b(?:on|is) a root\b|\(a root\)|on a root node")
+
+
+def _report_lines(verdict: dict, claim) -> list[tuple[str, str, dict | None, str]]:
+    """(where, text, case or None, decided_by) for every summary and hypothesis line of one claim's section."""
+    cases = {inst.label: inst.case for inst in claim.paper_instances()}
+    out = []
+    for entry in verdict["evidence"].get("counterexamples", []):
+        where = f"{verdict['claim']}: counterexample from {entry['source']}"
+        out.append((where, entry["summary"], entry.get("case"), entry["decided_by"]))
+        out += [(where, h.name, entry.get("case"), "hypothesis") for h in claim.hypotheses]
+    for entry in verdict["evidence"].get("paper_instances", []) + verdict["evidence"].get("corpus", []):
+        case = cases.get(entry["instance"])
+        out.append((f"{verdict['claim']}: {entry['instance']}", f"{entry['instance']}: {entry['summary']}", case,
+                    entry["decided_by"]))
+    for entry in verdict["evidence"].get("families", []):
+        out.append((f"{verdict['claim']}: family", entry["summary"], None, entry["decided_by"]))
+    out.append((f"{verdict['claim']}: result", verdict["summary"], verdict["counterexample"], ""))
+    return out
+
+
+def _broken_rules(where: str, text: str, case: dict | None, decided_by: str, claim) -> list[str]:
+    """The rules a line breaks on its case (see the test below)."""
+    from theorems.instances import CaseInstance
+    from theorems.predicates import listed_agents
+
+    broken = []
+    if _RESIDUE.search(text):
+        broken.append(f"{where}: a rounding residue printed as a value: {text!r}")
+    if decided_by.startswith("numeric") and _EXACT_WORDS.search(text):
+        broken.append(f"{where}: says 'exact' but rests on {decided_by!r}: {text!r}")
+    if case is None or claim.check is None:
+        return broken
+    data = claim.prepare(case)
+    if decided_by == "hypothesis" and claim.failed_hypotheses(data):
+        broken.append(f"{where}: the hypothesis {claim.failed_hypotheses(data)[0]!r} is false of its counterexample")
+    if not isinstance(data, CaseInstance) or not data.spec.get("attack"):
+        return broken
+    listed = set(listed_agents(data.spec))
+    roots = {int(a) for a in data.case.graph.root_set}
+    if _INJECTION_NONZERO.search(text) and not listed <= set(data.injected):
+        broken.append(f"{where}: says an injection is not identically zero, but agents "
+                      f"{sorted(a + 1 for a in listed - set(data.injected))} inject nothing (eq. 10): {text!r}")
+    if "non-root" in text and listed & roots:
+        broken.append(f"{where}: says non-root, but agents {sorted(a + 1 for a in listed & roots)} are roots: {text!r}")
+    elif _ROOT.search(text) and not listed & roots:
+        broken.append(f"{where}: says the attack is on a root, but no attacked agent is one: {text!r}")
+    return broken
+
+
+def test_every_summary_and_hypothesis_line_of_the_committed_report_is_true_of_its_case() -> None:
+    """Walk every summary (result, paper instance, corpus entry, family, counterexample) and every hypothesis line
+    next to a counterexample in reports/paper/verdicts.json, against the case it describes, by rules and not by
+    today's words: the hypotheses hold on the counterexample (decided again on its printed case); a line saying an
+    injection is not identically zero names agents whose eq. (10) injection is not; 'non-root' never stands next
+    to an attack on a root, 'on a root' never next to one on no root; a summary saying 'exact' rests on more than a
+    numeric decision; and no rounding residue (1e-16) is printed where a value is exact."""
+    from theorems import get_claim
+
+    doc = json.loads(COMMITTED.read_text())
+    broken = []
+    for verdict in doc["claims"]:
+        claim = get_claim(verdict["claim"])
+        seen = set()
+        for where, text, case, decided_by in _report_lines(verdict, claim):
+            key = (text, json.dumps(case, sort_keys=True), decided_by)
+            if key in seen:
+                continue
+            seen.add(key)
+            broken += _broken_rules(where, text, case, decided_by, claim)
+    assert not broken, "\n".join(broken)
+
+
+def test_the_walk_catches_a_false_line() -> None:
+    """The rules fail where they should: an injection called nonzero next to B = 0, 'non-root' next to a root,
+    'exact' on a numeric decision, and a printed 1e-16."""
+    from theorems import get_claim
+
+    claim = get_claim("theorem-2.2")
+    zero = {"agents": {"A": [[0.5]], "B": [[0.0]]}, "graph": {"edges": [[1, 2]]}, "gain": {"K": [[0.0]], "c": 4.0},
+            "attack": [{"agent": 1, "channel": "sensor", "signal": "const"}]}
+    assert _broken_rules("w", "its injection is not identically zero (exact)", zero, "hypothesis", claim)
+    assert _broken_rules("w", "an attack on a non-root node", zero, "exact", claim)  # agent 1 is the root
+    assert not _broken_rules("w", "an attack on a root node", zero, "exact", claim)
+    assert _broken_rules("w", "deviates exactly as much", None, "numeric (steady-state gains)", claim)
+    assert _broken_rules("w", "real parts <= 1.57e-16", None, "exact", claim)
+    assert not _broken_rules("w", "real parts <= 0, the largest exactly 0", None, "exact", claim)
+
+
+def test_a_claim_with_a_setting_shows_it_and_where_each_counterexample_stands() -> None:
+    from theorems import DEFAULT_PAPER, get_claim, get_paper, run_claim
+
+    paper = get_paper(DEFAULT_PAPER)
+    v = run_claim(get_claim("remark-3"), examples=0)
+    text = "\n".join(paper_report._claim_section(v, paper, set()))
+    assert "**The text's setting** (ranks the counterexamples, filters none): A marginally stable" in text
+    assert "| counterexample from | failure kind | setting | summary |" in text
+    rows = [line for line in text.splitlines() if line.startswith("| ") and "deviates" in line]
+    assert any("| in the text's setting |" in r for r in rows) and any("outside the text's setting" in r for r in rows)
+    assert f"({v.evidence['counterexamples'][0]['kind']}, from " in text and "; in the text's setting)" in text

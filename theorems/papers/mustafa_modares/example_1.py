@@ -7,7 +7,9 @@ import numpy as np
 from sim import simulate
 from theorems.claim import Claim, Hypothesis, Instance, Outcome
 from theorems.instances import CaseInstance
+from theorems.linear import exact_signal
 from verify import Status
+from verify.exact import fraction
 from verify.verdict import DecidedBy
 
 from .fixtures import example_1_case
@@ -35,17 +37,16 @@ def check_example1(inst: CaseInstance) -> Outcome:
     """
     case = inst.case
     r = inst.left_null_vector
-    f = case.attacks[0].signal.amplitude
-    r1 = r[case.attacks[0].agents[0]]
+    f = exact_signal(case.attacks[0].signal).amplitude  # as written
+    rate = fraction(r[case.attacks[0].agents[0]]) * f
     traj = simulate(case)
     growth = float(np.mean(traj.x[-1] - traj.x[-2]))
-    evidence = {"r": [str(x) for x in r], "growth_per_step_predicted": float(r1) * f,
-                "growth_per_step_simulated": growth}
-    if r1 != 0 and f != 0:
+    evidence = {"r": [str(x) for x in r], "growth_per_step_exact": str(rate), "growth_per_step_simulated": growth}
+    if rate != 0:
         return Outcome(Status.PROVED,
-                       f"The consensus coordinate r^T x grows by r_1 f = {float(r1) * f:g} each step: every agent "
-                       "diverges (the simulation shows the same growth).",
-                       abs(float(r1) * f), evidence, DecidedBy.LINEAR_STRUCTURE)
+                       f"The consensus coordinate r^T x grows by r_1 f = {rate} each step, exactly: every agent "
+                       f"diverges (the simulation shows a growth of {growth:.6g} per step).",
+                       abs(float(rate)), evidence, DecidedBy.LINEAR_STRUCTURE)
     return Outcome(Status.REFUTED, "r_1 f = 0: the attack does not make the states diverge", 0.0, evidence,
                    DecidedBy.LINEAR_STRUCTURE)
 

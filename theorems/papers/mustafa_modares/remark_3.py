@@ -93,7 +93,7 @@ def check_remark3(inst: CaseInstance) -> Outcome:
 
     Failure kinds: ``farther-deviates-more`` (against both readings of "the closer, the
     more") and ``equal-deviation`` (against the strict reading only: a closer agent
-    deviates exactly as much, within ``REMARK3_RTOL``).
+    deviates as much, to a relative ``REMARK3_RTOL``; numeric, so never called exact).
     """
     dist, pairs = _intact_by_distance(inst)
     intact = list(dist)
@@ -110,8 +110,9 @@ def check_remark3(inst: CaseInstance) -> Outcome:
                        -1.0, evidence, STEADY_GAINS, kind="farther-deviates-more")
     if equal:
         i, j = equal[0]
-        return Outcome(Status.REFUTED, f"agent {j} is farther from the attacked agent than agent {i} and deviates exactly "
-                       f"as much ({size[j - 1]:.4g}): false under the strict reading of 'the more', true under the weak one",
+        return Outcome(Status.REFUTED, f"agent {j} is farther from the attacked agent than agent {i} and deviates as much "
+                       f"({size[j - 1]:.4g}, equal to a relative {REMARK3_RTOL:g} in the numeric steady-state gains): false "
+                       "under the strict reading of 'the more', true under the weak one",
                        -0.5, evidence, STEADY_GAINS, kind="equal-deviation")
     return Outcome(Status.HOLDS, f"over the {len(pairs)} pair(s) of intact agents at different distances from the "
                    "attacked agent, the closer one deviates more (numeric steady-state gains)", 1.0, evidence,

@@ -147,8 +147,9 @@ THEOREM_22 = Claim(
     check=check_theorem22,
     paper_instances=lambda: [Instance("paper: oscillators, u_3^a = sin(k) on agent 3", oscillator_case(3, {"signal": "sin"})),
                              Instance("paper: Example 1, u_ac = 1 on agent 1", example_1_case(1)),
-                             Instance("the paper's oscillators with their exact DARE gain K = [sqrt(3) - 1, 0], sensor "
-                                      "attack x_3^a = [0, 1] (in ker K) on agent 3", oscillator_kernel_case(3))],
+                             Instance("the paper's oscillators, K = [0.7320508075688772, 0] (the DARE gain "
+                                      "[sqrt(3) - 1, 0] rounded, its 0 exact), sensor attack x_3^a = [0, 1] (in ker K) "
+                                      "on agent 3", oscillator_kernel_case(3))],
     strategy=lambda: attacked_designs(marginal=False),
     failure_kinds=reading_kinds(NEVER) + reading_kinds(DIES_OUT),
     setting=(NON_DEGENERATE, MARGINAL),

@@ -21,7 +21,8 @@ def test_example_1_is_proved_and_the_growth_is_the_simulators() -> None:
     assert EXAMPLE_1.failed_hypotheses(inst) == []
     out = check_example1(inst)
     traj = simulate(inst.case)
-    assert np.allclose(traj.x[-1] - traj.x[-2], out.evidence["growth_per_step_predicted"], atol=1e-9)
+    assert out.evidence["growth_per_step_exact"] == "1/2" and "r_1 f = 1/2 each step, exactly" in out.summary
+    assert np.allclose(traj.x[-1] - traj.x[-2], 0.5, atol=1e-9)
 
 
 def test_no_attack_no_divergence() -> None:
