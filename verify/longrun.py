@@ -807,19 +807,83 @@ def modal_sup(modes: Sequence[Mode], values: Callable[[], acb_mat], width: int,
             except ZeroDivisionError:  # a singular ball: more bits
                 continue
             total = arb(0)
+            radii: list[arb | None] = []  # |lambda| bounded above, None on the circle
+            sizes: list[arb] = []  # sum over the groups of ||c||
             for row, (m, j) in enumerate(terms):
-                if m.root.location is Location.ON and not summed:
-                    factor = arb(1)
+                r = None if m.root.location is Location.ON else abs(roots[id(m)]).upper()
+                if r is not None and not r < 1:
+                    return None, f"|{m.root.value:.4g}| not proved below 1 at {prec} bits"
+                size = sum((_norm_up([X[row, c] for c in range(g, g + width)]) for g in range(0, X.ncols(), width)), arb(0))
+                radii.append(r)
+                sizes.append(size)
+                if r is None:
+                    total += size  # |lambda^k| = 1
                 else:
-                    r = abs(roots[id(m)]).upper()
-                    if not r < 1:
-                        return None, f"|{m.root.value:.4g}| not proved below 1 at {prec} bits"
-                    factor = (1 / (1 - r) ** (j + 1)) if summed else _chain_peak(r, j)
-                for g in range(0, X.ncols(), width):
-                    total += _norm_up([X[row, c] for c in range(g, g + width)]) * factor
-            if total.is_finite():
-                return total, f"{D} modal coefficients in balls ({prec} bits)"
+                    total += size * ((1 / (1 - r) ** (j + 1)) if summed else _chain_peak(r, j))
+            if not total.is_finite():
+                continue
+            how = f"{D} modal coefficients in balls ({prec} bits)"
+            if not summed:
+                first = max((_group_norms(Y, k, width) for k in range(D)), key=lambda x: float(x.upper()))
+                if total.upper() > 2 * first.upper():  # loose (cancelling terms): the first steps exactly, then the tail
+                    refined = _head_and_tail(X, terms, roots, radii, sizes, width, first)
+                    if refined is not None and refined[0].upper() < total.upper():
+                        return refined[0], f"{how}, its first {refined[1]} steps in balls and the tail after"
+            return total, how
     return None, f"the modal system of {D} roots is not solved in balls at {BOUND_PRECISIONS[-1]} bits"
+
+
+#: Most steps :func:`_head_and_tail` evaluates before it bounds the rest by the modes' tails.
+HEAD_STEPS = 1024
+
+
+def _group_norms(Y: acb_mat, k: int, width: int) -> arb:
+    """``sum_g ||y_g(k)||`` of row ``k`` of ``Y`` (groups of ``width`` entries), bounded above."""
+    return sum((_norm_up([Y[k, c] for c in range(g, g + width)]) for g in range(0, Y.ncols(), width)), arb(0))
+
+
+def _chain_tail(r: arb, j: int, K: int) -> arb:
+    """An upper bound of ``sup_(k >= K) binom(k, j) rho^(k - j)`` for ``0 <= rho <= r < 1``."""
+    if K <= j:
+        return _chain_peak(r, j)
+    if j == 0:
+        return r ** K
+    peak = arb(j) / (1 - r)
+    if peak.is_finite() and peak + 1 < K:  # past the peak the terms fall
+        return arb(math.comb(K, j)) * r ** (K - j)
+    return _chain_peak(r, j)
+
+
+def _head_and_tail(X: acb_mat, terms: list[tuple[Mode, int]], roots: dict[int, acb], radii: list[arb | None],
+                   sizes: list[arb], width: int, first: arb) -> tuple[arb, int] | None:
+    """``max(max_(k < K) ||y(k)||, sum_on ||c|| + sum_inside ||c|| tail_K)``: a tighter bound where modal terms cancel.
+
+    ``y(k)`` for ``k < K`` from the modal form in balls (one matrix product); ``K`` the first
+    power of 2 from 32 at which the inside terms' tails add at most a tenth of the larger of
+    the circle's terms and the first values, at most :data:`HEAD_STEPS` (None beyond).
+    """
+    on = sum((size for size, r in zip(sizes, radii) if r is None), arb(0))
+    scale = on.upper().max(first.upper())
+    K = 32
+    while True:
+        tail = sum((size * _chain_tail(r, j, K) for size, r, (_, j) in zip(sizes, radii, terms) if r is not None), arb(0))
+        if tail.upper() <= scale / 10:
+            break
+        K *= 2
+        if K > HEAD_STEPS:
+            return None
+    D = len(terms)
+    P = acb_mat(K, D)
+    for col, (m, j) in enumerate(terms):
+        z, power = roots[id(m)], acb(1)
+        for k in range(j, K):
+            P[k, col] = acb(math.comb(k, j)) * power
+            power *= z
+    H = P * X
+    head = arb(0)
+    for k in range(K):
+        head = head.max(_group_norms(H, k, width).upper())
+    return head.max((on + tail).upper()), K
 
 
 def _exact_values(M: fmpq_mat, start: fmpq_mat, C: fmpq_mat, D: int) -> fmpq_mat:

@@ -508,3 +508,15 @@ def test_the_peak_of_a_jordan_chain_term_is_bounded_tightly(r: fmpq, j: int) -> 
     peak = max(comb(k, j) * float(r) ** (k - j) for k in range(j, 5000))
     bound = float(_chain_peak(arb(r).upper(), j).upper())
     assert peak * (1 - 1e-12) <= bound <= peak * (1 + 1e-9)
+
+
+def test_a_loose_modal_bound_is_tightened_by_its_first_steps() -> None:
+    # two nearby chains whose modal coefficients nearly cancel; plus a unit mode
+    M = fmpq_mat([[fmpq(7, 10), 1, 0, 0], [0, fmpq(7, 10), 0, 0], [0, 0, fmpq(71, 100), 0], [0, 0, 0, -1]])
+    C, x0 = fmpq_mat([[1, 0, -1, 1]]), fmpq_mat([[0], [1], [1], [fmpq(1, 10)]])
+    run = superposed_response(M, C, x0)
+    Mf = np.array([[0.7, 1, 0, 0], [0, 0.7, 0, 0], [0, 0, 0.71, 0], [0, 0, 0, -1]])
+    sup = _float_sup(Mf, np.array([[1.0, 0, -1, 1]]), np.array([0.0, 1, 1, 0.1]), 2000)
+    assert run.behaviour == BOUNDED and run.bound is not None
+    assert sup * (1 - 1e-9) <= run.bound <= sup * 1.01, run.bound_detail
+    assert "steps in balls" in run.bound_detail
