@@ -1079,7 +1079,8 @@ def superposed_response(
     if every:
         return LongRun(behaviour, tuple(roots), dim, "; ".join(parts), None,
                        "no bound: it scales with the initial state, which is not given")
-    rational_sup, how = _sequence_sup(rational, Ma, Z0, Ca)
+    state = Z0 * fmpq_mat([[1]] * Z0.ncols())  # (x0, w0): the columns of the given state and the generator's, added
+    rational_sup, how = _sequence_sup(rational, Ma, state, Ca)
     if rational_sup is not None and earlier:
         before = max(_norm_up([acb(arb(v)) for v in (Cx * x).entries()]).upper() for x in earlier)
         rational_sup, how = rational_sup.upper().max(before), f"{how} and {len(earlier)} earlier steps exactly"

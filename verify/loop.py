@@ -74,7 +74,7 @@ def describe_root(root: Root) -> str:
     """``z = -1 (on the unit circle, x1)``, in words."""
     z = root.value
     value = f"{z.real:.6g}" if z.imag == 0 else f"{z.real:.6g}{z.imag:+.6g}j"
-    where = "on the unit circle" if root.location is Location.ON else f"outside it, |z| >= {root.modulus_lower:.6g}"
+    where = "on the unit circle" if root.location is Location.ON else "outside the unit circle"
     return f"z = {value} ({where}, multiplicity {root.multiplicity} in the minimal polynomial)"
 
 

@@ -33,8 +33,9 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
@@ -64,8 +65,9 @@ class Theorem5Reading:
     ``lambda_m``, ``c_range``, ``theta_bound``, ``c_ok``, ``theta_ok`` and
     ``compatible_with_schur`` are floating-point (the last from the numerical scan of
     :func:`verify.region.admissible_c`). ``c_decided`` and ``theta_decided`` are the
-    rigorous decisions of ``c_ok`` and ``theta_ok`` (None: not decided), and
-    ``lambda_m_bounds`` the proved enclosure of ``lambda_m`` (None if none).
+    rigorous decisions of ``c_ok`` and ``theta_ok`` (None: not decided), ``lambda_m_bounds``
+    the proved enclosure of ``lambda_m`` and ``theta_term`` that of the term under the root
+    of the theta bound, ``theta < 1 / sqrt(2 + term)`` (None if none).
     """
 
     name: str
@@ -78,6 +80,7 @@ class Theorem5Reading:
     c_decided: bool | None = None
     theta_decided: bool | None = None
     lambda_m_bounds: Bounds | None = None
+    theta_term: Bounds | None = None
 
     @property
     def met_decided(self) -> bool | None:
@@ -204,12 +207,14 @@ def _decide_c(ex: _Exact, lm: Bounds | None) -> bool | None:
     return _and(low, high)
 
 
-def _decide_theta(ex: _Exact, term: Bounds | None) -> bool | None:
-    """``theta < 1 / sqrt(2 + term)`` (always true when ``2 + term <= 0``), i.e. ``term < theta^-2 - 2``."""
+def theta_in_range(theta: Fraction, term: Bounds | None) -> bool | None:
+    """``theta < 1 / sqrt(2 + term)`` (always true when ``2 + term <= 0``), i.e. ``term < theta^-2 - 2``, rigorously
+    for ``term`` enclosed in ``[lo, hi]`` (None: undecided)."""
     if term is None:
         return None
-    limit = 1 / (ex.theta * ex.theta) - 2
+    limit = 1 / (theta * theta) - 2
     return True if term[1] < limit else False if term[0] >= limit else None
+
 
 
 def theorem5_readings(design: Design, lhat_eigenvalues: np.ndarray, admissible: tuple[Interval, ...]) -> list[Theorem5Reading]:
@@ -264,7 +269,7 @@ def theorem5_readings(design: Design, lhat_eigenvalues: np.ndarray, admissible: 
             readings.append(
                 Theorem5Reading(f"lambda_m: {lm_name}; theta: {th_name}", lm, Interval(low, high), bound,
                                 low < c < high, theta < bound, compatible,
-                                c_dec, _decide_theta(ex, term_x), lm_x)
+                                c_dec, theta_in_range(ex.theta, term_x), lm_x, term_x)
             )
     return readings
 
@@ -461,7 +466,10 @@ class ThetaLimit:
     theta = 0 lie strictly inside the unit circle (so, by continuity of the roots, for
     every theta in some (0, theta0) the response is bounded and this part is its steady
     amplitude); None when not decided. ``limit_amplitude``: for a nonzero finite limit,
-    its 2-norm in floating point (for reading only).
+    its 2-norm in floating point (for reading only). ``poles``: the cancelled
+    denominators in ``QQ[theta, s]`` the part was read from, for
+    :func:`bounded_for_every_theta`, with ``marginal_ok`` (a fixed simple pole on the
+    circle keeps it bounded: not under arbitrary bounded inputs).
     """
 
     source: str
@@ -471,6 +479,12 @@ class ThetaLimit:
     limit_loop_schur: bool | None
     detail: str
     limit_amplitude: float | None = None
+    poles: tuple[Any, ...] = field(default=(), compare=False, repr=False)
+    marginal_ok: bool = True
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields the reports print (not the polynomials)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in ("poles", "marginal_ok")}
 
 
 def _element(x: Any) -> Any:
@@ -656,15 +670,18 @@ def exosystem_limit(loop: AffineLoop, C: fmpq_mat, tables: Sequence[Exosystem], 
         D2, k = _divide(den, phi)
         text = _text(phi)
         if k == 0:
-            out.append(ThetaLimit(source, text, LimitKind.VANISHES, None, schur, "cancelled: x - xhat does not see it"))
+            out.append(ThetaLimit(source, text, LimitKind.VANISHES, None, schur, "cancelled: x - xhat does not see it",
+                                  poles=(den,)))
         elif Location.UNDECIDED in where:
-            out.append(ThetaLimit(source, text, LimitKind.UNDECIDED, None, schur, "where its roots lie is undecided"))
+            out.append(ThetaLimit(source, text, LimitKind.UNDECIDED, None, schur, "where its roots lie is undecided",
+                                  poles=(den,)))
         elif Location.OUTSIDE in where:
             out.append(ThetaLimit(source, text, LimitKind.GROWS, None, schur,
-                                  "a root outside the unit circle is seen by x - xhat: it grows in k"))
+                                  "a root outside the unit circle is seen by x - xhat: it grows in k", poles=(den,)))
         elif k > 1:
             out.append(ThetaLimit(source, text, LimitKind.GROWS, None, schur,
-                                  f"a pole of order {k} on the unit circle: x - xhat grows in k for all but finitely many theta"))
+                                  f"a pole of order {k} on the unit circle: x - xhat grows in k for all but finitely "
+                                  "many theta", poles=(den,)))
         else:
             a, b = _order(Y, phi), _order([D2], phi)
             order, amp = a - b, None
@@ -673,7 +690,7 @@ def exosystem_limit(loop: AffineLoop, C: fmpq_mat, tables: Sequence[Exosystem], 
                 sizes = [_amplitude(Y, a, lead, complex(z)) for z in np.roots([complex(c) for c in reversed(phi.coeffs())])]
                 amp = None if None in sizes else max(sizes)
             out.append(ThetaLimit(source, text, _kind(order), order, schur,
-                                  f"the residue there is of exact order theta^{order} as theta -> 0+", amp))
+                                  f"the residue there is of exact order theta^{order} as theta -> 0+", amp, (den,)))
     return out
 
 
@@ -689,9 +706,10 @@ def sinusoid_limit(loop: AffineLoop, C: fmpq_mat, columns: Sequence[tuple[fmpq_m
     when a single phase attains it (else undecided: they might cancel).
     """
     z = complex(np.exp(1j * float(frequency)))
-    orders, schur, amps = [], [], []
+    orders, schur, amps, dens = [], [], [], []
     for E0, E1, _ in columns:
         Y, den = _response(loop, C, _domain(E0) + _domain(E1) * _T)
+        dens.append(den)
         a, b = _order(Y, None), _order([den], None)
         orders.append(None if a is None else a - b)
         schur.append(_limit_schur(den))
@@ -702,11 +720,12 @@ def sinusoid_limit(loop: AffineLoop, C: fmpq_mat, columns: Sequence[tuple[fmpq_m
     loop_schur = True if all(x is True for x in schur) else False if False in schur else None
     if low is not None and orders.count(low) > 1:
         return ThetaLimit(source, where, LimitKind.UNDECIDED, None, loop_schur,
-                          "tables of different phases reach the same order in theta: a cancellation is not excluded")
+                          "tables of different phases reach the same order in theta: a cancellation is not excluded",
+                          poles=tuple(dens))
     amp = amps[orders.index(low)] if low == 0 else None
     return ThetaLimit(source, where, _kind(low), low, loop_schur,
-                      "the steady phasor is of exact order theta^%s as theta -> 0+" % low if low is not None
-                      else "the steady phasor is identically 0", amp)
+                      f"the steady phasor is of exact order theta^{low} as theta -> 0+" if low is not None
+                      else "the steady phasor is identically 0", amp, tuple(dens))
 
 
 def noise_limit(loop: AffineLoop, C: fmpq_mat, N0: fmpq_mat, N1: fmpq_mat, source: str) -> ThetaLimit:
@@ -722,4 +741,166 @@ def noise_limit(loop: AffineLoop, C: fmpq_mat, N0: fmpq_mat, N1: fmpq_mat, sourc
     order = None if a is None else a - _order([den], None)
     return ThetaLimit(source, "every frequency (arbitrary bounded inputs)", _kind(order), order, _limit_schur(den),
                       f"the transfer function is of exact order theta^{order} at all but finitely many frequencies"
-                      if order is not None else "the transfer function is identically 0")
+                      if order is not None else "the transfer function is identically 0", poles=(den,), marginal_ok=False)
+
+
+# --- bounded for every theta in a range ---------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ThetaRange:
+    """Whether a response stays bounded for every theta in ``(0, sqrt(high_squared))``, decided exactly.
+
+    ``bounded``: True when for every theta in the range, except possibly at the thetas in
+    the isolating intervals ``touching`` (where a pole may meet the unit circle), every
+    pole lies inside the circle or is a fixed simple pole on it (where that is bounded);
+    False when on an open interval of the range some pole lies outside, ``witness`` a
+    rational theta there; None when undecided (``detail`` says why). ``samples``: the
+    rational thetas, one per interval between the critical points, at which the poles were
+    located exactly.
+    """
+
+    high_squared: Fraction
+    bounded: bool | None
+    witness: Fraction | None
+    touching: tuple[tuple[Fraction, Fraction], ...]
+    samples: tuple[Fraction, ...]
+    detail: str
+
+
+def _at_theta(f: Any, theta: Fraction) -> fmpq_poly:
+    """``f(theta, s)`` for a rational theta, as a polynomial in ``s``."""
+    t = to_fmpq(theta)
+    coeffs: dict[int, Any] = {}
+    for (i, j), c in f.terms():
+        coeffs[j] = coeffs.get(j, 0) + c * t**i
+    return fmpq_poly([coeffs.get(j, 0) for j in range(max(coeffs) + 1)])
+
+
+def _in_theta(f: Any) -> sp.Poly:
+    """A polynomial of ``QQ[theta, s]`` free of ``s`` as a sympy Poly in :data:`THETA`."""
+    return sp.Poly(f.as_expr(), THETA, domain=sp.QQ)
+
+
+def _critical(g: Any) -> list[Any] | None:
+    """Polynomials in theta whose real roots contain every theta at which a root in ``s`` of ``g`` meets the unit
+    circle or escapes to infinity: the leading coefficient in ``s``, ``g(theta, 1)``, ``g(theta, -1)`` and the
+    resultant in ``s`` of ``g`` and its reciprocal ``s^d g(theta, 1/s)`` (zero at ``z`` and ``1 / conj z`` roots,
+    so at a root on the circle). None when one of them vanishes identically."""
+    d = g.degree(1)
+    swapped = sp.QQ[S, THETA]
+    f = swapped.ring.from_dict({(j, i): c for (i, j), c in g.terms()})
+    reciprocal = swapped.ring.from_dict({(d - j, i): c for (i, j), c in g.terms()})
+    lead = _RING.ring.from_dict({(i, 0): c for (i, j), c in g.terms() if j == d})
+    polys = [lead, g.evaluate(1, 1), g.evaluate(1, -1), f.resultant(reciprocal)]
+    out = []
+    for p in polys:
+        expr = p.as_expr()
+        if expr == 0:
+            return None
+        out.append(sp.Poly(expr, THETA, domain=sp.QQ))
+    return out
+
+
+#: Width to which the critical thetas' isolating intervals are refined.
+CRITICAL_WIDTH = Fraction(1, 10**9)
+
+
+def _roots(p: sp.Poly) -> list[tuple[Fraction, Fraction]]:
+    """Isolating intervals of the real roots of ``p`` (exact rationals), refined to :data:`CRITICAL_WIDTH`."""
+    return [(Fraction(str(a)), Fraction(str(b))) for (a, b), _ in p.intervals(eps=sp.Rational(1, 10**9))]
+
+
+def _rational_below_sqrt(x: Fraction) -> Fraction:
+    """A rational ``r < sqrt(x)`` within ``10^-20`` of it."""
+    scale = 10**20
+    r = Fraction(math.isqrt(x.numerator * scale * scale // x.denominator), scale)
+    return r - Fraction(1, scale) if r * r >= x else r
+
+
+def _simple_between(low: Fraction, high: Fraction) -> Fraction:
+    """A short decimal in ``(low, high)``, near the low end (the smallest thetas first)."""
+    target = low + (high - low) / 8
+    for digits in range(1, 30):
+        x = Fraction(round(target * 10**digits), 10**digits)
+        if low < x < high:
+            return x
+    return (low + high) / 2
+
+
+def bounded_for_every_theta(poles: Sequence[tuple[Any, bool]], high_squared: Fraction) -> ThetaRange:
+    """Decide, for every theta in ``(0, sqrt(high_squared))``, where the poles of responses lie.
+
+    Parameters
+    ----------
+    poles : sequence of (polynomial, bool)
+        Cancelled denominators in ``QQ[theta, s]`` (:attr:`ThetaLimit.poles`), each with
+        whether a fixed simple pole on the unit circle keeps that response bounded (a
+        generator's or the loop's marginal mode under a deterministic input: yes; under
+        an arbitrary bounded input: no).
+    high_squared : Fraction
+        The square of the range's upper end.
+
+    Notes
+    -----
+    Each denominator is factored over Q. A factor free of theta has fixed roots, located
+    once; a factor free of ``s`` vanishes at finitely many theta (critical); for the
+    others the roots in ``s`` move continuously with theta and can meet the circle only
+    at the real roots of :func:`_critical`'s polynomials, isolated exactly. Between
+    consecutive critical thetas where a root lies does not change, so one rational theta
+    per interval (:attr:`ThetaRange.samples`) decides the interval exactly (rigorous
+    balls on the exact polynomial in ``s`` there).
+    """
+    moving: list[Any] = []
+    critical: list[tuple[Fraction, Fraction]] = []
+    fixed_outside = ""
+    for den, marginal_ok in poles:
+        _, factors = den.factor_list()
+        for g, e in factors:
+            if g.degree(1) == 0:
+                critical += _roots(_in_theta(g))
+                continue
+            if g.degree(0) == 0:
+                where = _locations(_at_theta(g, Fraction(0)))
+                if Location.UNDECIDED in where:
+                    return ThetaRange(high_squared, None, None, (), (), "where a fixed pole lies is undecided")
+                if Location.OUTSIDE in where or (Location.ON in where and (e > 1 or not marginal_ok)):
+                    fixed_outside = f"the fixed poles at the roots of {_text(_at_theta(g, Fraction(0)))}"
+                continue
+            polys = _critical(g)
+            if polys is None:
+                return ThetaRange(high_squared, None, None, (), (), "a moving factor is self-reciprocal: its roots "
+                                  "pair z with 1 / conj z for every theta")
+            moving.append(g)
+            for p in polys:
+                critical += _roots(p)
+    inside = sorted((a, b) for a, b in critical if b > 0 and (a <= 0 or a * a < high_squared))
+    merged: list[tuple[Fraction, Fraction]] = []
+    for a, b in inside:
+        if merged and a <= merged[-1][1]:
+            merged[-1] = (merged[-1][0], max(b, merged[-1][1]))
+        else:
+            merged.append((a, b))
+    edges = [Fraction(0)] + [x for ab in merged for x in ab]
+    samples = []
+    for low, high in zip(edges[::2], edges[1::2] + [None]):
+        top = high if high is not None else _rational_below_sqrt(high_squared)
+        if top > low:
+            samples.append(_simple_between(max(low, Fraction(0)), top))
+    if fixed_outside:
+        return ThetaRange(high_squared, False, samples[0] if samples else None, tuple(merged), tuple(samples),
+                          f"{fixed_outside} make the response grow for every theta")
+    for theta in samples:
+        for g in moving:
+            p = _at_theta(g, theta)
+            where = _locations(p) if p.degree() == g.degree(1) else {Location.UNDECIDED}
+            if Location.OUTSIDE in where:
+                return ThetaRange(high_squared, False, theta, tuple(merged), tuple(samples),
+                                  f"at theta = {theta} a pole lies outside the unit circle (and so on an open interval)")
+            if where != {Location.INSIDE}:
+                return ThetaRange(high_squared, None, None, tuple(merged), tuple(samples),
+                                  f"where the poles lie at theta = {theta} is undecided")
+    return ThetaRange(high_squared, True, None, tuple(merged), tuple(samples),
+                      "every pole inside the unit circle (or fixed, simple and on it) for every theta in the range"
+                      + (f" except possibly at the {len(merged)} critical theta(s) in the isolating intervals"
+                         if merged else ""))

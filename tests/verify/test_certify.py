@@ -17,6 +17,7 @@ import tomllib
 from decimal import Decimal, localcontext
 from fractions import Fraction
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -26,7 +27,7 @@ from hypothesis import strategies as st
 
 from sim import Case, load_case
 from verify import Status
-from verify.certify import certify, compensator_verdict
+from verify.certify import CHECK_IDS, certify, compensator_verdict
 from verify.loop import MAX_EXACT_LOOP_STATES
 
 REPRO = """[agents]
@@ -215,3 +216,76 @@ def test_a_rotation_on_a_root_agent_is_refuted_at_its_complex_unit_circle_roots(
     roots = {(round(r["re"], 12), round(r["im"], 12)) for r in v.evidence["witness_roots"]}
     assert roots == {(0.6, 0.8), (0.6, -0.8)}
     assert isinstance(v.evidence["gains"][0]["dc_gain_to_x_minus_xhat"], float)  # 1 is no pole here
+
+
+HUGE = [
+    ("[[1]]", "[[1]]", 'K = [[1e300]]', "0.5"),
+    ("[[1e300]]", "[[1]]", 'K = [[1]]', "0.5"),
+    ("[[1]]", "[[1]]", 'Q = [[1e300]]\nR = [[1]]', "0.5"),
+    ("[[1]]", "[[1e200]]", 'Q = [[1]]\nR = [[1]]', "0.5"),
+    ("[[1]]", "[[1]]", 'Q = [[1]]\nR = [[1e-300]]', "1e300"),
+    ("[[1]]", "[[1]]", 'K = [[1]]', "1e309"),
+]
+
+
+@pytest.mark.parametrize(("A", "B", "gain", "theta"), HUGE)
+def test_entries_at_the_edge_of_the_float_range_end_in_a_decision_or_a_refusal(
+        tmp_path: Path, A: str, B: str, gain: str, theta: str) -> None:
+    """Either the case is refused where it is read (one CaseError line: exit 2, naming the field)
+    or every check ends in a verdict; no check fails inside (OverflowError, NaN from a solver)."""
+    from sim import CaseError
+
+    text = (f"[agents]\nA = {A}\nB = {B}\n[graph]\nedges = [[1, 2], [2, 1]]\n[gain]\n{gain}\nc = 1\n"
+            f"[compensator]\ntheta = {theta}\n[[attack]]\nagent = 2\nsignal = \"const\"\n")
+    try:
+        case = _load(tmp_path, text)
+    except CaseError as exc:
+        assert "\n" not in str(exc) and "expected" in str(exc) and "found" in str(exc)
+        return
+    checks = {v.id: v for v in certify(case)}
+    assert set(checks) <= set(CHECK_IDS) and "compensator" in checks
+    for v in checks.values():
+        assert v.status in Status and v.summary
+    if "Q = [[1e300]]" in gain:
+        assert checks["theorem-5-conditions"].status is Status.INCONCLUSIVE
+        assert "gain.Q[1][1] is 1e+300" in checks["theorem-5-conditions"].summary
+        assert checks["dare"].status is Status.PROVED  # P* = 1e300 (A = 1): enclosed exactly
+
+
+def _integrators(a: Any, k: Any, theta: Any, c: Any = 1) -> Case:
+    """Single integrators ``A = a`` on the path 1 -> 2: agent 1's compensator never acts, so
+    ``a`` is an eigenvalue of the resilient loop; with ``lambda = 1/2``, ``a - c k / 2`` is the consensus mode."""
+    return Case.from_dict({"agents": {"A": [[a]], "B": [[1]]}, "graph": {"edges": [[1, 2]]},
+                           "gain": {"K": [[k]], "c": c}, "compensator": {"theta": theta}})
+
+
+def _statuses(case: Case) -> dict[str, Status]:
+    return {v.id: v.status for v in certify(case) if v.id in ("consensus", "compensator")}
+
+
+#: (field, sign of the 1e-20 step) -> (consensus, compensator): consensus mode a - k / 2 = -1 and
+#: the loop eigenvalue a = 1 on the circle; a step outward refutes, inward leaves a root inside
+#: the circle by less than the margin (inconclusive); theta moves neither.
+_EXPECTED = {
+    ("a", -1): (Status.REFUTED, Status.INCONCLUSIVE),  # -1 - 1e-20 outside; 1 - 1e-20 inside
+    ("a", 1): (Status.INCONCLUSIVE, Status.REFUTED),  # -1 + 1e-20 inside; 1 + 1e-20 outside
+    ("k", -1): (Status.INCONCLUSIVE, Status.REFUTED),  # k = 4 - 1e-20: -1 + 5e-21 inside
+    ("k", 1): (Status.REFUTED, Status.REFUTED),  # -1 - 5e-21 outside
+}
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.sampled_from(["a", "k", "theta"]), st.sampled_from([-1, 0, 1]), st.booleans())
+def test_exact_forms_and_twentieth_digit_perturbations_never_flip_a_verdict_to_the_wrong_side(
+        field: str, sign: int, as_fraction: bool) -> None:
+    """a = 1 (the root agent's integrator), k = 4 (consensus mode -1), theta = 1/2, each written as
+    a decimal or as a Fraction, or moved by 1e-20 in one of them: the exact forms of one value give
+    one verdict, each verdict is the side the exact perturbed value is on, nothing is ever proved."""
+    values = {"a": Decimal(1), "k": Decimal(4), "theta": Decimal("0.5")}
+    values[field] += sign * Decimal("1e-20")
+    written = [Fraction(values[n]) if as_fraction else values[n] for n in ("a", "k", "theta")]
+    statuses = _statuses(_integrators(*written))
+    assert statuses == _statuses(_integrators(*(Fraction(values[n]) for n in ("a", "k", "theta"))))
+    assert Status.PROVED not in statuses.values()
+    expected = _EXPECTED.get((field, sign), (Status.REFUTED, Status.REFUTED))
+    assert (statuses["consensus"], statuses["compensator"]) == expected

@@ -7,7 +7,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sim import AgentModel
@@ -123,3 +123,70 @@ def test_a_weight_that_is_not_exactly_symmetric_is_not_certified() -> None:
     sol = solve_riccati(m.A_exact, m.B_exact, Q, [[Fraction(1)]])
     assert not sol.weights_positive_definite
     assert dare_verdict(sol).status is Status.INCONCLUSIVE
+
+
+def test_an_ill_conditioned_design_is_judged_on_the_exact_solution_not_on_scipys_residual() -> None:
+    """A = B = 1, Q1 = 1e-12, R1 = 1e8: P* = (q + sqrt(q^2 + 4 q r)) / 2 = 0.0100000000005. scipy's
+    P (0.008192) passes an absolute residual test (3e-13 < 1e-12) while 18% off P*."""
+    import mpmath
+
+    q, r = Fraction(1, 10**12), Fraction(10**8)
+    sol = solve_riccati([[1]], [[1]], [[q]], [[r]])
+    assert sol.residual < 1e-12  # what the absolute criterion accepted
+    enc = sol.enclosure
+    assert enc is not None and enc.newton_steps >= 3
+    mpmath.mp.dps = 60
+    mq, mr = mpmath.mpf(q.numerator) / q.denominator, mpmath.mpf(r.numerator)
+    exact = (mq + mpmath.sqrt(mq * mq + 4 * mq * mr)) / 2
+    (lo,), (hi,) = enc.lower.entries(), enc.upper.entries()
+    assert mpmath.mpf(int(lo.p)) / int(lo.q) <= exact <= mpmath.mpf(int(hi.p)) / int(hi.q)
+    assert enc.radius < Fraction(1, 10**25)  # tight: relative to P* of size 1e-2
+    true_error = abs(mpmath.mpf(float(sol.P[0, 0])) - exact) / exact
+    low, high = sol.relative_error
+    assert mpmath.mpf(low.numerator) / low.denominator <= true_error <= mpmath.mpf(high.numerator) / high.denominator
+    assert 0.18 < float(low) <= float(high) < 0.182
+    assert not sol.residual_ok and sol.p_positive_definite
+    v = dare_verdict(sol)
+    assert v.status is Status.INCONCLUSIVE
+    assert "not within 1e-09" in v.summary
+    assert v.evidence["P1_enclosure"]["scipy_relative_error"][0] > 0.18
+
+
+def test_a_well_conditioned_design_is_proved_with_a_tight_enclosure() -> None:
+    m = AgentModel.named("auv-diving")
+    sol = solve_riccati(m.A, m.B, np.eye(4), np.eye(2))
+    assert sol.residual_ok and sol.relative_error[1] < 1e-12
+    assert sol.enclosure.radius < Fraction(1, 10**25)
+    assert dare_verdict(sol).status is Status.PROVED
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(-30, 30), st.integers(1, 30), st.integers(-14, 2), st.integers(-2, 9))
+def test_scalar_enclosures_contain_the_closed_form(a10: int, b10: int, q_exp: int, r_exp: int) -> None:
+    """a^2 p - p - a^2 b^2 p^2 / (r + b^2 p) + q = 0: p* = (-beta + sqrt(beta^2 + 4 b^2 r q)) / (2 b^2),
+    beta = r (1 - a^2) - b^2 q, over twelve decades of q / r."""
+    import mpmath
+
+    a, b, q, r = Fraction(a10, 10), Fraction(b10, 10), Fraction(10) ** q_exp, Fraction(10) ** r_exp
+    try:
+        sol = solve_riccati([[a]], [[b]], [[q]], [[r]])
+    except (np.linalg.LinAlgError, ValueError):
+        return  # scipy proposes nothing: nothing to enclose
+    if sol.enclosure is None:
+        assert dare_verdict(sol).status is not Status.PROVED
+        return
+    mpmath.mp.dps = 80
+    A, B, Q, R = (mpmath.mpf(x.numerator) / x.denominator for x in (a, b, q, r))
+    beta = R * (1 - A**2) - B**2 * Q
+    exact = (-beta + mpmath.sqrt(beta**2 + 4 * B**2 * R * Q)) / (2 * B**2)
+    (lo,), (hi,) = sol.enclosure.lower.entries(), sol.enclosure.upper.entries()
+    slack = exact * mpmath.mpf(10) ** -70  # mpmath's own rounding (P* = Q1 exactly when a = 0)
+    assert mpmath.mpf(int(lo.p)) / int(lo.q) - slack <= exact <= mpmath.mpf(int(hi.p)) / int(hi.q) + slack
+    true_error = abs(mpmath.mpf(float(sol.P[0, 0])) - exact) / exact
+    low, high = sol.relative_error
+    assert mpmath.mpf(low.numerator) / low.denominator <= true_error + slack
+    assert high is None or true_error <= mpmath.mpf(high.numerator) / high.denominator + slack
+    assert (dare_verdict(sol).status is Status.PROVED) == (
+        sol.closed_loop.certified and sol.p_positive_definite and high is not None and high <= Fraction(1, 10**9))
+    if dare_verdict(sol).status is Status.PROVED:
+        assert true_error <= 1e-9

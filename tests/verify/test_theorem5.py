@@ -9,6 +9,7 @@ from typing import Any
 import mpmath
 import numpy as np
 import pytest
+import sympy as sp
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -18,6 +19,11 @@ from verify.kernel import to_fmpq_mat
 from verify.spectrum import exact_normalized_laplacian
 from verify.region import admissible_c
 from verify.theorem5 import (
+    _RING,
+    S,
+    THETA,
+    bounded_for_every_theta,
+    theta_in_range,
     AffineLoop,
     Exosystem,
     LimitKind,
@@ -244,3 +250,51 @@ def test_a_loop_not_of_the_resilient_form_is_refused() -> None:
     loop = AffineLoop(to_fmpq_mat([[Fraction(1, 2), 0], [1, 0]]), to_fmpq_mat([[0, 0], [0, 1]]), 1)
     with pytest.raises(ValueError, match="resilient form"):
         exosystem_limit(loop, ONE, [Exosystem(_col(1, 0), _col(0, 0), ONE, ONE, 0)], "u")
+
+
+# --------------------------------------------------------------- bounded for every theta of a range
+
+
+def _poly(expr: str) -> Any:
+    """An element of QQ[theta, s] from its text."""
+    return _RING.from_sympy(sp.sympify(expr, locals={"theta": THETA, "s": S}))
+
+
+HALF = Fraction(1, 2)  # theta < 1/sqrt(2)
+
+
+def test_a_pole_that_leaves_the_circle_inside_the_range_gives_a_rational_witness_beyond_it() -> None:
+    out = bounded_for_every_theta([(_poly("s - 2*theta"), True)], HALF)  # |2 theta| = 1 at theta = 1/2
+    assert out.bounded is False and out.witness is not None
+    assert Fraction(1, 2) < out.witness and out.witness**2 < HALF
+    assert any(a <= Fraction(1, 2) <= b for a, b in out.touching)
+
+
+def test_poles_inside_for_every_theta_are_bounded_with_no_critical_theta() -> None:
+    out = bounded_for_every_theta([(_poly("(s - theta/2) * (s**2 + theta**2/4)"), True)], HALF)
+    assert out.bounded is True and out.witness is None and out.touching == ()
+    assert all(0 < t and t * t < HALF for t in out.samples)
+
+
+def test_a_fixed_pole_on_the_circle_is_bounded_only_when_simple_under_a_deterministic_input() -> None:
+    assert bounded_for_every_theta([(_poly("(s - 1) * (s - theta/3)"), True)], HALF).bounded is True
+    assert bounded_for_every_theta([(_poly("(s - 1) * (s - theta/3)"), False)], HALF).bounded is False  # BIBO
+    assert bounded_for_every_theta([(_poly("(s - 1)**2"), True)], HALF).bounded is False
+
+
+def test_a_pole_touching_the_circle_at_one_theta_leaves_that_theta_open() -> None:
+    # s = 1 - 4 (theta - 1/4)^2... a real root reaching z = 1 at theta = 1/4 only, inside elsewhere near it
+    out = bounded_for_every_theta([(_poly("s - 1 + 4*(theta - 1/4)**2"), True)], Fraction(1, 16) * 3)
+    assert out.bounded is True and len(out.touching) == 1
+    (a, b), = out.touching
+    assert a <= Fraction(1, 4) <= b and b - a <= Fraction(1, 10**9)
+
+
+@pytest.mark.parametrize(("theta", "term", "inside"), [
+    (Fraction(1, 2), (Fraction(1), Fraction(1)), True),  # 1/2 < 1/sqrt(3)
+    (Fraction(3, 5), (Fraction(1), Fraction(1)), False),  # 3/5 > 1/sqrt(3)
+    (Fraction(1, 2), (Fraction(1), Fraction(3)), None),  # 1/sqrt(5) < 1/2 < 1/sqrt(3): undecided
+    (Fraction(9, 10), (Fraction(-5), Fraction(-3)), True),  # 2 + term <= 0: every theta
+])
+def test_theta_in_range_is_decided_on_the_enclosure_of_the_term(theta: Fraction, term: tuple, inside: bool | None) -> None:
+    assert theta_in_range(theta, term) is inside

@@ -68,11 +68,13 @@ from verify.theorem5 import (
     LimitKind,
     Theorem5Reading,
     ThetaLimit,
+    bounded_for_every_theta,
     exosystem_limit,
     lyapunov_d16,
     noise_limit,
     sinusoid_limit,
     theorem5_readings,
+    theta_in_range,
 )
 from verify.verdict import DecidedBy
 
@@ -183,6 +185,18 @@ THETA_LIMIT_METHOD = (
     "circle (rigorous balls), so for small theta the loop keeps x - xhat bounded and the part is its steady amplitude")
 
 
+#: The square of the widest upper end of theta over the readings: kron-all's term is 0 exactly (Lhat's zero
+#: eigenvalue), so its range is theta < 1/sqrt(2); kron-nonzero's term is >= 0, its range inside.
+WIDEST_THETA_SQUARED = Fraction(1, 2)
+
+RANGE_METHOD = (
+    "each part's cancelled denominator in QQ[theta, s] factored over Q; a factor's roots in s can meet the unit circle "
+    "only at the real roots in theta of its leading coefficient, its values at s = 1 and s = -1 and its resultant with "
+    "its reciprocal polynomial (isolated exactly, refined to 1e-9); one rational theta per interval between them "
+    "decides the interval (rigorous balls on the exact polynomial in s there); a witness theta is re-decided by the "
+    "exact long-run decision of x - xhat at that theta, and placed in each reading's range exactly")
+
+
 def _describe(case: Case) -> str:
     parts = [f"a {a.signal.kind} {a.channel} attack on agent(s) {[i + 1 for i in a.agents]}" for a in case.attacks]
     return parts[0] if len(parts) == 1 else f"{len(parts)} attacks ({'; '.join(parts)})"
@@ -267,10 +281,13 @@ def check_theorem5(inst: CaseInstance) -> Outcome:
 
     Every ``[[attack]]`` table acts at once (independent signals, channels, agents and
     starts). Failure kinds, strongest first: ``unbounded`` (x - xhat grows without bound at
-    the case's theta, or for all but finitely many theta; exact) and ``not-small`` (bounded,
-    but some steady part of x - xhat does not tend to 0 as theta -> 0+: :func:`theta_limits`).
-    ``holds``, not ``proved``: boundedness over the whole stated range of theta is not
-    decided (only at the case's theta and near 0). The exact decision
+    the case's theta, or at another theta of the stated range: a rational witness from
+    :func:`verify.theorem5.bounded_for_every_theta`, re-decided exactly and placed in the
+    range of a reading the case meets; or for all but finitely many theta) and
+    ``not-small`` (bounded, but some steady part of x - xhat does not tend to 0 as
+    theta -> 0+: :func:`theta_limits`). ``proved`` when bounded for every theta of the
+    range and every part vanishes; ``holds`` when that leaves the finitely many critical
+    thetas open. The exact decision
     at the case's theta is returned in ``decisions`` (a :class:`theorems.linear.ResilientDecision`)
     for the simulator's cross-check.
     """
@@ -290,11 +307,30 @@ def check_theorem5(inst: CaseInstance) -> Outcome:
                        f"with the compensator (theta = {theta:g}), {_describe(case)} drives x - xhat without bound",
                        -2.0, evidence, DecidedBy.LINEAR_STRUCTURE, kind="unbounded", decisions=decisions)
     limits = theta_limits(case)
-    evidence["theta_to_0"] = [dataclasses.asdict(x) for x in limits]
+    evidence["theta_to_0"] = [x.to_dict() for x in limits]
     evidence["theta_to_0_method"] = THETA_LIMIT_METHOD
-    evidence["bounded_over_the_theta_range"] = (f"decided exactly at the case's theta = {theta:g} only (and, by the "
-                                                "limit loop, for every theta in some (0, theta0) where limit_loop_schur "
-                                                "is true); not decided over the whole stated range")
+    over = bounded_for_every_theta([(p, x.marginal_ok) for x in limits for p in x.poles], WIDEST_THETA_SQUARED)
+    readings = [r for r in loop_readings(inst) if r.met_decided]
+    in_range = {} if over.witness is None else {r.name: theta_in_range(over.witness, r.theta_term) for r in readings}
+    witness_behaviour = None if over.witness is None else resilient_response(case, theta=over.witness).behaviour
+    evidence["bounded_for_every_theta"] = {
+        "range": "0 < theta < 1/sqrt(2) (the kron-all reading's, the widest: every reading's range lies in it)",
+        "bounded": over.bounded, "detail": over.detail,
+        "critical_thetas": [[float(a), float(b)] for a, b in over.touching],
+        "samples": [str(t) for t in over.samples],
+        "witness": None if over.witness is None else str(over.witness),
+        "x_minus_xhat_at_witness": witness_behaviour,
+        "witness_in_the_range_of_the_readings_met": in_range,
+        "method": RANGE_METHOD,
+    }
+    if witness_behaviour == UNBOUNDED and any(v is True for v in in_range.values()):
+        names = [name for name, v in in_range.items() if v is True]
+        which = "every reading this case meets" if len(names) == len(in_range) else "; ".join(names)
+        return Outcome(Status.REFUTED,
+                       f"x - xhat stays bounded at theta = {theta:g}, but at theta = {float(over.witness):g}, also "
+                       f"within Theorem 5's range (under {which}), {_describe(case)} drives it without bound, decided "
+                       "exactly: the loop's poles cross the unit circle in between",
+                       -2.0, evidence, BOUNDED_AND_LIMIT, kind="unbounded", decisions=decisions)
     failing = [x for x in limits if x.kind in (LimitKind.PERSISTS, LimitKind.GROWS)]
     if failing:
         worst = next((x for x in failing if x.kind is LimitKind.GROWS and x.order is None), failing[0])
@@ -321,9 +357,14 @@ def check_theorem5(inst: CaseInstance) -> Outcome:
                        f"x - xhat stays bounded here (theta = {theta:g}, exact); as theta -> 0+ no part was shown not to "
                        f"vanish, but {open_parts[0].source}: {open_parts[0].detail or 'the limit loop is not proved Schur'}",
                        0.0, evidence, BOUNDED_AND_LIMIT, decisions=decisions)
+    if over.bounded is True and not over.touching:
+        return Outcome(Status.PROVED,
+                       "x - xhat stays bounded for every theta in Theorem 5's range and every steady part of it vanishes "
+                       "as theta -> 0+ (both exact).", 1.0, evidence, BOUNDED_AND_LIMIT, decisions=decisions)
     return Outcome(Status.HOLDS,
                    f"x - xhat stays bounded at theta = {theta:g} and for every small theta, and every steady part of it "
-                   "vanishes as theta -> 0+ (both exact); bounded over the whole stated range of theta is not decided.",
+                   "vanishes as theta -> 0+ (both exact); bounded for every theta in the range: "
+                   f"{over.detail if over.bounded is not False else 'not shown'}.",
                    1.0, evidence, BOUNDED_AND_LIMIT, decisions=decisions)
 
 

@@ -116,8 +116,16 @@ def test_tables_at_one_frequency_are_summed_before_the_limit() -> None:
     assert sorted(x.where for x in mixed) == ["z = 1", "z = e^(+-1/2 i)"]
     apart = theta_limits(Case.from_dict(_spec(_const(1), _const(1, -1.0, start=4))))  # each from its own start
     assert [(x.kind, x.order) for x in apart] == [(LimitKind.VANISHES, None)]
-    out = check_theorem5(CaseInstance.parse(_spec(_const(1), _const(2, 0.5, start=4))))
-    assert out.status is Status.REFUTED and out.kind == "not-small"
+    spec = _spec(_const(1), _const(2, 0.5, start=4))
+    assert [x.kind for x in theta_limits(Case.from_dict(spec))] == [LimitKind.PERSISTS]
+    out = check_theorem5(CaseInstance.parse(spec))
+    # the stronger kind first: this rotation design's loop leaves the circle inside the stated theta range
+    assert out.status is Status.REFUTED and out.kind == "unbounded"
+    over = out.evidence["bounded_for_every_theta"]
+    assert over["bounded"] is False and over["x_minus_xhat_at_witness"] == UNBOUNDED
+    assert Fraction(over["witness"]) ** 2 < Fraction(1, 2) and True in over["witness_in_the_range_of_the_readings_met"].values()
+    at_witness = check_theorem5(CaseInstance.parse({**spec, "compensator": {"theta": float(Fraction(over["witness"]))}}))
+    assert at_witness.status is Status.REFUTED and at_witness.kind == "unbounded"
 
 
 def test_two_opposite_tables_cancel() -> None:
@@ -126,7 +134,7 @@ def test_two_opposite_tables_cancel() -> None:
         assert resilient_response(Case.from_dict(spec)).behaviour == CONVERGES
         assert simulated_resilient_behaviour(Case.from_dict(spec)).behaviour == CONVERGES
         out = check_theorem5(CaseInstance.parse(spec))
-        assert out.status is Status.HOLDS and out.evidence["x_minus_xhat"] == CONVERGES
+        assert out.status is Status.PROVED and out.evidence["x_minus_xhat"] == CONVERGES
 
 
 # ------------------------------------------------------------- property: exact against the simulator
