@@ -145,6 +145,8 @@ _EXACT_WORDS = re.compile(r"\bexact(?:ly)?\b")
 #: A line saying an agent's overall injection (eq. 10) is not identically zero.
 _INJECTION_NONZERO = re.compile(r"injection[^;]*not identically zero")
 _ROOT = re.compile(r"\b(?:on|is) a root\b|\(a root\)|on a root node")
+#: The negated forms, which say nothing of a root ("not on a root node", "no compromised agent (Def. 2) is a root").
+_NOT_ROOT = re.compile(r"\bnot on a root( node)?\b|\bno [^;,]*? is a root\b|non-root")
 
 
 def _report_lines(verdict: dict, claim) -> list[tuple[str, str, dict | None, str]]:
@@ -189,7 +191,7 @@ def _broken_rules(where: str, text: str, case: dict | None, decided_by: str, cla
                       f"{sorted(a + 1 for a in listed - set(data.injected))} inject nothing (eq. 10): {text!r}")
     if "non-root" in text and listed & roots:
         broken.append(f"{where}: says non-root, but agents {sorted(a + 1 for a in listed & roots)} are roots: {text!r}")
-    elif _ROOT.search(text) and not listed & roots:
+    elif _ROOT.search(_NOT_ROOT.sub("", text)) and not listed & roots:
         broken.append(f"{where}: says the attack is on a root, but no attacked agent is one: {text!r}")
     return broken
 
@@ -228,6 +230,10 @@ def test_the_walk_catches_a_false_line() -> None:
     assert _broken_rules("w", "its injection is not identically zero (exact)", zero, "hypothesis", claim)
     assert _broken_rules("w", "an attack on a non-root node", zero, "exact", claim)  # agent 1 is the root
     assert not _broken_rules("w", "an attack on a root node", zero, "exact", claim)
+    on_two = {**zero, "graph": {"edges": [[1, 2]]}, "attack": [{"agent": 2, "channel": "sensor", "signal": "const"}]}
+    assert _broken_rules("w", "an attack on a root node", on_two, "exact", claim)  # agent 2 is no root
+    assert not _broken_rules("w", "IMP with S(k) = 0 / not on a root node (some reading)", on_two, "exact", claim)
+    assert not _broken_rules("w", "on a non-root node: no compromised agent (Def. 2) is a root", on_two, "exact", claim)
     assert _broken_rules("w", "deviates exactly as much", None, "numeric (steady-state gains)", claim)
     assert _broken_rules("w", "real parts <= 1.57e-16", None, "exact", claim)
     assert not _broken_rules("w", "real parts <= 0, the largest exactly 0", None, "exact", claim)
