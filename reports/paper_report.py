@@ -119,17 +119,25 @@ def figure_png(job: FigureJob) -> bytes:
     return buffer.getvalue()
 
 
+#: Steps of a counterexample's simulated figure; a random attack's figure runs longer, so that the
+#: growth of one realization (a random walk grows like sqrt(k)) shows, where 120 steps look bounded.
+FIGURE_STEPS, RANDOM_FIGURE_STEPS = 120, 5000
+
+
 def _counterexample_job(v: Verdict) -> FigureJob | None:
-    """The figure of a counterexample that is a whole case the simulator runs (120 steps), else None."""
+    """The figure of a counterexample that is a whole case the simulator runs, else None."""
     case_dict = v.counterexample
     if not case_dict or not {"agents", "graph", "gain"} <= set(case_dict):
         return None
-    case_dict = {**case_dict, "run": {"steps": 120, "seed": 0}}
+    random = any(a.get("signal") == "random" for a in case_dict.get("attack", []))
+    steps = RANDOM_FIGURE_STEPS if random else FIGURE_STEPS
+    case_dict = {**case_dict, "run": {"steps": steps, "seed": 0}}
     try:
         Case.from_dict(case_dict)
     except CaseError:
         return None
-    return FigureJob(f"counterexample-{v.id}.png", f"{v.id}: counterexample (simulated, 120 steps)", case_dict)
+    what = "one realization of its random attack, seed 0" if random else "simulated"
+    return FigureJob(f"counterexample-{v.id}.png", f"{v.id}: counterexample ({what}, {steps} steps)", case_dict)
 
 
 def figure_jobs(verdicts: list[Verdict], paper: Paper) -> list[FigureJob]:

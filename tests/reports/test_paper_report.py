@@ -250,3 +250,17 @@ def test_a_claim_with_a_setting_shows_it_and_where_each_counterexample_stands() 
     rows = [line for line in text.splitlines() if line.startswith("| ") and "deviates" in line]
     assert any("| in the text's setting |" in r for r in rows) and any("outside the text's setting" in r for r in rows)
     assert f"({v.evidence['counterexamples'][0]['kind']}, from " in text and "; in the text's setting)" in text
+
+
+def test_a_random_attack_counterexample_is_drawn_long_enough_for_its_growth_to_show() -> None:
+    """A random-attack counterexample's figure runs RANDOM_FIGURE_STEPS (one realization, said so in the title);
+    a deterministic one runs FIGURE_STEPS."""
+    from types import SimpleNamespace
+
+    base = {"agents": {"A": [[1.0]], "B": [[1.0]]}, "graph": {"edges": [[1, 2]]}, "gain": {"K": [[0.5]], "c": 1.0}}
+    noisy = SimpleNamespace(id="x", counterexample={**base, "attack": [{"agent": 1, "signal": "random"}]})
+    steady = SimpleNamespace(id="x", counterexample={**base, "attack": [{"agent": 1, "signal": "const"}]})
+    long, short = paper_report._counterexample_job(noisy), paper_report._counterexample_job(steady)
+    assert long.case["run"]["steps"] == paper_report.RANDOM_FIGURE_STEPS > 10 * paper_report.FIGURE_STEPS
+    assert "one realization" in long.title and "one realization" not in short.title
+    assert short.case["run"]["steps"] == paper_report.FIGURE_STEPS
