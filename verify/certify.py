@@ -3,38 +3,42 @@
 ``dare`` (when Q/R are given), ``consensus``, ``sync-region``, ``compensator`` and
 ``theorem-5-conditions`` (when ``[compensator]`` is given), ``hinf``. A design with a
 leader is checked on the augmented graph (leader and followers), whose nonzero
-eigenvalues are those of the followers' pinned Laplacian.
+eigenvalues are those of the followers' pinned Laplacian. ``compensator`` decides a loop
+of up to :data:`verify.loop.MAX_EXACT_LOOP_STATES` states whole and exactly, a larger one
+per Laplacian mode (:func:`compensator_mode_verdict`).
 """
 
 from __future__ import annotations
 
 import dataclasses
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
 from flint import fmpq_mat
 
-from sim import Case, Design, augmented_graph
+from sim import Case, CaseError, Design, Digraph, augmented_graph
 
-from .consensus import check_modes, consensus_verdict_from
+from .consensus import check_modes, check_pencil, consensus_verdict_from, describe_mode, mode_evidence
 from .dare import dare_verdict, design_riccati
 from .hinf import hinf_verdict
 from .kernel import SCHUR_MARGIN, schur_certificate
 from .loop import MAX_EXACT_LOOP_STATES, circle_roots, dc_gain, describe_root, loop_states
 from .region import admissible_c, sync_region_verdict
-from .spectrum import laplacian_modes, nonzero_eigenvalues
-from .systems import Loop, attack_inputs, loop_laplacian, resilient_loop
+from .spectrum import LaplacianModes, Mode, laplacian_modes, nonzero_eigenvalues
+from .systems import Loop, attack_inputs, loop_laplacian, resilient_loop, resilient_pencil
 from .theorem5 import theorem5_verdict
 from .verdict import Status, Verdict
 
 #: Most agents (leader included) for the checks whose cost grows as a dense N x N problem
-#: (``hinf``: a frequency sweep or LMI over the whole loop; ``theorem-5-conditions``: the
-#: dense eigenvalues of ``Lhat``); past it they end ``inconclusive`` at once, while ``dare``,
-#: ``consensus``, ``sync-region`` and ``compensator`` (which has its own limit) still run.
+#: (``hinf``: a frequency sweep or LMI over the whole loop, which ends ``inconclusive`` past
+#: it; ``theorem-5-conditions`` reads the dense eigenvalues of ``Lhat`` up to it and the
+#: rigorous mode boxes past it).
 MAX_DENSE_CHECK_AGENTS = 100
 #: Most agents for the spectrum enclosure that ``consensus`` and ``sync-region`` need
 #: (a few seconds at 10,000 agents, 10 to 30 s at 100,000 on two cores for the named
-#: families, linear in the edges but for the arcs of a cycle); past it they end ``inconclusive``.
+#: families, linear in the edges but for the arcs of a cycle), and that ``theorem-5-conditions``
+#: and the per-mode ``compensator`` check read past their dense limits; past it they end ``inconclusive``.
 MAX_SPECTRUM_AGENTS = 100_000
 
 #: Largest magnitude of an entry of ``B``, ``K``, ``Q1``, ``R1``, ``P1`` for the float bounds of
@@ -51,10 +55,111 @@ def _excitation(loop: Loop, E: fmpq_mat | None) -> bool:
     return bool(circle_roots(loop.M, start=E, C=loop.C_state))
 
 
-def compensator_verdict(case: Case) -> Verdict:
+def case_graph(case: Case) -> Digraph:
+    """The graph the checks run on: the case's, or with a leader its augmented graph (node 0
+    the leader), whose nonzero eigenvalues are those of the pinned Laplacian."""
+    return augmented_graph(case.graph, case.leader) if case.leader is not None else case.graph
+
+
+def loop_modes(case: Case, spectrum: LaplacianModes) -> tuple[Mode, ...]:
+    """Boxes holding every eigenvalue of the loop's Laplacian (:func:`verify.systems.loop_laplacian`),
+    with multiplicity.
+
+    ``spectrum`` (:func:`verify.spectrum.laplacian_modes` of :func:`case_graph`) encloses
+    every eigenvalue but one zero: with a leader, that zero is the leader's own and the
+    boxes are the pinned Laplacian's whole spectrum; without one, the exact mode
+    ``lambda = 0`` of the root component is added first.
+    """
+    if case.leader is not None:
+        return spectrum.modes
+    _, labels = case.graph.components
+    root = tuple(int(a) for a in np.flatnonzero(labels == case.graph.source_components[0]))
+    zero = Mode(Fraction(0), Fraction(0), Fraction(0), Fraction(0), 1, Fraction(0), root)
+    return (zero, *spectrum.modes)
+
+
+def compensator_mode_verdict(case: Case, spectrum: LaplacianModes | None = None) -> Verdict:
+    """The ``compensator`` check decided per Laplacian mode, at any network size.
+
+    The loop matrix is ``I kron M0 + Lhat kron M1`` (:func:`verify.systems.resilient_pencil`),
+    so its spectrum is the union of the spectra of the blocks
+    ``R(lambda) = [[A - c lambda B K, -B], [theta c lambda K, theta I]]`` over the
+    eigenvalues ``lambda`` of the loop's ``Lhat`` (:mod:`verify.modes`), enclosed by
+    :func:`loop_modes`. Each box of eigenvalues is decided by
+    :func:`verify.consensus.check_pencil` on the exact ``A``, ``B``, ``K``, ``c``,
+    ``theta``: ``proved`` when every box is certified Schur, ``refuted`` when one box is
+    rigorously not Schur (or an exact mode has a root exactly on the unit circle), named
+    as the witness; ``inconclusive`` otherwise, with the first undecided box. The DC gains
+    and the excitation of a unit-circle mode need the whole loop and are not computed.
+
+    Parameters
+    ----------
+    case : Case
+        A case whose design has a ``[compensator]``.
+    spectrum : LaplacianModes, optional
+        :func:`verify.spectrum.laplacian_modes` of :func:`case_graph` when already computed.
+
+    Raises
+    ------
+    ValueError
+        If the design has no compensator.
+    """
+    design = case.design
+    if design.compensator is None:
+        raise ValueError("case.design has no [compensator]; expected one for the compensator check")
+    leader = case.leader is not None
+    evidence: dict[str, Any] = {
+        "theta": design.compensator.theta, "states": loop_states(design, case.graph.n),
+        "method": "per Laplacian mode: the loop's spectrum is the union of the spectra of "
+                  "R(lambda) = [[A - c lambda BK, -B], [theta c lambda K, theta I]] over the eigenvalues of Lhat",
+        "exactness": "A, B, K, c, theta as written (a DARE gain K as its floats' binary values); "
+                     "the eigenvalues of Lhat in rigorous boxes from the exact edge weights",
+        "gains": f"not computed: the DC gains and the excitation of a unit-circle mode need the whole loop "
+                 f"(at most {MAX_EXACT_LOOP_STATES} states)",
+    }
+    tolerance = {"schur_margin": SCHUR_MARGIN}
+    try:
+        spectrum = spectrum or laplacian_modes(case_graph(case))
+    except CaseError as exc:
+        return Verdict(Status.INCONCLUSIVE, "compensator", "check",
+                       f"The eigenvalues of Lhat could not be enclosed ({exc}): the resilient loop is not decided.",
+                       evidence, cases=0, tolerance=tolerance)
+    modes = loop_modes(case, spectrum)
+    checks = check_pencil(resilient_pencil(design), modes)
+    evidence.update(eigenvalues_enclosed=sum(m.count for m in modes), spectrum_method=spectrum.method,
+                    modes=[mode_evidence(ch, design.c, leader) for ch in checks])
+    refuted = [ch for ch in checks if ch.refuted]
+    undecided = [ch for ch in checks if not ch.certified and not ch.refuted]
+    if refuted:
+        worst = max(refuted, key=lambda ch: ch.radius_lower)
+        on_circle = "exact minimal polynomial" in worst.method
+        status = Status.REFUTED
+        summary = (f"The resilient loop is not Schur: its block R(lambda) at "
+                   f"{describe_mode(worst.witness or worst.mode, leader)} "
+                   + (f"has the root {worst.method.removeprefix('exact mode, exact minimal polynomial: ')}"
+                      if on_circle else f"has spectral radius >= {worst.radius_lower:.6g}")
+                   + " (decided per Laplacian mode; whether an attack excites it is not computed at this size).")
+    elif undecided:
+        first = undecided[0]
+        status = Status.INCONCLUSIVE
+        summary = (f"The resilient loop could not be decided per Laplacian mode: {len(undecided)} of {len(checks)} "
+                   f"mode boxes neither certified nor refuted (first: {describe_mode(first.mode, leader)}: {first.method}).")
+    else:
+        bound = max((ch.radius_upper for ch in checks if np.isfinite(ch.radius_upper)), default=1 - SCHUR_MARGIN)
+        shown = f"{bound:.6g}" if bound < 0.999995 else f"{bound:.13g}"  # never a rounded "<= 1"
+        status = Status.PROVED
+        summary = (f"The resilient loop (x - xhat, d) is Schur: R(lambda) is certified for all "
+                   f"{evidence['eigenvalues_enclosed']} eigenvalues of Lhat (spectral radius <= {shown}), so "
+                   "x - xhat stays bounded under every bounded attack and tends to 0 without one.")
+    return Verdict(status, "compensator", "check", summary, evidence, cases=len(checks), tolerance=tolerance)
+
+
+def compensator_verdict(case: Case, spectrum: LaplacianModes | None = None) -> Verdict:
     """The ``compensator`` check: the resilient loop on ``(x - xhat, d)`` is Schur.
 
-    The loop matrix is built exactly from ``A``, ``B``, ``K``, ``c``, ``theta`` as the
+    A loop of more than :data:`verify.loop.MAX_EXACT_LOOP_STATES` states is decided per
+    Laplacian mode (:func:`compensator_mode_verdict`, with ``spectrum`` when given). A
+    smaller loop matrix is built exactly from ``A``, ``B``, ``K``, ``c``, ``theta`` as the
     user wrote them and the exact ``Lhat`` (:func:`verify.systems.resilient_loop`),
     and the kernel decides on it; where its balls straddle the unit circle, the roots of
     the loop's exact minimal polynomial decide (:func:`verify.loop.circle_roots`). The DC
@@ -66,22 +171,18 @@ def compensator_verdict(case: Case) -> Verdict:
     compensator never acts), the root named as the witness, with whether the initial states
     and each attack excite it in ``x - xhat``; ``inconclusive``: a radius within the
     margin of 1 and no root on or outside the circle (every root inside, closer to it than
-    the margin), or a loop of more than :data:`verify.loop.MAX_EXACT_LOOP_STATES` states,
-    too large for the exact check.
+    the margin).
     """
     design = case.design
     if design.compensator is None:
         raise ValueError("case.design has no [compensator]; expected one for the compensator check")
     states = loop_states(design, case.graph.n)
+    if states > MAX_EXACT_LOOP_STATES:
+        return compensator_mode_verdict(case, spectrum)
     evidence: dict[str, Any] = {"theta": design.compensator.theta, "states": states,
                                 "exactness": "A, B, K, c, theta as written (a DARE gain K as its floats' "
                                              "binary values); Lhat exact from the edge weights"}
     tolerance = {"schur_margin": SCHUR_MARGIN, "max_exact_states": MAX_EXACT_LOOP_STATES}
-    if states > MAX_EXACT_LOOP_STATES:
-        return Verdict(Status.INCONCLUSIVE, "compensator", "check",
-                       f"The resilient loop has {states} states, too large for the exact check "
-                       f"(at most {MAX_EXACT_LOOP_STATES}): its stability is not decided.",
-                       evidence, cases=0, tolerance=tolerance)
     loop = resilient_loop(design, loop_laplacian(case))
     schur = schur_certificate(loop.M, name="M")
     witnesses = () if schur.certified or schur.refuted else circle_roots(loop.M)
@@ -149,15 +250,19 @@ def too_large(check: str, agents: int, limit: str = "MAX_DENSE_CHECK_AGENTS") ->
 def certify(case: Case) -> list[Verdict]:
     """Run every check that applies to the case's design.
 
-    On a network of more than :data:`MAX_DENSE_CHECK_AGENTS` agents the checks that do
-    not scale (``hinf``, ``theorem-5-conditions``) are ``inconclusive`` without running;
-    past :data:`MAX_SPECTRUM_AGENTS`, so are ``consensus`` and ``sync-region``.
+    On a network of more than :data:`MAX_DENSE_CHECK_AGENTS` agents ``hinf`` is
+    ``inconclusive`` without running, and ``theorem-5-conditions`` reads its ``lambda_m``
+    from the rigorous boxes of :func:`verify.spectrum.laplacian_modes` (their centres for
+    its floats) instead of the dense eigenvalues; past :data:`MAX_SPECTRUM_AGENTS`,
+    ``consensus``, ``sync-region``, ``theorem-5-conditions`` and a ``compensator`` loop too
+    large for the exact whole-loop check are ``inconclusive`` too.
     """
     design = case.design
-    graph = augmented_graph(case.graph, case.leader) if case.leader is not None else case.graph
+    graph = case_graph(case)
     design = dataclasses.replace(design, graph=graph)
     verdicts = []
     sol = None
+    spectrum = None
     if design.dare is not None:
         sol = design_riccati(design)
         verdicts.append(dare_verdict(sol))
@@ -168,13 +273,19 @@ def certify(case: Case) -> list[Verdict]:
         verdicts.append(consensus_verdict_from(design, spectrum, checks, leader=case.leader is not None))
         verdicts.append(sync_region_verdict(design, spectrum, sol))
     if design.compensator is not None:
-        verdicts.append(compensator_verdict(case))
-        if design.dare is not None and graph.n > MAX_DENSE_CHECK_AGENTS:
-            verdicts.append(too_large("theorem-5-conditions", graph.n))
+        exact_loop = loop_states(design, case.graph.n) <= MAX_EXACT_LOOP_STATES
+        verdicts.append(compensator_verdict(case, spectrum) if spectrum is not None or exact_loop
+                        else too_large("compensator", graph.n, "MAX_SPECTRUM_AGENTS"))
+        if design.dare is not None and spectrum is None and graph.n > MAX_DENSE_CHECK_AGENTS:
+            verdicts.append(too_large("theorem-5-conditions", graph.n, "MAX_SPECTRUM_AGENTS"))
         elif design.dare is not None and (problem := float_range_problem(design)) is not None:
             verdicts.append(Verdict(Status.INCONCLUSIVE, "theorem-5-conditions", "check",
                                     f"not decided: {problem}.", {"float_range": problem}, cases=0,
                                     tolerance={"max_float_magnitude": MAX_FLOAT_MAGNITUDE}))
+        elif design.dare is not None and graph.n > MAX_DENSE_CHECK_AGENTS:
+            centres = [m.center for m in spectrum.modes]  # the floats sync-region scans
+            verdicts.append(theorem5_verdict(design, None, admissible_c(design.model.A, design.BK, centres),
+                                             spectrum=spectrum))
         elif design.dare is not None:
             eig = nonzero_eigenvalues(graph)  # of the pinned Laplacian, with a leader
             verdicts.append(theorem5_verdict(design, eig, admissible_c(design.model.A, design.BK, list(eig)),

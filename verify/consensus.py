@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from fractions import Fraction
 from typing import Any
 
@@ -10,9 +11,9 @@ from flint import fmpq_mat
 
 from sim import Design
 
-from .kernel import SCHUR_MARGIN, to_fmpq
+from .kernel import SCHUR_MARGIN
 from .loop import circle_roots, describe_root
-from .modes import ModeCheck, mode_schur
+from .modes import ModeCheck, Pencil, pencil_schur
 from .spectrum import LaplacianModes, Mode, laplacian_modes
 from .systems import design_values
 from .verdict import Status, Verdict
@@ -68,26 +69,41 @@ def mode_evidence(check: ModeCheck, c: float, leader: bool = False) -> dict[str,
     }
 
 
-def _exact_mode(A: fmpq_mat, BK: fmpq_mat, c: Fraction, check: ModeCheck) -> ModeCheck:
+def decide_on_circle(pencil: Pencil, check: ModeCheck) -> ModeCheck:
     """An exact mode whose balls straddle the unit circle, decided by the roots of the exact
-    minimal polynomial of ``A - c lambda B K`` (:func:`verify.loop.circle_roots`): refuted
-    when one lies exactly on the circle or outside it, unchanged otherwise."""
+    minimal polynomial of ``M0 + lambda M1`` (:func:`verify.loop.circle_roots`): refuted
+    when one lies exactly on the circle or outside it, unchanged otherwise.
+
+    Parameters
+    ----------
+    pencil : Pencil
+        The pencil the mode was checked on (:func:`verify.modes.pencil_schur`).
+    check : ModeCheck
+        Its verdict; only an exact mode neither certified nor refuted is looked at again.
+    """
     if check.certified or check.refuted or check.mode.exact is None:
         return check
-    roots = circle_roots(A - to_fmpq(c * check.mode.exact) * BK)
+    roots = circle_roots(pencil.at(check.mode.exact))
     if not roots:
         return check
     return dataclasses.replace(check, refuted=True, radius_lower=max(1.0, check.radius_lower),
                                method=f"exact mode, exact minimal polynomial: {describe_root(roots[0])}")
 
 
+def check_pencil(pencil: Pencil, modes: Sequence[Mode]) -> list[ModeCheck]:
+    """Every mode decided on the pencil (:func:`verify.modes.pencil_schur`, then
+    :func:`decide_on_circle` for an exact mode within the margin of the unit circle)."""
+    return [decide_on_circle(pencil, pencil_schur(pencil, mode)) for mode in modes]
+
+
 def check_modes(design: Design, spectrum: LaplacianModes | None = None) -> tuple[LaplacianModes, list[ModeCheck]]:
     """Certify every mode of the design (see :func:`verify.modes.mode_schur`); an exact mode
     (a rational eigenvalue of ``Lhat``) within the margin of the unit circle is decided by the
-    exact roots of ``A - c lambda B K`` on it (refuted when one lies on the circle)."""
+    exact roots of ``A - c lambda B K`` on it (refuted when one lies on the circle), by
+    :func:`check_pencil` on :meth:`verify.modes.Pencil.laplacian_mode`."""
     spectrum = spectrum or laplacian_modes(design.graph)
     A, BK, c = exact_design_matrices(design)
-    return spectrum, [_exact_mode(A, BK, c, mode_schur(A, BK, c, mode)) for mode in spectrum.modes]
+    return spectrum, check_pencil(Pencil.laplacian_mode(A, BK, c), spectrum.modes)
 
 
 def consensus_verdict(design: Design, leader: bool = False) -> Verdict:

@@ -3,8 +3,8 @@
 The loop itself, ``z+ = M z + E u`` on ``z = (x - xhat, d)``, is built once, exactly, by
 :func:`verify.systems.resilient_loop` (see :mod:`verify.systems` for its equations); the
 ``compensator`` check (:func:`verify.certify.compensator_verdict`) decides its stability with
-the kernel, up to :data:`MAX_EXACT_LOOP_STATES` states, and reports the DC gains of
-:func:`dc_gain` beside it: decided exactly (infinite exactly when ``z = 1`` is a pole of the
+the kernel, up to :data:`MAX_EXACT_LOOP_STATES` states (past it, per Laplacian mode, without
+the gains), and reports the DC gains of :func:`dc_gain` beside it: decided exactly (infinite exactly when ``z = 1`` is a pole of the
 attack-to-output map, a pole that the input reaches and the output sees), their finite
 values the rounded norm of the exact matrix ``C (I - M)^-1 E``. :func:`circle_roots` decides
 exactly which eigenvalues of a rational matrix lie on or outside the unit circle, for the
@@ -40,8 +40,9 @@ __all__ = [
     "loop_states",
 ]
 
-#: Loops with more states than this are not decided (the exact eigenvalue enclosure of
-#: the kernel would not finish quickly); the ``compensator`` check is then inconclusive.
+#: Loops with more states than this are not decided whole (the exact eigenvalue enclosure of
+#: the kernel would not finish quickly); the ``compensator`` check then decides them per
+#: Laplacian mode (:func:`verify.certify.compensator_mode_verdict`), without DC gains.
 MAX_EXACT_LOOP_STATES = 60
 
 

@@ -1,14 +1,23 @@
-"""Schur stability of the Laplacian modes ``A - s B K`` for every ``s`` in a box.
+"""Schur stability of an affine pencil ``M(lambda) = M0 + lambda M1`` for every ``lambda`` in a box.
+
+The pencil is a :class:`Pencil` of exact rational matrices; for the eigenvalues ``lambda``
+of ``Lhat`` in a :class:`~verify.spectrum.Mode` it decides whether ``M(lambda)`` is Schur.
+Two pencils are used: the Laplacian modes ``A - c lambda B K`` of the ``consensus`` check
+(:meth:`Pencil.laplacian_mode`, behind :func:`mode_schur`), and the blocks
+``[[A - c lambda B K, -B], [theta c lambda K, theta I]]`` of the resilient loop
+(:func:`verify.systems.resilient_pencil`). A loop ``I kron M0 + Lhat kron M1`` is, by a
+Schur triangularization ``Lhat = U T U^H``, similar to a block triangular matrix with the
+diagonal blocks ``M(lambda_i)``, so its spectrum is the union of theirs.
 
 Two rigorous methods, both exact on the design's matrices (floats taken as their binary
 values, decimals from a case file as the decimals they spell):
 
-* ball arithmetic: the box becomes a complex ball ``[s]`` and flint encloses the
-  eigenvalues of ``A - [s] B K`` for every ``s`` in it (``acb_mat.eig``); every
-  ``|lambda| < 1`` certifies the mode, some ``|lambda| > 1`` refutes it;
-* a vertex Lyapunov certificate: ``[[P, M(s)^H P], [P M(s), P]] > 0`` is affine in
-  ``s``, so a Hermitian ``P`` (proposed from the box centre) that passes the kernel's
-  exact check at the box corners holds on the whole box. This covers defective
+* ball arithmetic: the box becomes a complex ball ``[lambda]`` and flint encloses the
+  eigenvalues of ``M0 + [lambda] M1`` for every ``lambda`` in it (``acb_mat.eig``); every
+  ``|z| < 1`` certifies the mode, some ``|z| > 1`` refutes it;
+* a vertex Lyapunov certificate: ``[[P, M(lambda)^H P], [P M(lambda), P]] > 0`` is affine
+  in ``lambda``, so a Hermitian ``P`` (proposed from the box centre) that passes the
+  kernel's exact check at the box corners holds on the whole box. This covers defective
   eigenvalues, where the balls fail.
 
 A mode whose eigenvalue is an exact rational (a one-agent block) is a real rational
@@ -19,10 +28,11 @@ each a rational box decided by ball arithmetic (with the Schur-Cohn test on the
 characteristic polynomial in balls where ``acb_mat.eig`` cannot isolate eigenvalues):
 
 * a :class:`~verify.enclosure.Disc` holding eigenvalues (cut by a vertical line or not):
-  ``lambda -> rho(A - c lambda B K)`` is subharmonic (Vesentini, Boll. Un. Mat. Ital. 1968;
+  ``lambda -> rho(M0 + lambda M1)`` is subharmonic, as is the spectral radius of every
+  analytic matrix function, here an affine one (Vesentini, Boll. Un. Mat. Ital. 1968;
   Aupetit, A Primer on Spectral Theory, Thm. 3.4.7), so its maximum over the closed (cut)
   disc is attained on the boundary, and certifying boxes that cover the boundary certifies
-  the whole disc. As ``A``, ``B K``, ``c`` and the disc are symmetric under conjugation,
+  the whole disc. As ``M0``, ``M1`` are real and the disc is symmetric under conjugation,
   ``rho`` at ``conj(lambda)`` is ``rho`` at ``lambda``, and the upper half boundary
   suffices. Where the boundary leaves the Schur region, the upper half disc is covered by
   boxes instead, each certified or proved free of eigenvalues by scaled diagonal dominance
@@ -65,16 +75,51 @@ def _ball(lo: Fraction, hi: Fraction) -> arb:
     return arb(to_fmpq(lo)).union(arb(to_fmpq(hi)))
 
 
+@dataclass(frozen=True, eq=False)
+class Pencil:
+    """The affine matrix function ``lambda -> M0 + lambda M1``, exactly.
+
+    Attributes
+    ----------
+    M0, M1 : fmpq_mat
+        Real rational square matrices of one size.
+    """
+
+    M0: fmpq_mat
+    M1: fmpq_mat
+
+    @classmethod
+    def laplacian_mode(cls, A: fmpq_mat, BK: fmpq_mat, c: Fraction) -> Pencil:
+        """The pencil ``A - c lambda B K`` of the ``consensus`` check (``M0 = A``, ``M1 = -c B K``)."""
+        return cls(A, -to_fmpq(c) * BK)
+
+    def at(self, lam: Fraction) -> fmpq_mat:
+        """``M0 + lam M1`` at a rational ``lam``, exactly."""
+        return self.M0 + to_fmpq(lam) * self.M1
+
+    def ball(self, lam: acb) -> acb_mat:
+        """``M0 + [lam] M1`` for a complex ball ``[lam]``, at the current precision."""
+        return acb_mat(self.M0) + lam * acb_mat(self.M1)
+
+    def real_form(self, re: Fraction, im: Fraction) -> fmpq_mat:
+        """The real matrix acting as ``M0 + (re + 1j im) M1`` on ``(x, y)``, exactly."""
+        return _real_form(self.at(re), to_fmpq(im) * self.M1)
+
+    def floats(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(M0, M1)`` rounded to floats (for proposals only)."""
+        return to_float(self.M0), to_float(self.M1)
+
+
 @dataclass(frozen=True)
 class ModeCheck:
-    """The verdict on one box of modes ``s = c lambda``.
+    """The verdict on one box of modes ``lambda`` of a :class:`Pencil`.
 
     Attributes
     ----------
     mode : Mode
-        The eigenvalue box of ``Lhat`` (before multiplying by ``c``).
+        The eigenvalue box of ``Lhat`` (for the Laplacian modes: before multiplying by ``c``).
     certified, refuted : bool
-        Rigorously: every ``A - c lambda B K`` with ``lambda`` in the box is Schur / some
+        Rigorously: every ``M0 + lambda M1`` with ``lambda`` in the box is Schur / some
         eigenvalue of it has modulus above 1 for every ``lambda`` in the box.
     radius_lower, radius_upper : float
         Rigorous bounds on the spectral radius over the box (``nan`` when unknown); for a
@@ -83,7 +128,7 @@ class ModeCheck:
     method : str
     witness : Mode or None
         For a mode cut into pieces and refuted: the piece (a box holding eigenvalues of
-        ``Lhat``) on which ``A - c lambda B K`` is rigorously not Schur.
+        ``Lhat``) on which ``M0 + lambda M1`` is rigorously not Schur.
     pieces : int
         Boxes decided.
     """
@@ -107,9 +152,9 @@ def _rational(M: np.ndarray, bits: int = 40) -> fmpq_mat:
     return fmpq_mat([[to_fmpq(Fraction(float(x)).limit_denominator(2**bits)) for x in row] for row in M])
 
 
-def _vertex_lyapunov(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, margin: float) -> bool:
-    centre = complex(mode.center) * float(c)
-    M = to_float(A) - centre * to_float(BK)
+def _vertex_lyapunov(pencil: Pencil, mode: Mode, margin: float) -> bool:
+    M0f, M1f = pencil.floats()
+    M = M0f + complex(mode.center) * M1f
     if np.max(np.abs(np.linalg.eigvals(M))) >= 1 - margin:
         return False
     P = sla.solve_discrete_lyapunov(M.conj().T, np.eye(M.shape[0]))  # P - M^H P M = I
@@ -119,9 +164,7 @@ def _vertex_lyapunov(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, margin:
     Pi = (Pi - Pi.transpose()) * fmpq(1, 2)
     RP = _real_form(Pr, Pi)
     for re, im in mode.vertices():
-        sr, si = to_fmpq(c * re), to_fmpq(c * im)
-        RM = _real_form(A - sr * BK, -si * BK)
-        if not is_lyapunov_certificate(RM, RP, margin):
+        if not is_lyapunov_certificate(pencil.real_form(re, im), RP, margin):
             return False
     return True
 
@@ -155,15 +198,13 @@ def _schur_cohn(M: acb_mat, radius: Fraction) -> bool:
     return True
 
 
-def _decide_piece(A: fmpq_mat, BK: fmpq_mat, c: Fraction, box_at: Callable[[int], Box], m: Fraction,
-                  precisions: tuple[int, ...]) -> _Piece:
-    """Ball arithmetic on ``A - c [lambda] B K`` over one box, at rising precisions."""
+def _decide_piece(pencil: Pencil, box_at: Callable[[int], Box], m: Fraction, precisions: tuple[int, ...]) -> _Piece:
+    """Ball arithmetic on ``M0 + [lambda] M1`` over one box, at rising precisions."""
     lower = upper = None
     for prec in precisions:
         with ctx.workprec(prec):
             box = box_at(prec)
-            s = acb(_ball(box.re_lo, box.re_hi), _ball(box.im_lo, box.im_hi)) * arb(to_fmpq(c))
-            M = acb_mat(A) - s * acb_mat(BK)
+            M = pencil.ball(acb(_ball(box.re_lo, box.re_hi), _ball(box.im_lo, box.im_hi)))
             try:
                 eig = M.eig()
             except ValueError:
@@ -230,22 +271,22 @@ def _disc_edges(disc: Disc) -> list[_Edge]:
     return arc + cut
 
 
-def _disc_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, disc: Disc, m: Fraction) -> ModeCheck:
-    """Certify ``A - c lambda B K`` Schur on the whole (cut) disc from its upper half boundary."""
+def _disc_schur(pencil: Pencil, mode: Mode, disc: Disc, m: Fraction) -> ModeCheck:
+    """Certify ``M0 + lambda M1`` Schur on the whole (cut) disc from its upper half boundary."""
     edges = _disc_edges(disc)
     done, upper = 0, Fraction(0)
     shape = f"Perron disc |lambda - {float(disc.centre):.6g}| <= {float(disc.radius):.6g}" + (
         "" if disc.re_max is None else f", Re lambda <= {float(disc.re_max):.6g}")
     while edges:
         edge = edges.pop()
-        piece = _decide_piece(A, BK, c, edge.box, m, (53,))
+        piece = _decide_piece(pencil, edge.box, m, (53,))
         done += 1
         if piece.certified:
             upper = max(upper, piece.upper)
             continue
         blocked = piece.refuted or (piece.lower is not None and piece.lower >= 1 - m)
         if blocked or edge.hi - edge.lo < 2 * MIN_DISC_PIECE or done + len(edges) + 2 > MAX_PIECES:
-            why = ("reaches where A - c lambda B K is not Schur" if blocked
+            why = ("reaches where M0 + lambda M1 is not Schur" if blocked
                    else f"is not certified within {MAX_PIECES} boxes")
             return ModeCheck(mode, False, False, float("nan"), float("nan"),
                              f"undecided: the {shape} {why} (boundary box near lambda = {edge.where()})", pieces=done)
@@ -254,7 +295,7 @@ def _disc_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, disc: Disc, 
                      f"{shape}: {done} boxes on its boundary by ball arithmetic (rho is subharmonic)", pieces=done)
 
 
-def _cover_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, disc: Disc, m: Fraction) -> ModeCheck | None:
+def _cover_schur(pencil: Pencil, mode: Mode, disc: Disc, m: Fraction) -> ModeCheck | None:
     """Certify every eigenvalue in the (cut) disc by covering its upper half with boxes,
     each certified Schur by ball arithmetic or proved free of eigenvalues
     (:meth:`verify.enclosure.BlockMatrix.excludes`); quadrisected where neither. An
@@ -269,7 +310,7 @@ def _cover_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, disc: Disc,
         box = boxes.pop()
         if not disc.meets(box):
             continue
-        piece = _decide_piece(A, BK, c, lambda _, b=box: b, m, (53,))
+        piece = _decide_piece(pencil, lambda _, b=box: b, m, (53,))
         done += 1
         if piece.certified:
             upper = max(upper, piece.upper)
@@ -294,18 +335,18 @@ def _arc_mode(mode: Mode, arc: CircleArc, box: Box) -> Mode:
     return Mode(box.re_lo, box.re_hi, box.im_lo, box.im_hi, arc.count, None, mode.agents, arc)
 
 
-def _arc_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, arc: CircleArc, m: Fraction) -> ModeCheck:
+def _arc_schur(pencil: Pencil, mode: Mode, arc: CircleArc, m: Fraction) -> ModeCheck:
     """Decide every eigenvalue of the arc: certified if every piece is, refuted by one piece.
 
     Pieces are taken largest float spectral radius (at their middle eigenvalue) first, so
     that a refutation, if any, is found early and near the worst eigenvalue.
     """
-    Af, BKf, cf = to_float(A), to_float(BK), float(c)
+    M0f, M1f = pencil.floats()
 
     def estimate(part: CircleArc) -> float:
         j = (part.first + part.last) // 2
         z = float(arc.centre) - float(arc.radius) * np.exp(2j * np.pi * j / arc.size)
-        return float(np.max(np.abs(np.linalg.eigvals(Af - cf * z * BKf))))
+        return float(np.max(np.abs(np.linalg.eigvals(M0f + z * M1f))))
 
     queue = [(-estimate(part), k, part) for k, part in enumerate(arc.canonical())]
     heapq.heapify(queue)
@@ -313,7 +354,7 @@ def _arc_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, arc: CircleAr
     while queue:
         _, _, part = heapq.heappop(queue)
         single = part.count == 1
-        piece = _decide_piece(A, BK, c, part.box, m, (53, 106, 212) if single else (53,))
+        piece = _decide_piece(pencil, part.box, m, (53, 106, 212) if single else (53,))
         done += 1
         if piece.certified:
             upper = max(upper, piece.upper)
@@ -338,9 +379,7 @@ def _arc_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, arc: CircleAr
 def mode_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, margin: float = SCHUR_MARGIN) -> ModeCheck:
     """Decide rigorously whether ``A - c lambda B K`` is Schur for every ``lambda`` in the box.
 
-    A mode with a :attr:`~verify.spectrum.Mode.shape` is decided on it (see the module
-    docstring): an arc piece by piece; a disc after the balls on its box and before the
-    vertex certificate of its box.
+    :func:`pencil_schur` on :meth:`Pencil.laplacian_mode`.
 
     Parameters
     ----------
@@ -353,17 +392,41 @@ def mode_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, margin: float
     margin : float
         A radius within ``margin`` of 1 is neither certified nor refuted.
     """
+    return pencil_schur(Pencil.laplacian_mode(A, BK, c), mode, margin)
+
+
+def pencil_schur(pencil: Pencil, mode: Mode, margin: float = SCHUR_MARGIN) -> ModeCheck:
+    """Decide rigorously whether ``M0 + lambda M1`` is Schur for every ``lambda`` in the box.
+
+    A mode with a :attr:`~verify.spectrum.Mode.shape` is decided on it (see the module
+    docstring): an arc piece by piece; a disc after the balls on its box and before the
+    vertex certificate of its box.
+
+    Parameters
+    ----------
+    pencil : Pencil
+        The exact ``M0``, ``M1``.
+    mode : Mode
+        A box of eigenvalues of ``Lhat``; an exact one (e.g. ``lambda = 0``) is decided on
+        the rational matrix ``M0 + lambda M1`` by :func:`verify.kernel.schur_certificate`.
+    margin : float
+        A radius within ``margin`` of 1 is neither certified nor refuted.
+
+    Returns
+    -------
+    ModeCheck
+        Certified, refuted (with a witness piece for an arc), or neither, with the method.
+    """
     if mode.exact is not None:
-        cert = schur_certificate(A - to_fmpq(c * mode.exact) * BK, margin=margin)
+        cert = schur_certificate(pencil.at(mode.exact), margin=margin)
         return ModeCheck(mode, cert.certified, cert.refuted, cert.radius_lower, cert.radius_upper,
                          f"exact mode, {cert.method}")
     m = Fraction(margin)
     if isinstance(mode.shape, CircleArc):
-        return _arc_schur(A, BK, c, mode, mode.shape, m)
+        return _arc_schur(pencil, mode, mode.shape, m)
     for prec in (53, 106, 212):
         with ctx.workprec(prec):
-            s = acb(_ball(mode.re_lo, mode.re_hi), _ball(mode.im_lo, mode.im_hi)) * arb(to_fmpq(c))
-            M = acb_mat(A) - s * acb_mat(BK)
+            M = pencil.ball(acb(_ball(mode.re_lo, mode.re_hi), _ball(mode.im_lo, mode.im_hi)))
             try:
                 eig = M.eig()  # simple eigenvalues only: flint's multiple mode is unreliable
             except ValueError:
@@ -376,14 +439,14 @@ def mode_schur(A: fmpq_mat, BK: fmpq_mat, c: Fraction, mode: Mode, margin: float
             certified, refuted = upper < 1 - m, lower > 1 + m
             if certified or refuted:
                 return ModeCheck(mode, certified, refuted, float(lower), float(upper),
-                                 f"ball arithmetic on A - c[lambda]BK at {prec} bits")
-    disc = _disc_schur(A, BK, c, mode, mode.shape, m) if isinstance(mode.shape, Disc) else None
+                                 f"ball arithmetic on M0 + [lambda] M1 at {prec} bits")
+    disc = _disc_schur(pencil, mode, mode.shape, m) if isinstance(mode.shape, Disc) else None
     if disc is not None and disc.certified:
         return disc
-    cover = _cover_schur(A, BK, c, mode, mode.shape, m) if disc is not None else None
+    cover = _cover_schur(pencil, mode, mode.shape, m) if disc is not None else None
     if cover is not None and cover.certified:
         return cover
-    if _vertex_lyapunov(A, BK, c, mode, margin):
+    if _vertex_lyapunov(pencil, mode, margin):
         return ModeCheck(mode, True, False, float("nan"), 1.0 - margin, "vertex Lyapunov certificate (exact)")
     if disc is not None:
         return dataclasses.replace(disc, method=disc.method + ("" if cover is None else "; " + cover.method.removeprefix("undecided: ")),

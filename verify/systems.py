@@ -44,6 +44,7 @@ from sim import Case, Design, Digraph, Leader, augmented_graph
 
 from .exact import block, block_diagonal, column, eye, hstack, kron, submatrix, to_fmpq, vstack, zeros
 from .kernel import to_fmpq_mat
+from .modes import Pencil
 from .spectrum import deflated, exact_normalized_laplacian
 
 __all__ = [
@@ -60,6 +61,7 @@ __all__ = [
     "loop_laplacian",
     "pinned_laplacian",
     "resilient_loop",
+    "resilient_pencil",
     "standard_loop",
 ]
 
@@ -288,9 +290,44 @@ def resilient_loop(design: Design, lhat: Any, active: bool = True) -> Loop:
     ValueError
         If the design has no compensator.
     """
+    return _resilient(_compensated_values(design), to_fmpq_mat(lhat, "lhat"), active)
+
+
+def _compensated_values(design: Design) -> DesignValues:
+    """:func:`design_values` of a design that must have a compensator (ValueError otherwise)."""
     if design.compensator is None:
         raise ValueError("design has no [compensator]; the resilient loop needs theta")
-    return _resilient(design_values(design), to_fmpq_mat(lhat, "lhat"), active)
+    return design_values(design)
+
+
+def resilient_pencil(design: Design) -> Pencil:
+    """One Laplacian mode of the active resilient loop: ``R(lambda) = M0 + lambda M1``, exactly.
+
+    The loop matrix of :func:`resilient_loop` is ``I kron M0 + Lhat kron M1`` up to the
+    order of its states (``e`` then ``d``, each agent-major), with
+    ``M0 = [[A, -B], [0, theta I]]`` and ``M1 = [[-c B K, 0], [theta c K, 0]]``, so
+    ``R(lambda) = [[A - c lambda B K, -B], [theta c lambda K, theta I]]``; its spectrum is the
+    union of the spectra of ``R(lambda_i)`` over the eigenvalues ``lambda_i`` of ``Lhat``
+    (:mod:`verify.modes`). ``lambda = 0`` (the consensus direction of a leaderless graph,
+    or an agent without in-neighbours, whose row of ``Lhat`` is zero) gives
+    ``[[A, -B], [0, theta I]]``: the compensator does not act there.
+
+    Parameters
+    ----------
+    design : Design
+        A design with a ``[compensator]``; its values as written (:func:`design_values`).
+
+    Raises
+    ------
+    ValueError
+        If the design has no compensator.
+    """
+    v = _compensated_values(design)
+    n, m = v.n, v.m
+    theta, c = to_fmpq(v.theta), to_fmpq(v.c)
+    M0 = block([[v.A, -v.B], [zeros(m, n), theta * eye(m)]])
+    M1 = block([[-c * v.BK, zeros(n, m)], [theta * c * v.K, zeros(m, m)]])
+    return Pencil(M0, M1)
 
 
 def consensus_projection(r: Sequence[Any], block: fmpq_mat) -> fmpq_mat:

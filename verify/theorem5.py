@@ -164,8 +164,9 @@ class _Exact:
     detail: str
 
 
-def _exact_terms(design: Design, n_eigenvalues: int) -> _Exact:
-    """The rigorous ingredients of every reading (see the module docstring)."""
+def _exact_terms(design: Design, n_eigenvalues: int | None, spectrum: LaplacianModes | None = None) -> _Exact:
+    """The rigorous ingredients of every reading (see the module docstring), on ``spectrum``
+    when given (then ``n_eigenvalues`` None: no float eigenvalues to count against)."""
     values = design_values(design)
     B, Q, R, c, theta = values.B, values.Q, values.R, values.c, values.theta
     P = symmetric_part(to_fmpq_mat(design.dare.P, "P1"))
@@ -180,11 +181,11 @@ def _exact_terms(design: Design, n_eigenvalues: int) -> _Exact:
         notes.append("lambda_min(T Q1^-1) or lambda_min(B^T P1 B Rbar^-1) not bracketed exactly")
     lambda_m = None
     try:
-        spectrum = laplacian_modes(design.graph)
+        spectrum = spectrum or laplacian_modes(design.graph)
     except CaseError as exc:
         notes.append(f"no rigorous spectrum ({exc})")
     else:
-        if spectrum.count != n_eigenvalues or not spectrum.modes:
+        if (n_eigenvalues is not None and spectrum.count != n_eigenvalues) or not spectrum.modes:
             notes.append(f"the graph has {spectrum.count} nonzero eigenvalues enclosed but {n_eigenvalues} were given")
         elif not spectrum.zero_simple:
             notes.append("0 not proved a simple eigenvalue of Lhat")
@@ -217,7 +218,8 @@ def theta_in_range(theta: Fraction, term: Bounds | None) -> bool | None:
 
 
 
-def theorem5_readings(design: Design, lhat_eigenvalues: np.ndarray, admissible: tuple[Interval, ...]) -> list[Theorem5Reading]:
+def theorem5_readings(design: Design, lhat_eigenvalues: np.ndarray | None, admissible: tuple[Interval, ...],
+                      spectrum: LaplacianModes | None = None) -> list[Theorem5Reading]:
     """Evaluate every reading on the design, in floats and rigorously.
 
     Parameters
@@ -226,11 +228,17 @@ def theorem5_readings(design: Design, lhat_eigenvalues: np.ndarray, admissible: 
         A DARE design with a compensator. Its graph must be the one whose nonzero
         eigenvalues are ``lhat_eigenvalues`` (a leader's augmented graph for the pinned
         Laplacian); otherwise the rigorous decisions stay None.
-    lhat_eigenvalues : numpy.ndarray
+    lhat_eigenvalues : numpy.ndarray or None
         The nonzero eigenvalues of the (pinned) Laplacian, floats for the printed values:
         :func:`verify.spectrum.nonzero_eigenvalues` of the graph (the zero removed exactly).
+        None on a network too large for them: then ``spectrum`` is required, and the float
+        ``lambda_m`` are the midpoints of its rigorous enclosures (the box centres where
+        there are none).
     admissible : tuple of Interval
         The ``c`` for which every ``A - c lambda_i BK`` is Schur (Lemma 3's condition).
+    spectrum : LaplacianModes, optional
+        :func:`verify.spectrum.laplacian_modes` of the design's graph when already computed
+        (else it is computed here).
     """
     if design.dare is None or design.compensator is None:
         raise ValueError("Theorem 5's ranges need a DARE design (Q, R) and a compensator")
@@ -242,13 +250,18 @@ def theorem5_readings(design: Design, lhat_eigenvalues: np.ndarray, admissible: 
     lam_t = max(float(np.min(np.linalg.eigvalsh(Linv @ T @ Linv.T))), 0.0)
     rbar = R + B.T @ P @ B
     lam_b = float(np.min(np.real(np.linalg.eigvals(B.T @ P @ B @ np.linalg.inv(rbar)))))
-    lams = np.asarray(lhat_eigenvalues, dtype=complex)
+    if lhat_eigenvalues is None and spectrum is None:
+        raise ValueError("lhat_eigenvalues is None; expected the float eigenvalues or a spectrum to read them from")
+    given = lhat_eigenvalues is not None
+    lams = np.asarray(lhat_eigenvalues if given else [m.center for m in spectrum.modes], dtype=complex)
     lambda_m = {
         "min-real-part": float(np.min(lams.real)),
         "min-modulus": float(lams[np.argmin(np.abs(lams))].real),
     }
-    theta_terms = {"kron-all": min(0.0, c * float(np.min(lams.real)) * lam_b), "kron-nonzero": None}
-    ex = _exact_terms(design, lams.size)
+    ex = _exact_terms(design, lams.size if given else None, spectrum)
+    if not given and ex.lambda_m is not None:
+        lambda_m = {name: float((lo + hi) / 2) for name, (lo, hi) in ex.lambda_m.items()}
+    theta_terms = {"kron-all": min(0.0, c * lambda_m["min-real-part"] * lam_b), "kron-nonzero": None}
     readings = []
     for lm_name, lm in lambda_m.items():
         low = 2.0 / lm
@@ -348,7 +361,8 @@ def _word(x: bool | None) -> str | None:
 
 
 def theorem5_verdict(
-    design: Design, lhat_eigenvalues: np.ndarray, admissible: tuple[Interval, ...], lhat: Any = None
+    design: Design, lhat_eigenvalues: np.ndarray | None, admissible: tuple[Interval, ...], lhat: Any = None,
+    spectrum: LaplacianModes | None = None,
 ) -> Verdict:
     """The ``theorem-5-conditions`` check.
 
@@ -361,8 +375,10 @@ def theorem5_verdict(
     met (not a proof), ``inconclusive`` otherwise, also when the readings disagree.
     With ``lhat`` (the loop's Laplacian, exact or in floats), the evidence also says whether the Lyapunov
     function (d16) is positive definite and decreasing on this design (:func:`lyapunov_d16`).
+    ``lhat_eigenvalues`` and ``spectrum`` are as in :func:`theorem5_readings`: on a large
+    network the eigenvalues are None and every ``lambda_m`` comes from the rigorous boxes.
     """
-    readings = theorem5_readings(design, lhat_eigenvalues, admissible)
+    readings = theorem5_readings(design, lhat_eigenvalues, admissible, spectrum)
     met = [r.c_ok and r.theta_ok for r in readings]
     decided = [r.met_decided for r in readings]
     evidence: dict[str, Any] = {

@@ -1,5 +1,8 @@
 """``certify``'s compensator check decides on the exact loop of the design as written.
 
+Every small case here is also decided per Laplacian mode (:func:`verify.certify.compensator_mode_verdict`,
+the route of loops past the exact whole-loop size), which must agree with the whole loop.
+
 The designs are the issue's family: ``A = [[a, 1], [b, d]]`` with eigenvalues ``1 + delta``
 and ``mu`` (``d = 1 + delta + mu - a``, ``b = a d - (1 + delta) mu``), ``B = I``,
 ``K = A - s I`` on the graph ``path:2``. Without a leader A's eigenvalues are eigenvalues
@@ -27,8 +30,8 @@ from hypothesis import strategies as st
 
 from sim import Case, load_case
 from verify import Status
-from verify.certify import CHECK_IDS, certify, compensator_verdict
-from verify.loop import MAX_EXACT_LOOP_STATES
+from verify.certify import CHECK_IDS, certify, compensator_mode_verdict, compensator_verdict
+from verify.loop import MAX_EXACT_LOOP_STATES, loop_states
 
 REPRO = """[agents]
 A = [[1000.9, 1.0], [-1000599.93, -999.7]]
@@ -90,11 +93,25 @@ def _exact_radius_status(text: str, case: Case) -> Status:
     return Status.REFUTED if radius > 1 else Status.PROVED
 
 
+def _whole_loop_agrees_with_modes(case: Case) -> Status:
+    """The whole exact loop's status, after checking that the per-mode decision agrees with it:
+    per-mode proves iff the whole loop proves, and refutes only where the whole loop refutes."""
+    assert loop_states(case.design, case.graph.n) <= MAX_EXACT_LOOP_STATES  # the whole-loop route
+    whole = compensator_verdict(case).status
+    per = compensator_mode_verdict(case).status
+    assert (per is Status.PROVED) == (whole is Status.PROVED), (whole, per)
+    assert per is not Status.REFUTED or whole is Status.REFUTED, (whole, per)
+    return whole
+
+
 def test_reproduction_is_refuted_on_its_exact_unit_circle_root(tmp_path: Path) -> None:
     case = _load(tmp_path, REPRO)
     assert _exact_radius_status(REPRO, case) is Status.REFUTED  # the exact loop has radius exactly 1
     v = compensator_verdict(case)
     assert v.status is Status.REFUTED
+    per = compensator_mode_verdict(case)
+    assert per.status is Status.REFUTED and "z = 1 (on the unit circle" in per.summary
+    assert "lambda = 0 " in per.summary  # the root agent's block [[A, -B], [0, theta I]]
     assert v.evidence["loop"]["radius_lower"] <= 1 <= v.evidence["loop"]["radius_upper"]
     assert {"re": 1.0, "im": 0.0, "location": "on", "multiplicity": 1} in v.evidence["witness_roots"]
     checks = {w.id: w for w in certify(case)}
@@ -116,7 +133,7 @@ def test_perturbed_digits_are_decided_as_the_exact_loop(tmp_path: Path, a: str, 
     case = _load(tmp_path, text)
     expected = _exact_radius_status(text, case)
     assert expected is {"0": Status.REFUTED, "1e-9": Status.REFUTED}.get(delta, Status.PROVED)
-    assert compensator_verdict(case).status is expected
+    assert _whole_loop_agrees_with_modes(case) is expected
 
 
 @settings(max_examples=25, deadline=None)
@@ -132,27 +149,64 @@ def test_random_designs_of_the_family_agree_with_sympy(a: str, mu: str, delta: s
     text = _design_toml(a, mu, delta, s, c, theta)
     with tempfile.TemporaryDirectory() as tmp:
         case = _load(Path(tmp), text)
-    assert compensator_verdict(case).status is _exact_radius_status(text, case)
+    assert _whole_loop_agrees_with_modes(case) is _exact_radius_status(text, case)
 
 
-def test_a_loop_too_large_for_the_exact_check_is_inconclusive(tmp_path: Path) -> None:
+def test_a_loop_past_the_exact_size_is_decided_per_mode_as_the_whole_loop_is(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import verify.certify as certify_module
+
     agents = MAX_EXACT_LOOP_STATES // 6 + 1  # n + m = 6 for the AUV model
     edges = ", ".join(f"[{i}, {i + 1}]" for i in range(1, agents))
     text = (f"[agents]\nmodel = \"auv-diving\"\n[graph]\nedges = [{edges}]\n"
             "[gain]\nQ = \"identity\"\nR = \"identity\"\nc = 2.0\n[compensator]\ntheta = 0.3\n"
             "[leader]\nsign = -1\nlisteners = [1]\n")
-    v = compensator_verdict(_load(tmp_path, text))
-    assert v.status is Status.INCONCLUSIVE
+    case = _load(tmp_path, text)
+    v = compensator_verdict(case)
+    assert v.status is Status.PROVED, v.summary
     assert v.evidence["states"] == agents * 6 > MAX_EXACT_LOOP_STATES
-    assert "too large for the exact check" in v.summary
+    assert v.evidence["eigenvalues_enclosed"] == agents  # the pinned Laplacian: no zero mode
+    assert "not computed" in v.evidence["gains"] and "per Laplacian mode" in v.evidence["method"]
+    monkeypatch.setattr(certify_module, "MAX_EXACT_LOOP_STATES", agents * 6)
+    whole = compensator_verdict(case)
+    assert whole.status is Status.PROVED and "gains" in whole.evidence and isinstance(whole.evidence["gains"], list)
+
+
+SMALL_GRAPHS = [
+    ("oscillator", "cycle:6", 1.0, 0.3, None), ("oscillator", "cycle:12", 1.0, 0.3, "all"),
+    ("oscillator", "random:15:4", 0.5, 0.5, "all"), ("oscillator", "star:8", 1.0, 0.05, "all"),
+    ("auv-diving", "cycle:5", 2.0, 0.3, "all"), ("auv-diving", "random:9:2", 0.5, 0.1, "all"),
+    ("auv-diving", "complete:4", 1.0, 0.3, None), ("auv-diving", "path:6", 2.0, 0.3, "first"),
+    ("single-integrator", "random:20:5", 0.5, 0.5, None), ("single-integrator", "cycle:20", 1.0, 0.5, "first"),
+]
+
+
+@pytest.mark.parametrize(("model", "graph", "c", "theta", "listen"), SMALL_GRAPHS)
+def test_per_mode_and_whole_loop_agree_on_balls_and_closed_forms(
+        model: str, graph: str, c: float, theta: float, listen: str | None) -> None:
+    """Named graphs whose modes are rigorous balls or closed forms (not only exact values),
+    with and without a leader, on loops small enough for the whole exact loop."""
+    spec: dict[str, Any] = {"agents": {"model": model}, "graph": {"name": graph},
+                            "gain": {"Q": "identity", "R": "identity", "c": c}, "compensator": {"theta": theta}}
+    n = int(graph.split(":")[1])
+    if listen is not None:
+        spec["leader"] = {"sign": -1, "listeners": list(range(1, n + 1)) if listen == "all" else [1]}
+        if model != "auv-diving":
+            spec["leader"]["K0"] = [[0.1] * (1 if model == "single-integrator" else 2)]
+    case = Case.from_dict(spec)
+    status = _whole_loop_agrees_with_modes(case)
+    if listen is None and model != "single-integrator":
+        assert status is Status.REFUTED  # lambda = 0 keeps A's eigenvalues on or outside the circle
 
 
 def test_a_stable_leader_design_is_proved_on_its_exact_loop(tmp_path: Path) -> None:
     text = ("[agents]\nmodel = \"auv-diving\"\n[graph]\nedges = [[2, 1], [2, 3], [3, 4], [4, 5]]\n"
             "[gain]\nQ = \"identity\"\nR = \"identity\"\nc = 2.0\n[compensator]\ntheta = 0.3\n"
             "[leader]\nsign = -1\nlisteners = [2]\n")
-    v = compensator_verdict(_load(tmp_path, text))
+    case = _load(tmp_path, text)
+    v = compensator_verdict(case)
     assert v.status is Status.PROVED
+    assert _whole_loop_agrees_with_modes(case) is Status.PROVED
     assert v.evidence["loop"]["radius_upper"] < 1
     assert all(isinstance(g["dc_gain_to_x_minus_xhat"], float) and np.isfinite(g["dc_gain_to_x_minus_xhat"])
                for g in v.evidence["gains"])
@@ -168,12 +222,35 @@ def test_large_networks_get_the_checks_that_scale_and_inconclusive_for_the_other
                            "gain": {"Q": [[1.0]], "R": [[1.0]], "c": 0.5}, "compensator": {"theta": 0.5},
                            "run": {"record": ["Gamma"]}})
     checks = {v.id: v for v in certify(case)}
-    for cid, limit in (("hinf", "MAX_DENSE_CHECK_AGENTS"), ("theorem-5-conditions", "MAX_DENSE_CHECK_AGENTS"),
-                       ("consensus", "MAX_SPECTRUM_AGENTS"), ("sync-region", "MAX_SPECTRUM_AGENTS")):
+    for cid, limit in (("hinf", "MAX_DENSE_CHECK_AGENTS"), ("theorem-5-conditions", "MAX_SPECTRUM_AGENTS"),
+                       ("consensus", "MAX_SPECTRUM_AGENTS"), ("sync-region", "MAX_SPECTRUM_AGENTS"),
+                       ("compensator", "MAX_SPECTRUM_AGENTS")):
         assert checks[cid].status is Status.INCONCLUSIVE
         assert checks[cid].summary.startswith(f"too large for this check (200 agents; limit {limit} = ")
     assert checks["dare"].status is not Status.INCONCLUSIVE  # a check that scales still runs
-    assert checks["compensator"].status is Status.INCONCLUSIVE  # its own exact-size limit
+
+
+@pytest.mark.parametrize(("model", "graph", "listen", "expected"), [
+    ("auv-diving", "path:400", "first", Status.PROVED),  # exact modes 1/2 (pinned path)
+    ("oscillator", "cycle:400", "all", Status.PROVED),  # one Perron disc of 400 eigenvalues
+    ("oscillator", "cycle:400", None, Status.REFUTED),  # arcs; lambda = 0 keeps A's rotation
+])
+def test_past_the_dense_limits_compensator_and_theorem_5_are_decided(
+        model: str, graph: str, listen: str | None, expected: Status) -> None:
+    spec: dict[str, Any] = {"agents": {"model": model}, "graph": {"name": graph},
+                            "gain": {"Q": "identity", "R": "identity", "c": 2.0 if model == "auv-diving" else 1.0},
+                            "compensator": {"theta": 0.3}}
+    n = int(graph.split(":")[1])
+    if listen is not None:
+        spec["leader"] = {"sign": -1, "listeners": list(range(1, n + 1)) if listen == "all" else [1]}
+        if model == "oscillator":
+            spec["leader"]["K0"] = [[0.1, 0.2]]
+    checks = {v.id: v for v in certify(Case.from_dict(spec))}
+    comp, th5 = checks["compensator"], checks["theorem-5-conditions"]
+    assert comp.status is expected, comp.summary
+    assert comp.evidence["eigenvalues_enclosed"] == n
+    assert th5.status is not Status.INCONCLUSIVE and "too large" not in th5.summary, th5.summary
+    assert all(r["lambda_m_bounds"] is not None for r in th5.evidence["readings"])
 
 
 def test_certify_decides_consensus_on_a_large_cycle_and_a_large_random_graph() -> None:
@@ -196,6 +273,7 @@ def test_a_root_agent_integrator_leaves_the_eigenvalue_one_in_the_loop_and_is_re
                            "attack": [{"agent": 1, "signal": "const"}]})
     v = compensator_verdict(case)
     assert v.status is Status.REFUTED
+    assert _whole_loop_agrees_with_modes(case) is Status.REFUTED
     assert "z = 1 (on the unit circle" in v.summary
     assert v.evidence["witness_roots"] == [{"re": 1.0, "im": 0.0, "location": "on", "multiplicity": 1}]
     assert v.evidence["initial_state_excites_x_minus_xhat"] is True
@@ -213,6 +291,7 @@ def test_a_rotation_on_a_root_agent_is_refuted_at_its_complex_unit_circle_roots(
                            "compensator": {"theta": 0.5}, "attack": [{"agent": 2, "channel": "sensor", "signal": "const"}]})
     v = compensator_verdict(case)
     assert v.status is Status.REFUTED
+    assert _whole_loop_agrees_with_modes(case) is Status.REFUTED
     roots = {(round(r["re"], 12), round(r["im"], 12)) for r in v.evidence["witness_roots"]}
     assert roots == {(0.6, 0.8), (0.6, -0.8)}
     assert isinstance(v.evidence["gains"][0]["dc_gain_to_x_minus_xhat"], float)  # 1 is no pole here
@@ -285,6 +364,7 @@ def test_exact_forms_and_twentieth_digit_perturbations_never_flip_a_verdict_to_t
     values[field] += sign * Decimal("1e-20")
     written = [Fraction(values[n]) if as_fraction else values[n] for n in ("a", "k", "theta")]
     statuses = _statuses(_integrators(*written))
+    assert _whole_loop_agrees_with_modes(_integrators(*written)) is statuses["compensator"]
     assert statuses == _statuses(_integrators(*(Fraction(values[n]) for n in ("a", "k", "theta"))))
     assert Status.PROVED not in statuses.values()
     expected = _EXPECTED.get((field, sign), (Status.REFUTED, Status.REFUTED))

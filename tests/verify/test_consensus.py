@@ -14,7 +14,10 @@ from hypothesis import strategies as st
 from sim import Case
 from verify import Status
 from verify.certify import certify
-from verify.consensus import check_modes, consensus_verdict, consensus_verdict_from
+from verify.consensus import check_modes, check_pencil, consensus_verdict, consensus_verdict_from
+from verify.exact import to_fmpq_mat
+from verify.modes import Pencil
+from verify.spectrum import Mode
 
 
 def _case(c: float, graph: dict[str, Any], model: str = "oscillator") -> Case:
@@ -162,3 +165,21 @@ def test_a_mode_exactly_on_the_unit_circle_is_refuted_with_its_root() -> None:
     near = Case.from_dict({"agents": {"A": [[1]], "B": [[1]]}, "graph": {"edges": [[1, 2]]},
                            "gain": {"K": [[Decimal("3.9999999999999999")]], "c": 1}})
     assert consensus_verdict(near.design).status is Status.INCONCLUSIVE  # -1 + 5e-17: inside, within the margin
+
+
+def test_exact_modes_of_any_pencil_are_decided_by_their_exact_roots() -> None:
+    """The resilient block ``[[a - lambda, -1], [lambda / 2, 1/2]]`` at the exact modes
+    ``lambda = 0`` (``a`` itself an eigenvalue: the compensator does not act) and ``lambda = 1/2``:
+    ``a = 1`` is refuted at 0 by the root ``z = 1``; ``a = 1 - 2^-60`` stays open (inside, within
+    the margin), never certified; ``a = 1/2`` is certified at both."""
+    def exact(x: Fraction) -> Mode:
+        return Mode(x, x, Fraction(0), Fraction(0), 1, x, (0,))
+
+    def block(a: Fraction) -> Pencil:
+        return Pencil(to_fmpq_mat([[a, -1], [0, Fraction(1, 2)]]), to_fmpq_mat([[-1, 0], [Fraction(1, 2), 0]]))
+
+    zero, half = exact(Fraction(0)), exact(Fraction(1, 2))
+    on, near = check_pencil(block(Fraction(1)), [zero])[0], check_pencil(block(1 - Fraction(1, 2**60)), [zero])[0]
+    assert on.refuted and "z = 1 (on the unit circle" in on.method
+    assert not near.refuted and not near.certified
+    assert all(ch.certified for ch in check_pencil(block(Fraction(1, 2)), [zero, half]))

@@ -1,4 +1,4 @@
-"""verify.modes: ``A - s BK`` Schur over a whole box of ``s``, certified or refuted rigorously."""
+"""verify.modes: ``A - s BK``, and any affine pencil ``M0 + lambda M1``, Schur over a whole box, certified or refuted rigorously."""
 
 from __future__ import annotations
 
@@ -7,12 +7,12 @@ from fractions import Fraction
 import numpy as np
 import pytest
 from flint import fmpq_mat
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from verify.enclosure import CircleArc, Disc
-from verify.exact import to_float, to_fmpq_mat
-from verify.modes import _schur_cohn, mode_schur
+from verify.exact import to_float, to_fmpq, to_fmpq_mat
+from verify.modes import Pencil, _schur_cohn, mode_schur, pencil_schur
 from verify.spectrum import Mode
 
 ONE = fmpq_mat([[1]])
@@ -153,3 +153,53 @@ def test_schur_cohn_certifies_a_jordan_block() -> None:
 
     jordan = to_fmpq_mat([[Fraction(1, 2), 1], [0, Fraction(1, 2)]])
     assert _schur_cohn(acb_mat(jordan), Fraction(6, 10)) and not _schur_cohn(acb_mat(jordan), Fraction(1, 2))
+
+
+def _rho(pencil: Pencil, z: complex) -> float:
+    M0, M1 = pencil.floats()
+    return float(np.max(np.abs(np.linalg.eigvals(M0 + z * M1))))
+
+
+@settings(max_examples=30, deadline=None)
+@given(a=st.lists(entries, min_size=4, max_size=4), k=st.lists(entries, min_size=4, max_size=4),
+       re=st.fractions(0, 2, max_denominator=16), im=st.fractions(-1, 1, max_denominator=16))
+def test_mode_schur_is_the_laplacian_pencil(a: list[Fraction], k: list[Fraction], re: Fraction, im: Fraction) -> None:
+    """``mode_schur(A, BK, c)`` and ``pencil_schur`` on ``M0 = A``, ``M1 = -c BK`` decide alike."""
+    A, BK, c = to_fmpq_mat([a[:2], a[2:]]), to_fmpq_mat([k[:2], k[2:]]), Fraction(3, 2)
+    box = _box(re, im, Fraction(1, 64))
+    one, other = mode_schur(A, BK, c, box), pencil_schur(Pencil(A, -to_fmpq(c) * BK), box)
+    assert (one.certified, one.refuted, one.method) == (other.certified, other.refuted, other.method)
+    assert Pencil.laplacian_mode(A, BK, c).at(re) == A - to_fmpq(c * re) * BK
+
+
+@settings(max_examples=30, deadline=None)
+@given(m0=st.lists(entries, min_size=9, max_size=9), m1=st.lists(entries, min_size=9, max_size=9),
+       re=st.fractions(0, 2, max_denominator=16), im=st.fractions(-1, 1, max_denominator=16), exact=st.booleans())
+def test_a_general_pencil_is_decided_as_its_floats_say(m0: list[Fraction], m1: list[Fraction], re: Fraction,
+                                                       im: Fraction, exact: bool) -> None:
+    """3 x 3 pencils with a full ``M1`` (not of the form ``-c BK``): a certified box is Schur at its
+    corners and centre in floats, a refuted one is not; an exact mode decides ``M0 + lambda M1`` itself."""
+    pencil = Pencil(to_fmpq_mat([m0[:3], m0[3:6], m0[6:]]), to_fmpq(Fraction(1, 2)) * to_fmpq_mat([m1[:3], m1[3:6], m1[6:]]))
+    box = Mode(re, re, Fraction(0), Fraction(0), 1, re, (0,)) if exact else _box(re, im, Fraction(1, 64))
+    check = pencil_schur(pencil, box)
+    assert not (check.certified and check.refuted)
+    radii = [_rho(pencil, complex(float(r), float(i))) for r, i in box.vertices()] + [_rho(pencil, box.center)]
+    if check.certified:
+        assert max(radii) < 1 + 1e-9
+    if check.refuted:
+        assert min(radii) > 1 - 1e-9
+    if exact and abs(radii[0] - 1) > 1e-6:
+        assert check.certified == (radii[0] < 1) and check.refuted == (radii[0] > 1)  # exact data: decided
+
+
+def test_a_disc_of_a_resilient_block_is_certified_by_subharmonicity() -> None:
+    """``R(lambda) = [[a - lambda k, -1], [theta lambda k, theta]]`` (n = m = 1) on the disc
+    ``|lambda - 1/2| <= 2/5``: certified from the boundary, and Schur at interior points in floats."""
+    a, k, theta = Fraction(1), Fraction(1), Fraction(1, 5)
+    pencil = Pencil(to_fmpq_mat([[a, -1], [0, theta]]), to_fmpq_mat([[-k, 0], [theta * k, 0]]))
+    check = pencil_schur(pencil, _disc_mode(Fraction(1, 2), Fraction(2, 5)))
+    assert check.certified and "subharmonic" in check.method, check.method
+    inner = [0.5 + r * np.exp(1j * t) for r in (0, 0.1, 0.2, 0.3, 0.39) for t in np.linspace(0, 2 * np.pi, 13)]
+    assert max(_rho(pencil, z) for z in inner) <= check.radius_upper
+    zero = pencil_schur(pencil, Mode(Fraction(0), Fraction(0), Fraction(0), Fraction(0), 1, Fraction(0), (0,)))
+    assert not zero.certified and not zero.refuted  # lambda = 0: [[1, -1], [0, 1/5]] has the eigenvalue 1

@@ -29,6 +29,7 @@ from verify.systems import (
     loop_laplacian,
     pinned_laplacian,
     resilient_loop,
+    resilient_pencil,
     standard_loop,
 )
 
@@ -212,6 +213,28 @@ def test_resilient_loop_needs_a_compensator() -> None:
         resilient_loop(case.design, loop_laplacian(case))
     with pytest.raises(ValueError, match="no \\[compensator\\]"):
         disagreement_loop(case.design, loop_laplacian(case), resilient=True)
+    with pytest.raises(ValueError, match="no \\[compensator\\]"):
+        resilient_pencil(case.design)
+
+
+@pytest.mark.parametrize("leader", [False, True])
+def test_resilient_loop_spectrum_is_the_union_of_its_mode_blocks(leader: bool) -> None:
+    """``det(zI - M) = prod_i det(zI - R(lambda_i))`` over the eigenvalues of Lhat, exactly: the
+    product is the resultant in ``lambda`` of Lhat's characteristic polynomial and
+    ``det(zI - M0 - lambda M1)`` (THREE's Lhat has irrational eigenvalues); with a leader, on the pinned Laplacian."""
+    extra = {"leader": {"K0": [[0.1, 0.2]], "listeners": [2], "sign": -1}} if leader else {}
+    case = _case(THREE, **extra)
+    lhat = loop_laplacian(case)
+    pencil = resilient_pencil(case.design)
+    z, lam = sp.symbols("z lam")
+    v = design_values(case.design)
+    n, m = v.n, v.m
+    assert pencil.at(Fraction(0)) == block_diagonal([v.A, to_fmpq(v.theta) * eye(m)]) + fmpq_mat(
+        [[0] * n + [-x for x in row] for row in v.B.tolist()] + [[0] * (n + m)] * m)  # [[A, -B], [0, theta I]]
+    block = _sympy(pencil.M0) + lam * _sympy(pencil.M1)
+    per_mode = sp.resultant(_sympy(lhat).charpoly(lam).as_expr(), (z * sp.eye(n + m) - block).det(), lam)
+    whole = _sympy(resilient_loop(case.design, lhat).M).charpoly(z).as_expr()
+    assert sp.expand(per_mode - whole) == 0
 
 
 def test_attack_inputs_default_to_an_actuator_attack_on_everyone() -> None:

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from sim import Case
 from verify import Status
 from verify.kernel import to_fmpq_mat
-from verify.spectrum import exact_normalized_laplacian
+from verify.spectrum import exact_normalized_laplacian, laplacian_modes
 from verify.region import admissible_c
 from verify.theorem5 import (
     _RING,
@@ -122,6 +122,28 @@ def test_eigenvalues_of_another_graph_leave_the_decisions_open() -> None:
     readings = theorem5_readings(case.design, eig[:2], adm)
     assert all(r.c_decided is None and r.theta_decided is None for r in readings)
     assert theorem5_verdict(case.design, eig[:2], adm).status is Status.HOLDS  # floats only
+
+
+@pytest.mark.parametrize(("model", "c", "theta", "edges"), [
+    ("oscillator", 5.0, 0.3, OSCILLATOR_PATH),  # exact lambda_m = 1/2: proved
+    ("oscillator", 1.0, 0.3, OSCILLATOR_PATH),  # c < 2 / lambda_m: refuted
+    ("auv-diving", 2.0, 0.3, [[1, 2], [2, 3], [3, 4], [4, 1], [1, 3]]),  # irrational lambda in balls
+])
+def test_the_rigorous_boxes_alone_decide_as_the_dense_eigenvalues_do(model: str, c: float, theta: float, edges: list) -> None:
+    """On a large network certify gives no float eigenvalues, only ``laplacian_modes``: the
+    rigorous decisions are the same, and so is the verdict, ending by its own logic."""
+    case = _design(model, c, theta, edges)
+    eig, adm = _check(case)
+    spectrum = laplacian_modes(case.graph)
+    dense, boxes = theorem5_readings(case.design, eig, adm), theorem5_readings(case.design, None, adm, spectrum)
+    assert [(r.c_decided, r.theta_decided, r.lambda_m_bounds) for r in dense] == \
+        [(r.c_decided, r.theta_decided, r.lambda_m_bounds) for r in boxes]
+    for r in boxes:  # the float lambda_m is the midpoint of its proved enclosure
+        lo, hi = r.lambda_m_bounds
+        assert float(lo) <= r.lambda_m <= float(hi)
+    assert theorem5_verdict(case.design, None, adm, spectrum=spectrum).status is theorem5_verdict(case.design, eig, adm).status
+    with pytest.raises(ValueError, match="lhat_eigenvalues is None"):
+        theorem5_readings(case.design, None, adm)
 
 
 def test_lambda_min_of_a_singular_T_is_exactly_zero() -> None:
