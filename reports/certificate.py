@@ -8,11 +8,14 @@ the verdicts of :func:`verify.certify.certify` with the name they are rendered u
 from __future__ import annotations
 
 from dataclasses import dataclass
+from fractions import Fraction
 from pathlib import Path
+from typing import Any
 
 from sim import Case
 from verify import Status, Verdict
 from verify.certify import certify
+from verify.interval_region import BoxRegion, CRegion, RegionReport
 from verify.verdict import markdown_cell
 
 ADVICE = {
@@ -25,8 +28,13 @@ ADVICE = {
 }
 
 
-def render_certificate(source: str, checks: list[Verdict], figure: str | None) -> str:
-    """Markdown for the checks of one design; ``figure`` is the region figure's relative path."""
+def render_certificate(source: str, checks: list[Verdict], figure: str | None, region: RegionReport | None = None,
+                       region_figure: str | None = None) -> str:
+    """Markdown for the checks of one design; ``figure`` is the region figure's relative path.
+
+    ``region`` (``certify --region``) adds a section on the certified regions, with the figure at
+    ``region_figure``; without it the text is unchanged.
+    """
     lines = [f"# Certificate: `{source}`", "", "| check | status | summary |", "|---|---|---|"]
     for v in checks:
         lines.append(f"| `{v.id}` | **{v.status.value}** | {markdown_cell(v.summary)} |")
@@ -40,12 +48,57 @@ def render_certificate(source: str, checks: list[Verdict], figure: str | None) -
             lines += ["", f"![synchronization region]({figure})"]
         if v.status in (Status.REFUTED, Status.INCONCLUSIVE, Status.VACUOUS) and v.id in ADVICE:
             lines += ["", f"*What to change:* {ADVICE[v.id]}"]
+    if region is not None:
+        lines += ["", *render_region(region, region_figure)]
     return "\n".join(lines) + "\n"
+
+
+def _end(point: dict[str, Any]) -> str:
+    """A short exact value as written; anything else as a decimal with what it is exactly."""
+    if point["exact"] and len(point["value"]) <= 20:
+        return point["value"]
+    if point["exact"]:
+        return f"{float(Fraction(point['value'])):.12g} (exactly {point['value']})"
+    return f"{point['value']} (root of {point['polynomial']} in [{point['isolating'][0]}, {point['isolating'][1]}])"
+
+
+def region_line(region: CRegion | BoxRegion) -> str:
+    """One line on a region: the proved set of c, or the shares of a (c, theta) window."""
+    if isinstance(region, CRegion):
+        return f"region {region.check}: {region.describe()} (exact endpoints: {region.endpoints})"
+    shares = ", ".join(f"{s.value} {100 * region.share(s):.3g} %" for s in (Status.PROVED, Status.REFUTED, Status.INCONCLUSIVE))
+    return f"region {region.check}: {shares} of the window in {len(region.boxes)} boxes"
+
+
+def render_region(report: RegionReport, figure: str | None) -> list[str]:
+    """Markdown lines of the section on the certified regions (:func:`verify.interval_region.certify_region`)."""
+    window = f"c in [{report.c_window[0]}, {report.c_window[1]}]"
+    if report.theta_window is not None:
+        window += f", theta in [{report.theta_window[0]}, {report.theta_window[1]}]"
+    lines = ["## Certified regions", "", f"Window: {window}; decided in {report.seconds:.2f} s. **proved**: every mode "
+             "Schur at every point; **refuted**: at none (or, for a point, not Schur there); **inconclusive**: not decided."]
+    for region in report.regions:
+        lines += ["", f"### `{region.check}`: {region.modes}", "", markdown_cell(region_line(region)), "",
+                  markdown_cell(region.detail)]
+        if isinstance(region, CRegion):
+            lines += ["", "| status | from | to | how |", "|---|---|---|---|"]
+            for piece in region.pieces:
+                d = piece.to_dict()
+                to = "(the point)" if piece.is_point else markdown_cell(_end(d["c"]["high"]))
+                lines.append(f"| **{d['status']}** | {markdown_cell(_end(d['c']['low']))} | {to} | {markdown_cell(piece.detail)} |")
+    if figure:
+        lines += ["", f"![certified region]({figure})"]
+    return lines
 
 
 def figure_path(out: Path) -> Path:
     """Where the region figure of a certificate at ``out`` goes (beside it)."""
     return out.with_name(out.stem + "-region.png")
+
+
+def parameter_figure_path(out: Path) -> Path:
+    """Where the figure of ``certify --region`` goes (beside the certificate at ``out``)."""
+    return out.with_name(out.stem + "-parameters.png")
 
 
 @dataclass(frozen=True)

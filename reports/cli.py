@@ -19,9 +19,12 @@ any work (not a folder, in a writable folder); an existing file there is replace
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
+import re
 import sys
+from fractions import Fraction
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -107,45 +110,150 @@ def _summary(case: Any, traj: Any, plot: Path | None) -> str:
     return "\n".join(lines)
 
 
+#: The parameters ``--region`` takes, in the order they must be given.
+REGION_PARAMETERS = ("c", "theta")
+REGION_FORMAT = "c=LO:HI[,theta=LO:HI] with numbers LO < HI"
+_REGION_NUMBER = re.compile(r"[+-]?(\d{1,60}(\.\d{0,60})?|\.\d{1,60})([eE][+-]?\d{1,3})?|[+-]?\d{1,60}/[1-9]\d{0,59}")
+
+
+def parse_region(text: str) -> dict[str, tuple[Fraction, Fraction]]:
+    """The windows of ``--region c=LO:HI[,theta=LO:HI]``, each end the exact rational it spells.
+
+    Raises
+    ------
+    UsageError
+        One line naming the option, what was expected and what was found.
+    """
+    windows: dict[str, tuple[Fraction, Fraction]] = {}
+    parts = text.split(",")
+    for k, part in enumerate(parts):
+        name, eq, rest = part.partition("=")
+        name = name.strip()
+        if k >= len(REGION_PARAMETERS) or name != REGION_PARAMETERS[k] or not eq:
+            expected = REGION_PARAMETERS[k] if k < len(REGION_PARAMETERS) else "nothing more"
+            raise UsageError(f"--region: expected {REGION_FORMAT} ({expected} at part {k + 1}); found {text!r}")
+        ends = rest.split(":")
+        if len(ends) != 2:
+            raise UsageError(f"--region: expected {name}=LO:HI; found {part.strip()!r}")
+        if not all(_REGION_NUMBER.fullmatch(e.strip()) for e in ends):
+            raise UsageError(f"--region: expected decimal or p/q numbers (exponents of at most 3 digits) in "
+                             f"{name}=LO:HI; found {part.strip()!r}")
+        low, high = (Fraction(e.strip()) for e in ends)
+        if not low < high:
+            raise UsageError(f"--region: expected LO < HI in {name}=LO:HI; found {part.strip()!r}")
+        windows[name] = (low, high)
+    return windows
+
+
 def _cmd_certify(args: argparse.Namespace) -> int:
+    windows = parse_region(args.region) if args.region is not None else None
     out = _output_path(args.out, "--out") if args.out else None
     if out is not None:
-        from .certificate import figure_path
+        from .certificate import figure_path, parameter_figure_path
 
         _output_path(str(figure_path(out)), "--out (its figure)")
+        if windows is not None:
+            _output_path(str(parameter_figure_path(out)), "--out (its region figure)")
     case = load_case(args.design)
+    if windows is not None and "theta" in windows and case.design.compensator is None:
+        raise UsageError(f"--region: expected theta=LO:HI only for a design with a [compensator]; found none in "
+                         f"{args.design!r}")
     from verify.certify import certify
 
     checks = certify(case)
+    region = None
+    if windows is not None:
+        from verify.interval_region import certify_region
+
+        region = certify_region(case, windows["c"], windows.get("theta"))
     if out is not None:
-        _write_certificate(case, checks, Path(args.design).name, out)
+        _write_certificate(case, checks, Path(args.design).name, out, region)
     if args.json:
         doc = {"design": case.spec, "checks": [v.to_json() for v in checks]}
+        if region is not None:
+            doc["region"] = region.to_json()
         json.dump(doc, sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
     else:
         width = max(len(v.id) for v in checks)
         for v in checks:
             print(f"{v.id:<{width}}  {v.status.value:<12}  {v.summary}")
+        if region is not None:
+            from .certificate import region_line
+
+            for r in region.regions:
+                print(region_line(r))
         if out is not None:
             print(f"certificate written to {out}")
     return 0
 
 
-def _write_certificate(case: Any, checks: list[Any], source: str, out: Path) -> None:
-    from .certificate import figure_path, render_certificate
-    from .figures import figure_writer, region_figure
+def _write_certificate(case: Any, checks: list[Any], source: str, out: Path, region: Any = None) -> None:
+    from .certificate import figure_path, parameter_figure_path, render_certificate
+    from .figures import figure_writer, parameter_region_figure, region_figure
     from .files import publish_together
 
-    region = next(v for v in checks if v.id == "sync-region")
-    points = [complex(p["re"], p["im"]) for p in region.evidence["c_lambda"]]
+    sync = next(v for v in checks if v.id == "sync-region")
+    points = [complex(p["re"], p["im"]) for p in sync.evidence["c_lambda"]]
     fig_path = figure_path(out)
     title = f"{source}: Schur region of A - sBK and the modes c lambda_i"
     design = case.design
-    markdown = render_certificate(source, checks, fig_path.name).encode("utf-8")
-    fig = region_figure(design.model.A, design.BK, points, region.evidence.get("disk_radius"), title)
-    # the figure and the Markdown are published together or not at all
-    publish_together([(fig_path, figure_writer(fig)), (out, lambda handle: handle.write(markdown))])
+    files = []
+    region_name = None
+    if region is not None:
+        region_path = parameter_figure_path(out)
+        region_name = region_path.name
+        fig = parameter_region_figure(region, *paper_ranges(case, region.c_window), f"{source}: certified regions")
+        files.append((region_path, figure_writer(fig)))
+    markdown = render_certificate(source, checks, fig_path.name, region, region_name).encode("utf-8")
+    fig = region_figure(design.model.A, design.BK, points, sync.evidence.get("disk_radius"), title)
+    # the figures and the Markdown are published together or not at all
+    publish_together([(fig_path, figure_writer(fig)), *files, (out, lambda handle: handle.write(markdown))])
+
+
+#: Values of c at which Theorem 5's theta bounds are evaluated for the region figure.
+BOUND_POINTS = 24
+
+
+def paper_ranges(case: Any, c_window: tuple[Fraction, Fraction]) -> tuple[list[Any], list[Any]]:
+    """The paper's stated ranges the region figure draws, in floats (read, never decided here): Theorem 1's
+    ``c`` for which every ``A - c lambda_i BK`` is Schur (:func:`verify.region.admissible_c`) and, for a DARE
+    design with a compensator, Theorem 5's ``c`` range and theta bound under each reading
+    (:func:`verify.theorem5.theorem5_readings`, at :data:`BOUND_POINTS` values of c across the window)."""
+    from sim import augmented_graph
+    from verify.certify import MAX_DENSE_CHECK_AGENTS
+    from verify.region import admissible_c
+    from verify.spectrum import nonzero_eigenvalues
+    from verify.theorem5 import theorem5_readings
+
+    from .figures import CRange, ThetaBound
+
+    design = case.design
+    graph = augmented_graph(case.graph, case.leader) if case.leader is not None else case.graph
+    if graph.n > MAX_DENSE_CHECK_AGENTS:
+        return [], []
+    design = dataclasses.replace(design, graph=graph)
+    eig = nonzero_eigenvalues(graph)
+    admissible = admissible_c(design.model.A, design.BK, list(eig))
+    c_ranges = [CRange(f"Theorem 1 (floats): {iv.low:.4g} < c < {iv.high:.4g}", float(iv.low), float(iv.high), ":")
+                for iv in admissible]
+    if design.dare is None or design.compensator is None:
+        return c_ranges, []
+    grid = np.linspace(float(c_window[0]), float(c_window[1]), BOUND_POINTS)
+    curves: dict[str, list[float]] = {}
+    for c in grid:
+        for r in theorem5_readings(dataclasses.replace(design, c=float(c), c_exact=None), eig, admissible):
+            lm = r.name.split("; ")[0]
+            label = f"Theorem 5 ({lm}): {r.c_range.low:.4g} < c < {r.c_range.high:.4g}"
+            if all(x.label != label for x in c_ranges):
+                c_ranges.append(CRange(label, float(r.c_range.low), float(r.c_range.high), "--", "#6a3d9a"))
+            curves.setdefault(r.name, []).append(float(r.theta_bound))
+    bounds = []
+    for k, (name, values) in enumerate(curves.items()):
+        if all(b.theta != tuple(values) for b in bounds):
+            bounds.append(ThetaBound(f"Theorem 5 theta bound ({name})", tuple(map(float, grid)), tuple(values),
+                                     ("-.", ":")[k % 2]))
+    return c_ranges, bounds
 
 
 def _paper(args: argparse.Namespace) -> Any:
@@ -324,6 +432,9 @@ def build_parser() -> argparse.ArgumentParser:
     cert.add_argument("--json", action="store_true", help='print {"design": ..., "checks": [Verdict, ...]}')
     cert.add_argument("--out", metavar="FILE.md", help="write a Markdown certificate (and FILE-region.png beside it); "
                       "existing files are replaced")
+    cert.add_argument("--region", metavar="c=LO:HI[,theta=LO:HI]",
+                      help="also certify the region of c (exact intervals) or of (c, theta) (boxes) in the window "
+                      "where the consensus and compensator checks hold")
     cert.set_defaults(run=_cmd_certify)
     paper_help = ("the paper: a registered id, a module or a .py file that defines PAPER, a theorems.Paper "
                   "(default: mustafa-modares, bare ids)")

@@ -12,6 +12,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.collections  # noqa: E402
 import matplotlib.lines  # noqa: E402
 import matplotlib.patches  # noqa: E402
 import matplotlib.ticker  # noqa: E402
@@ -293,5 +294,60 @@ def sweep_map_figure(rows: Sequence[MapRow], title: str) -> plt.Figure:
         order = [s for s in STATUS_COLOURS if s in seen] + [s for s in seen if s not in STATUS_COLOURS]
         fig.legend(handles=[matplotlib.patches.Patch(color=STATUS_COLOURS.get(s, "black"), label=s) for s in order],
                    loc="outside lower center", ncols=len(order), fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def parameter_region_figure(report: Any, c_ranges: Sequence[CRange], theta_bounds: Sequence[ThetaBound],
+                            title: str) -> plt.Figure:
+    """The certified regions of ``certify --region`` (:class:`verify.interval_region.RegionReport`).
+
+    A one-parameter region is a row of intervals along ``c`` (points as ticks), a
+    two-parameter one a panel of boxes in ``(c, theta)``, coloured by status
+    (:data:`STATUS_COLOURS`); every panel carries the paper's stated ranges: vertical lines at
+    the finite ends of each :class:`CRange` and, on ``(c, theta)`` panels, each
+    :class:`ThetaBound` curve.
+    """
+    from verify.interval_region import BoxRegion
+
+    regions = list(report.regions)
+    fig, axes = plt.subplots(len(regions), 1, figsize=(8.5, 1.3 + (3.2 if report.theta_window else 1.1) * len(regions)),
+                             squeeze=False, layout="constrained")
+    c_lo, c_hi = (float(x) for x in report.c_window)
+    handles: list[Any] = []
+    for ax, region in zip(axes[:, 0], regions):
+        if isinstance(region, BoxRegion):
+            corners = [[(float(b.c_low), float(b.theta_low)), (float(b.c_high), float(b.theta_low)),
+                        (float(b.c_high), float(b.theta_high)), (float(b.c_low), float(b.theta_high))] for b in region.boxes]
+            ax.add_collection(matplotlib.collections.PolyCollection(
+                corners, facecolors=[STATUS_COLOURS.get(b.status.value, "black") for b in region.boxes],
+                edgecolors="none", linewidths=0))
+            t_lo, t_hi = (float(x) for x in region.theta_window)
+            for bound in theta_bounds:
+                ax.plot(bound.c, bound.theta, color=bound.colour, ls=bound.style, lw=1.6, zorder=3)
+            ax.set_ylim(t_lo, t_hi)
+            ax.set_ylabel("theta", fontsize=8)
+        else:
+            for piece in region.pieces:
+                colour = STATUS_COLOURS.get(piece.status.value, "black")
+                if piece.is_point:
+                    ax.plot([float(piece.low)], [0.5], "|", color=colour, ms=14, mew=2, zorder=3)
+                else:
+                    ax.barh(0.5, float(piece.high) - float(piece.low), left=float(piece.low), height=0.5, color=colour, lw=0)
+            ax.set_ylim(0, 1)
+            ax.set_yticks([])
+        for r in c_ranges:
+            for end in (r.low, r.high):
+                if math.isfinite(end) and c_lo <= end <= c_hi:
+                    ax.axvline(end, color=r.colour, ls=r.style, lw=1.4, zorder=4)
+        ax.set_xlim(c_lo, c_hi)
+        ax.set_xlabel("c", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.set_title(f"{region.check}: {region.modes}", fontsize=9)
+    handles += [matplotlib.lines.Line2D([], [], color=r.colour, ls=r.style, lw=1.4, label=r.label) for r in c_ranges]
+    if report.theta_window is not None:
+        handles += [matplotlib.lines.Line2D([], [], color=b.colour, ls=b.style, lw=1.6, label=b.label) for b in theta_bounds]
+    handles += [matplotlib.patches.Patch(color=STATUS_COLOURS[s], label=s) for s in ("proved", "refuted", "inconclusive")]
+    fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=7, frameon=False)
     fig.suptitle(title, fontsize=10)
     return fig

@@ -158,3 +158,26 @@ def test_a_certificate_is_frozen_and_keeps_its_checks_as_a_tuple() -> None:
     assert cert.checks == (Verdict(Status.PROVED, "dare", "check", "ok"),)
     with pytest.raises(AttributeError):
         cert.source = "other"  # type: ignore[misc]
+
+
+def test_a_region_adds_its_section_and_nothing_else_changes() -> None:
+    from fractions import Fraction
+
+    from reports.certificate import parameter_figure_path, render_region
+    from sim import Case
+    from verify.interval_region import certify_region
+
+    case = Case.from_dict({"agents": {"A": [[Fraction(1, 2)]], "B": [[1]]}, "graph": {"edges": [[1, 2]]},
+                           "gain": {"K": [[1]], "c": 1}})
+    checks = [Verdict(Status.PROVED, "dare", "check", "ok")]
+    report = certify_region(case, (Fraction(-4), Fraction(4)))
+    plain = render_certificate("d.toml", checks, None)
+    with_region = render_certificate("d.toml", checks, None, report, "d-parameters.png")
+    assert with_region.startswith(plain.rstrip("\n"))
+    section = "\n".join(render_region(report, "d-parameters.png"))
+    assert with_region.endswith(section + "\n")
+    assert "region consensus: c in (-1, 3)" in section and "![certified region](d-parameters.png)" in section
+    rows = [r for r in section.splitlines() if r.startswith("| **")]
+    assert [r.split("|")[1].strip() for r in rows] == ["**refuted**", "**refuted**", "**refuted**", "**proved**",
+                                                       "**refuted**", "**refuted**", "**refuted**"]
+    assert parameter_figure_path(Path("out/cert.md")) == Path("out/cert-parameters.png")

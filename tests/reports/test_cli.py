@@ -502,3 +502,55 @@ def test_a_closed_stdout_ends_quietly_with_141(argv: list[str]) -> None:
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == cli.EXIT_CLOSED_PIPE == 141
     assert err == ""
+
+
+@pytest.mark.parametrize(
+    ("region", "expected"),
+    [
+        ("c=1", "--region: expected c=LO:HI; found 'c=1'"),
+        ("c=2:1", "--region: expected LO < HI in c=LO:HI; found 'c=2:1'"),
+        ("theta=0:1", "--region: expected c=LO:HI[,theta=LO:HI] with numbers LO < HI (c at part 1); found 'theta=0:1'"),
+        ("c=a:b", "--region: expected decimal or p/q numbers"),
+        ("c=0:1e99999", "--region: expected decimal or p/q numbers"),
+        ("c=0:1,foo=1:2", "(theta at part 2); found 'c=0:1,foo=1:2'"),
+        ("c=0:1,theta=0:1,c=2:3", "(nothing more at part 3)"),
+        ("c=0:1,theta=0:1", "--region: expected theta=LO:HI only for a design with a [compensator]; found none"),
+    ],
+)
+def test_a_bad_region_is_one_line_exit_2(region: str, expected: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "cert.md"
+    argv = ["certify", str(SCENARIOS / "oscillator-attack-3.toml"), "--region", region, "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("dmas-verify: error: --region: ") and expected in err
+    assert "Traceback" not in err and not out.exists()
+
+
+def test_certify_region_json_and_markdown(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    design = SCENARIOS / "oscillator-attack-3-compensated.toml"
+    assert main(["certify", str(design), "--json"]) == 0
+    assert "region" not in json.loads(capsys.readouterr().out)  # the contract without --region is unchanged
+    out = tmp_path / "cert.md"
+    assert main(["certify", str(design), "--json", "--region", "c=0:8", "--out", str(out)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert [c["check"] for c in doc["checks"]][:2] == ["dare", "consensus"]
+    regions = {r["check"]: r for r in doc["region"]["regions"]}
+    assert list(regions) == ["consensus", "compensator", "compensator-disagreement"]
+    consensus = regions["consensus"]
+    assert consensus["endpoints"] == "exact" and consensus["stable"].startswith("c in (0, 5.464")
+    assert all(p["status"] in ("proved", "refuted", "inconclusive") and {"low", "high"} <= set(p["c"])
+               for p in consensus["intervals"])
+    assert regions["compensator"]["stable"] == "no c in the window"
+    text = out.read_text()
+    assert "## Certified regions" in text and "![certified region](cert-parameters.png)" in text
+    _png_is_a_real_figure(tmp_path / "cert-parameters.png")
+    _png_is_a_real_figure(tmp_path / "cert-region.png")
+
+
+def test_certify_region_in_c_and_theta_prints_shares(capsys: pytest.CaptureFixture[str]) -> None:
+    design = SCENARIOS / "oscillator-attack-3-compensated.toml"
+    assert main(["certify", str(design), "--region", "c=0:6,theta=0.2:0.4"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    region = [line for line in lines if line.startswith("region compensator-disagreement:")]
+    assert len(region) == 1 and "proved" in region[0] and "boxes" in region[0]
+    assert any(line.startswith("region consensus: c in (0, 5.464") for line in lines)

@@ -320,3 +320,30 @@ def test_values_are_drawn_on_a_log_scale_and_without_theta_on_one_line() -> None
 def test_a_sweep_map_needs_a_row() -> None:
     with pytest.raises(ValueError, match="at least one row"):
         sweep_map_figure([], "T")
+
+
+def test_a_region_figure_has_a_panel_per_region_coloured_by_status_with_the_ranges() -> None:
+    from fractions import Fraction as Fr
+
+    from reports.figures import parameter_region_figure
+    from sim import Case
+    from verify.interval_region import certify_region
+
+    case = Case.from_dict({"agents": {"A": [[Fr(1, 2)]], "B": [[1]]}, "graph": {"edges": [[1, 2]]},
+                           "gain": {"K": [[1]], "c": 1}, "compensator": {"theta": Fr(1, 2)}})
+    ranges = [CRange("Theorem 1", 0.5, 2.0)]
+    bounds = [ThetaBound("theta bound", (0.0, 4.0), (0.7, 0.6))]
+    one = certify_region(case, (Fr(-4), Fr(4)))
+    fig = parameter_region_figure(one, ranges, bounds, "one")
+    axes = fig.axes
+    assert len(axes) == len(one.regions) == 3
+    green = matplotlib.colors.to_rgba(STATUS_COLOURS["proved"])
+    assert any(p.get_facecolor() == green for p in axes[0].patches)  # the proved interval (-1, 3)
+    assert {ln.get_xdata()[0] for ln in axes[0].lines if ln.get_linestyle() == "-"} >= {0.5, 2.0}
+    plt.close(fig)
+    two = certify_region(case, (Fr(-4), Fr(4)), (Fr(0), Fr(1)), tolerance=Fr(5, 100))
+    fig = parameter_region_figure(two, ranges, bounds, "two")
+    boxes = fig.axes[1].collections[0]
+    assert len(boxes.get_paths()) == len(two.regions[1].boxes)
+    assert any(tuple(ln.get_ydata()) == (0.7, 0.6) for ln in fig.axes[1].lines)
+    plt.close(fig)

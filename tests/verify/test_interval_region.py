@@ -1,0 +1,205 @@
+"""Certified regions of c (exact intervals) and of (c, theta) (boxes): closed forms, irrational endpoints,
+float spectral radii away from the boundaries."""
+
+from __future__ import annotations
+
+from fractions import Fraction as Fr
+from typing import Any
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sim import Case
+from verify import Status
+from verify.interval_region import (
+    CRegion,
+    RegionError,
+    _simplest_between,
+    box_region,
+    c_region,
+    certify_region,
+    mode_factors,
+)
+from verify.spectrum import nonzero_eigenvalues
+from verify.systems import design_values, loop_laplacian
+
+OSCILLATOR = {"agents": {"model": "oscillator"}, "graph": {"edges": [[2, 1], [2, 3], [3, 4], [4, 5]]},
+              "gain": {"Q": "identity", "R": "identity", "c": 1}}
+
+
+def scalar(a: Fr, k: Fr, edges: list[list[int]] | None = None, theta: Fr | None = None) -> Case:
+    spec: dict[str, Any] = {"agents": {"A": [[a]], "B": [[1]]}, "graph": {"edges": edges or [[1, 2]]},
+                            "gain": {"K": [[k]], "c": 1}}
+    if theta is not None:
+        spec["compensator"] = {"theta": theta}
+    return Case.from_dict(spec)
+
+
+def oscillator(theta: Fr | None = Fr(3, 10)) -> Case:
+    spec = dict(OSCILLATOR)
+    if theta is not None:
+        spec["compensator"] = {"theta": theta}
+    return Case.from_dict(spec)
+
+
+def _rho(case: Case, c: float, resilient: bool, zero: bool = False) -> float:
+    """The float spectral radius of every mode block at c (the reference the exact region must agree with)."""
+    v = design_values(case.design)
+    A, B, K = (np.array([[float(x) for x in row] for row in M.tolist()]) for M in (v.A, v.B, v.K))
+    lams = list(nonzero_eigenvalues(case.graph)) + ([0.0] if zero else [])
+    worst = 0.0
+    for lam in lams:
+        top = A - c * lam * B @ K
+        if resilient:
+            th = float(v.theta)
+            top = np.block([[top, -B], [th * c * lam * K, th * np.eye(B.shape[1])]])
+        worst = max(worst, float(np.max(np.abs(np.linalg.eigvals(top)))))
+    return worst
+
+
+def _inside(region: CRegion, c: Fr) -> Status:
+    for piece in region.pieces:
+        if piece.is_point and piece.low.low <= c <= piece.low.high:
+            return piece.status
+        if not piece.is_point and piece.low.high < c < piece.high.low:
+            return piece.status
+    return Status.INCONCLUSIVE  # inside an isolating interval: too close to a boundary to compare
+
+
+@settings(max_examples=30, deadline=None)
+@given(a=st.fractions(Fr(-3, 2), Fr(3, 2), max_denominator=20), k=st.sampled_from([Fr(1, 2), Fr(1), Fr(3)]))
+def test_scalar_closed_form(a: Fr, k: Fr) -> None:
+    # A = a, B = 1, K = k, lambda = 1/2: Schur iff c k / 2 in (a - 1, a + 1)
+    low, high = Fr(-20), Fr(20)
+    region = c_region(scalar(a, k), low, high, resilient=False)
+    runs = region.stable_runs()
+    assert len(runs) == 1
+    lo, lo_in, hi, hi_in = runs[0]
+    assert (lo.exact, hi.exact) == (2 * (a - 1) / k, 2 * (a + 1) / k)
+    assert not lo_in and not hi_in  # an eigenvalue exactly on the circle at both ends
+    assert region.endpoints == "exact"
+
+
+def test_the_window_clips_and_its_ends_are_decided_exactly() -> None:
+    region = c_region(scalar(Fr(1, 2), Fr(1)), Fr(0), Fr(1), resilient=False)
+    assert [p.status for p in region.pieces] == [Status.PROVED] * 3
+    assert region.describe() == "c in [0, 1]"
+
+
+def test_an_irrational_endpoint_is_the_quadratic_root() -> None:
+    # A = 0, B = I, K = [[1, 1], [-1, 1]] (eigenvalues 1 +- i), lambda = 1/2: Schur iff |c| |1 +- i| / 2 < 1,
+    # i.e. c in (-sqrt 2, sqrt 2): both ends irrational roots of c^2 - 2, never rational
+    case = Case.from_dict({"agents": {"A": [[0, 0], [0, 0]], "B": [[1, 0], [0, 1]]}, "graph": {"edges": [[1, 2]]},
+                           "gain": {"K": [[1, 1], [-1, 1]], "c": 1}})
+    region = c_region(case, Fr(-10), Fr(10), resilient=False)
+    (lo, lo_in, hi, hi_in), = region.stable_runs()
+    assert lo.exact is None and hi.exact is None and not lo_in and not hi_in
+    for end, root in ((lo, -sp.sqrt(2)), (hi, sp.sqrt(2))):
+        assert sp.Rational(end.low.numerator, end.low.denominator) < root < sp.Rational(end.high.numerator, end.high.denominator)
+        assert end.high - end.low <= Fr(20, 10**12)
+        assert sp.expand(sp.sympify(end.polynomial) - (sp.Symbol("c") ** 2 - 2)) == 0
+    point = next(p for p in region.pieces if p.is_point and p.low is hi)
+    assert point.status is Status.REFUTED  # beside the unstable interval: rho = 1 there by continuity
+
+
+def test_complex_eigenvalues_by_the_resultant() -> None:
+    # a directed 3-cycle: Lhat's eigenvalues 0 and (1 - w)/2, (1 - w^2)/2 (w a cube root of unity), an
+    # irreducible quadratic: |a - c k lambda| < 1 decided by Res_lambda, with algebraic endpoints
+    case = scalar(Fr(1, 2), Fr(1), edges=[[1, 2], [2, 3], [3, 1]])
+    assert [f.degree for f in mode_factors(loop_laplacian(case))] == [1, 2]
+    region = c_region(case, Fr(-4), Fr(4), resilient=False)
+    (lo, _, hi, _), = region.stable_runs()
+    # |1/2 - c (3 - i sqrt 3)/4|^2 = 1: 3 c^2 / 4 - 3 c / 4 + 1/4 = 1, c = (1 +- sqrt 5) / 2
+    assert float(lo) == pytest.approx((1 - 5**0.5) / 2, abs=1e-11)
+    assert float(hi) == pytest.approx((1 + 5**0.5) / 2, abs=1e-11)
+
+
+@pytest.mark.parametrize(("case", "resilient"), [(oscillator(None), False), (oscillator(), True),
+                                                 (scalar(Fr(1, 2), Fr(1), edges=[[1, 2], [2, 3], [3, 1]]), False)])
+def test_points_agree_with_float_spectral_radii_away_from_the_boundary(case: Case, resilient: bool) -> None:
+    region = c_region(case, Fr(-3), Fr(9), resilient=resilient, zero_mode=False)
+    checked = 0
+    for c in np.linspace(-3, 9, 241):
+        rho = _rho(case, float(c), resilient)
+        if abs(rho - 1) < 1e-6:
+            continue
+        status = _inside(region, Fr(float(c)))
+        if status is not Status.INCONCLUSIVE:
+            assert status is (Status.PROVED if rho < 1 else Status.REFUTED), c
+            checked += 1
+    assert checked > 200
+
+
+def test_the_zero_mode_of_a_leaderless_oscillator_refutes_every_c() -> None:
+    region = c_region(oscillator(), Fr(0), Fr(10), resilient=True)
+    assert [p.status for p in region.pieces] == [Status.REFUTED]
+    assert "A's eigenvalues" in region.detail
+    assert region.describe() == "no c in the window"
+
+
+def test_the_resilient_scalar_loop_has_its_closed_form() -> None:
+    # R = [[a - t, -1], [theta t, theta]], t = c k lambda: det = s^2 - (a - t + theta) s + theta a;
+    # with theta a in (-1, 1): Schur iff |a - t + theta| < 1 + theta a
+    a, theta = Fr(1, 2), Fr(1, 2)
+    region = c_region(scalar(a, Fr(1), theta=theta), Fr(-10), Fr(10), resilient=True, zero_mode=False)
+    (lo, _, hi, _), = region.stable_runs()
+    t_lo, t_hi = a + theta - (1 + theta * a), a + theta + (1 + theta * a)
+    assert (lo.exact, hi.exact) == (2 * t_lo, 2 * t_hi)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.fractions(-5, 5), st.fractions(Fr(1, 10**6), 3))
+def test_a_simple_rational_lies_strictly_between(low: Fr, width: Fr) -> None:
+    x = _simplest_between(low, low + width)
+    assert low < x < low + width
+
+
+def test_boxes_agree_with_float_spectral_radii() -> None:
+    case = oscillator()
+    region = box_region(case, (Fr(0), Fr(8)), (Fr(0), Fr(1)), tolerance=Fr(5, 100), zero_mode=False)
+    assert region.reached and region.share(Status.INCONCLUSIVE) <= 0.05
+    assert region.share(Status.PROVED) > 0.2 and region.share(Status.REFUTED) > 0.5
+    total = sum(float(b.area) for b in region.boxes)
+    assert total == pytest.approx(8.0)
+    v = design_values(case.design)
+    A, B, K = (np.array([[float(x) for x in row] for row in M.tolist()]) for M in (v.A, v.B, v.K))
+    for b in region.boxes[::7]:
+        for c, th in ((b.c_low, b.theta_low), (b.c_high, b.theta_high), ((b.c_low + b.c_high) / 2, b.theta_high)):
+            M = np.block([[A - float(c) / 2 * B @ K, -B], [float(th) * float(c) / 2 * K, float(th) * np.eye(1)]])
+            rho = float(np.max(np.abs(np.linalg.eigvals(M))))
+            if b.status is Status.PROVED:
+                assert rho < 1 + 1e-12
+            elif b.status is Status.REFUTED:
+                assert rho > 1 - 1e-12
+
+
+def test_the_box_region_at_theta_agrees_with_the_exact_interval() -> None:
+    case = oscillator()
+    exact = c_region(case, Fr(0), Fr(8), resilient=True, zero_mode=False)
+    (_, _, hi, _), = exact.stable_runs()
+    boxes = box_region(case, (Fr(0), Fr(8)), (Fr(1, 4), Fr(7, 20)), tolerance=Fr(2, 100), zero_mode=False)
+    for b in boxes.boxes:
+        if b.theta_low <= Fr(3, 10) <= b.theta_high:
+            if b.status is Status.PROVED:
+                assert b.c_high <= hi.high
+            elif b.status is Status.REFUTED:
+                assert b.c_low >= hi.low or b.c_high <= 0
+
+
+def test_a_zero_mode_on_the_circle_refutes_every_box_exactly() -> None:
+    region = box_region(oscillator(), (Fr(0), Fr(8)), (Fr(0), Fr(1)))
+    assert [b.status for b in region.boxes] == [Status.REFUTED] and region.reached
+
+
+def test_certify_region_names_each_region_and_refuses_a_theta_window_without_a_compensator() -> None:
+    report = certify_region(oscillator(), (Fr(0), Fr(8)))
+    assert [r.check for r in report.regions] == ["consensus", "compensator", "compensator-disagreement"]
+    doc = report.to_json()
+    assert all("status" in p and "low" in p["c"] and "high" in p["c"] for r in doc["regions"] for p in r["intervals"])
+    with pytest.raises(RegionError, match="compensator"):
+        certify_region(oscillator(None), (Fr(0), Fr(8)), (Fr(0), Fr(1)))
+    with pytest.raises(RegionError, match="low < high"):
+        c_region(oscillator(), Fr(1), Fr(1), resilient=False)

@@ -1,0 +1,833 @@
+"""Certified regions of the coupling gain ``c`` (and of ``theta``): where every mode of a loop is Schur.
+
+The loops are block triangular over the eigenvalues ``lambda`` of ``Lhat`` (a Schur
+triangularization of ``Lhat``), so a loop is Schur iff every per-mode block is:
+
+* the standard loop (the ``consensus`` check, the nonzero eigenvalues):
+  ``A - c lambda B K``;
+* the resilient loop (the ``compensator`` check, every eigenvalue, and apart from it the
+  disagreement modes, the nonzero ones):
+  ``R(lambda) = [[A - c lambda B K, -B], [theta c lambda K, theta I]]``.
+
+Both depend on ``c lambda`` only: ``F(t, s) = det(s I - block(t))`` is computed once in
+``QQ[t, s]`` from ``A``, ``B``, ``K``, ``theta`` as written.
+
+One parameter (:func:`c_region`, ``theta`` fixed). The eigenvalues come from the exact
+characteristic polynomial of ``Lhat``, factored over Q. For a factor ``q(lambda)`` of
+degree 1, ``G(c, s) = F(lambda c, s)``; for a higher degree, ``G(c, s) =
+Res_lambda(q(lambda), F(c lambda, s))``, the product of ``F(c lambda_j, s)`` over the roots
+of ``q`` (all of them eigenvalues of ``Lhat``), so the endpoints are exact algebraic
+numbers either way. Each irreducible factor ``g`` of ``G`` in ``QQ[c, s]`` (monic in
+``s``: its roots move continuously with ``c`` and never escape) can change where a root
+lies only at the real roots of ``g(c, 1)``, ``g(c, -1)`` and the resultant in ``s`` of
+``g`` and its reciprocal ``s^d g(c, 1/s)`` (zero where roots ``z`` and ``1 / conj z``
+meet, so where one lies on the circle). Those roots are isolated exactly (sympy) and one
+rational ``c`` per open interval between them decides the interval (the roots of the
+exact ``g(c0, s)`` located rigorously, :mod:`verify.longrun`). At a critical point:
+``g(c*, +-1) = 0`` is an eigenvalue on the circle (not Schur, exactly); beside an unstable
+interval the spectral radius is ``>= 1`` by continuity (not Schur); between two stable
+intervals, Schur-Cohn in balls at ``c*`` enclosed proves it Schur, else it is undecided.
+A factor free of ``c`` has fixed roots, located once; a factor whose resultant with its
+reciprocal vanishes identically pairs its roots ``z``, ``1 / z`` for every ``c`` and is
+never Schur.
+
+Two parameters (:func:`box_region`): a subdivision of the window into boxes, each decided
+by ball arithmetic on the per-mode blocks with the box as balls of ``c`` and ``theta``
+(``lambda`` as the balls of the exact factors' roots): ``proved`` by Schur-Cohn in balls
+(every point of the box Schur), ``refuted`` when some eigenvalue's ball, over the whole
+box, lies outside the unit circle (every point unstable; the box centre is the witness),
+else undecided and cut in four, the largest first, until the undecided area is at most
+``tolerance`` of the window's.
+"""
+
+from __future__ import annotations
+
+import functools
+import heapq
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+import sympy as sp
+from flint import acb, acb_mat, arb, ctx, fmpq, fmpq_mat, fmpq_poly
+
+from sim import Case
+
+from .enclosure import circle_box
+from .exact import block, eye, fraction
+from .kernel import schur_certificate, to_fmpq_mat
+from .longrun import Location, _polynomial_modes
+from .modes import _ball, _schur_cohn
+from .systems import DesignValues, design_values, loop_laplacian
+from .verdict import Status
+
+C, S, T, LAMBDA = sp.symbols("c s t lambda")
+
+#: Width (relative to the window) to which a critical point's isolating interval is refined.
+CRITICAL_WIDTH = Fraction(1, 10**12)
+#: Most agents for the exact characteristic polynomial of ``Lhat`` that a region needs.
+MAX_REGION_AGENTS = 40
+#: Largest ``deg q * deg_s F`` of a resultant eliminating an irrational eigenvalue.
+MAX_RESULTANT_DEGREE = 24
+#: Precisions (bits) at which the roots at a rational ``c`` are located, in turn.
+LOCATE_PRECISIONS = (200, 800)
+#: Default undecided share of a two-parameter window, and the most boxes decided.
+DEFAULT_TOLERANCE = Fraction(1, 100)
+MAX_BOXES = 40_000
+#: Working precision (bits) of a box's ball test.
+BOX_PREC = 64
+#: The unit circle's upper half starts in this many arcs when roots are kept off it, each halved at most this often.
+ARC_START = 8
+MAX_ARC_DEPTH = 7
+
+
+class RegionError(ValueError):
+    """A region asked of a design that cannot have it (no compensator for theta, an empty window)."""
+
+
+# --- exact polynomials --------------------------------------------------------------------
+
+
+def _rational(x: Any) -> sp.Rational:
+    f = fraction(x) if not isinstance(x, Fraction) else x
+    return sp.Rational(f.numerator, f.denominator)
+
+
+def _sym(X: fmpq_mat) -> sp.Matrix:
+    return sp.Matrix(X.nrows(), X.ncols(), lambda i, j: _rational(X[i, j]))
+
+
+def block_charpoly(values: DesignValues, theta: Fraction | None) -> sp.Poly:
+    """``F(t, s) = det(s I - block(t))`` in ``QQ[t, s]``: the standard block ``A - t B K`` (``theta`` None)
+    or the resilient one ``[[A - t B K, -B], [theta t K, theta I]]``, from the exact values.
+
+    Parameters
+    ----------
+    values : DesignValues
+        The design's exact ``A``, ``B``, ``K``.
+    theta : Fraction or None
+        The compensator's parameter, None for the standard loop.
+    """
+    A, B, K = _sym(values.A), _sym(values.B), _sym(values.K)
+    top = A - T * B * K
+    if theta is None:
+        M = top
+    else:
+        th = _rational(theta)
+        M = sp.BlockMatrix([[top, -B], [th * T * K, th * sp.eye(values.m)]]).as_explicit()
+    return sp.Poly((S * sp.eye(M.rows) - M).det(method="berkowitz"), T, S, domain=sp.QQ)
+
+
+@dataclass(frozen=True)
+class ModeFactor:
+    """An irreducible factor over Q of the characteristic polynomial of ``Lhat``.
+
+    ``coefficients`` from degree 0 up; ``rational`` its root when of degree 1; ``zero`` when
+    it is ``lambda`` itself (the consensus direction).
+    """
+
+    coefficients: tuple[Fraction, ...]
+    rational: Fraction | None
+
+    @property
+    def zero(self) -> bool:
+        """Whether the factor is ``lambda``."""
+        return self.rational == 0
+
+    @property
+    def degree(self) -> int:
+        """Its degree."""
+        return len(self.coefficients) - 1
+
+    def text(self) -> str:
+        """The factor as an expression in lambda."""
+        return str(sp.Poly(list(map(_rational, reversed(self.coefficients))), LAMBDA).as_expr())
+
+
+def mode_factors(lhat: Any) -> tuple[ModeFactor, ...]:
+    """The distinct irreducible factors over Q of ``det(lambda I - Lhat)``, exactly.
+
+    Parameters
+    ----------
+    lhat : fmpq_mat or array_like
+        The Laplacian (:func:`verify.systems.loop_laplacian`).
+    """
+    L = to_fmpq_mat(lhat, "lhat")
+    _, factors = L.charpoly().factor()
+    out = []
+    for f, _ in factors:
+        coeffs = tuple(fraction(c) for c in f.coeffs())
+        coeffs = tuple(c / coeffs[-1] for c in coeffs)
+        out.append(ModeFactor(coeffs, -coeffs[0] if len(coeffs) == 2 else None))
+    return tuple(sorted(out, key=lambda f: (f.degree, f.coefficients)))
+
+
+def mode_polynomial(F: sp.Poly, factor: ModeFactor) -> sp.Poly:
+    """``G(c, s)`` in ``QQ[c, s]``: ``F(lambda c, s)`` for a rational eigenvalue, else
+    ``Res_lambda(q(lambda), F(c lambda, s))`` (the modes of every root of ``q`` at once)."""
+    expr = F.as_expr()
+    if factor.rational is not None:
+        return sp.Poly(expr.subs(T, _rational(factor.rational) * C), C, S, domain=sp.QQ)
+    q = sp.Poly(list(map(_rational, reversed(factor.coefficients))), LAMBDA, domain=sp.QQ)
+    moved = sp.Poly(expr.subs(T, C * LAMBDA), LAMBDA, C, S, domain=sp.QQ)
+    return sp.Poly(sp.resultant(q.as_expr(), moved.as_expr(), LAMBDA), C, S, domain=sp.QQ)
+
+
+def _in_s(g: sp.Poly, c: Fraction) -> fmpq_poly:
+    """``g(c, s)`` for a rational ``c`` as a flint polynomial in ``s``."""
+    return _fmpq_poly(sp.Poly(g.as_expr().subs(C, _rational(c)), S, domain=sp.QQ))
+
+
+def _fmpq_poly(p: sp.Poly) -> fmpq_poly:
+    """A univariate sympy polynomial over QQ as a flint polynomial."""
+    return fmpq_poly([_fmpq(x) for x in reversed(p.all_coeffs())])
+
+
+def _fmpq(x: Any) -> fmpq:
+    x = sp.Rational(x)
+    return fmpq(int(x.p), int(x.q))
+
+
+def locate(p: fmpq_poly) -> set[Location]:
+    """Where the roots of an exact polynomial lie (rigorous balls, exact on the circle), at rising precision."""
+    if p.degree() < 1:
+        return set()
+    where: set[Location] = {Location.UNDECIDED}
+    for prec in LOCATE_PRECISIONS:
+        where = {m.root.location for m in _polynomial_modes(p, prec)}
+        if Location.UNDECIDED not in where:
+            break
+    return where
+
+
+def _status(where: set[Location]) -> Status:
+    if Location.OUTSIDE in where or Location.ON in where:
+        return Status.REFUTED
+    return Status.PROVED if where <= {Location.INSIDE} else Status.INCONCLUSIVE
+
+
+# --- algebraic numbers in c ------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Point:
+    """A real algebraic number, isolated: the only root of ``polynomial`` in ``[low, high]``.
+
+    ``low == high`` for a rational (then exact); ``polynomial`` is None for a window end.
+    """
+
+    low: Fraction
+    high: Fraction
+    polynomial: str | None = None
+
+    @property
+    def exact(self) -> Fraction | None:
+        """The value when rational."""
+        return self.low if self.low == self.high else None
+
+    def __float__(self) -> float:
+        return float((self.low + self.high) / 2)
+
+    def to_dict(self) -> dict[str, Any]:
+        """``value`` (a rational string, or the decimal midpoint), the isolating interval and the polynomial."""
+        exact = self.exact
+        return {"value": str(exact) if exact is not None else f"{float(self):.15g}",
+                "exact": exact is not None, "isolating": [str(self.low), str(self.high)],
+                "polynomial": self.polynomial}
+
+
+def _simplest_between(low: Fraction, high: Fraction) -> Fraction:
+    """A simple rational strictly between ``low < high`` (continued fractions: 0 or an integer when one lies
+    between, else the shortest expansion)."""
+    if low < 0 < high:
+        return Fraction(0)
+    if high <= 0:
+        return -_simplest_between(-high, -low)
+    whole = low.numerator // low.denominator
+    if whole + 1 < high:
+        return Fraction(whole + 1)
+    if low == whole:
+        return whole + Fraction(1, int(1 / (high - whole)) + 1)
+    return whole + 1 / _simplest_between(1 / (high - whole), 1 / (low - whole))
+
+
+@dataclass(frozen=True)
+class _Critical:
+    point: Point
+    kinds: frozenset[str]
+
+
+def _critical_factors(g: sp.Poly) -> list[tuple[sp.Poly, str]] | None:
+    """The irreducible polynomials in ``c`` whose roots hold every ``c`` where a root of ``g`` meets the circle
+    (``s = 1``, ``s = -1``, ``circle``: the resultant with the reciprocal) or escapes (``lead``).
+    None when the resultant vanishes identically."""
+    d = g.degree(S)
+    gs = sp.Poly(g.as_expr(), S, C, domain=sp.QQ)
+    reciprocal = sp.Poly(sp.expand(S**d * g.as_expr().subs(S, 1 / S)), S, C, domain=sp.QQ)
+    parts = [(sp.Poly(sp.Poly(g.as_expr(), S).coeffs()[0], C, domain=sp.QQ), "lead"),
+             (sp.Poly(g.as_expr().subs(S, 1), C, domain=sp.QQ), "s = 1"),
+             (sp.Poly(g.as_expr().subs(S, -1), C, domain=sp.QQ), "s = -1"),
+             (sp.Poly(gs.resultant(reciprocal).as_expr(), C, domain=sp.QQ), "circle")]
+    out = []
+    for p, kind in parts:
+        if p.is_zero:
+            if kind == "circle":
+                return None
+            continue
+        for f, _ in p.factor_list()[1]:
+            if f.degree() > 0:
+                out.append((f.monic(), kind))
+    return out
+
+
+def _fraction_of(x: sp.Rational) -> Fraction:
+    return Fraction(int(x.p), int(x.q))
+
+
+def _isolate(polys: dict[sp.Expr, tuple[sp.Poly, set[str]]], low: Fraction, high: Fraction) -> list[_Critical]:
+    """The real roots in ``(low, high)`` of the distinct irreducible ``polys``: rational ones exactly, the others
+    isolated (refined to :data:`CRITICAL_WIDTH` of the window, inside it, with a gap between neighbours)."""
+    lo, hi = _rational(low), _rational(high)
+    width = _rational((high - low) * CRITICAL_WIDTH)
+    roots: list[list[Any]] = []  # [a, b, owner, kinds]
+    for p, kinds in polys.values():
+        if p.degree() == 1:
+            r = -p.nth(0) / p.nth(1)
+            if lo < r < hi:
+                roots.append([r, r, p, kinds])
+            continue
+        for (a, b), _ in p.intervals(eps=width):
+            while (a <= lo < b or a < hi <= b) and not (b <= lo or a >= hi):
+                a, b = p.refine_root(a, b, eps=(b - a) / 4)
+            if lo < a and b < hi:
+                roots.append([a, b, p, kinds])
+    roots.sort(key=lambda r: r[0])
+    for left, right in zip(roots, roots[1:]):  # a gap between neighbours, for a sample between them
+        while left[1] >= right[0]:
+            for r in (left, right):
+                if r[0] != r[1]:
+                    r[0], r[1] = r[2].refine_root(r[0], r[1], eps=(r[1] - r[0]) / 4)
+    return [_Critical(Point(_fraction_of(a), _fraction_of(b), str(p.as_expr())), frozenset(kinds))
+            for a, b, p, kinds in sorted(roots, key=lambda r: r[0])]
+
+
+# --- one parameter ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Piece:
+    """An open interval between consecutive points of the region, or a point itself (``low is high``).
+
+    ``status``: proved (every mode Schur at every ``c`` of it), refuted (not Schur at every
+    ``c`` of it), inconclusive. ``sample``: the rational ``c`` that decided an interval.
+    """
+
+    low: Point
+    high: Point
+    status: Status
+    detail: str
+    sample: Fraction | None = None
+
+    @property
+    def is_point(self) -> bool:
+        """Whether the piece is one point."""
+        return self.low is self.high
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON of the piece (``c`` with ``low``/``high``)."""
+        return {"status": self.status.value, "c": {"low": self.low.to_dict(), "high": self.high.to_dict()},
+                "point": self.is_point, "sample": None if self.sample is None else str(self.sample),
+                "detail": self.detail}
+
+
+@dataclass(frozen=True)
+class CRegion:
+    """The set of ``c`` in a closed window where every mode of a loop is Schur, decided exactly.
+
+    ``pieces`` alternate points and open intervals from the window's low end to its high
+    end. ``endpoints``: ``"exact"`` (isolated real algebraic numbers) or why not.
+    """
+
+    check: str
+    modes: str
+    window: tuple[Fraction, Fraction]
+    theta: Fraction | None
+    pieces: tuple[Piece, ...]
+    endpoints: str
+    detail: str
+
+    def stable_runs(self) -> list[tuple[Point, bool, Point, bool]]:
+        """Maximal runs of proved pieces: ``(low, low included, high, high included)``."""
+        runs: list[list[Any]] = []
+        previous = False
+        for piece in self.pieces:
+            proved = piece.status is Status.PROVED
+            if proved and previous:
+                runs[-1][2], runs[-1][3] = piece.high, piece.is_point
+            elif proved:
+                runs.append([piece.low, piece.is_point, piece.high, piece.is_point])
+            previous = proved
+        return [tuple(r) for r in runs]  # type: ignore[misc]
+
+    def describe(self) -> str:
+        """The proved set in words, e.g. ``c in (0.5, 1.25]``."""
+        runs = self.stable_runs()
+        if not runs:
+            return "no c in the window"
+        return " or ".join(f"c in {'[' if a else '('}{_num(lo)}, {_num(hi)}{']' if b else ')'}" for lo, a, hi, b in runs)
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON of the region."""
+        return {"check": self.check, "parameters": ["c"], "modes": self.modes,
+                "window": {"c": [str(self.window[0]), str(self.window[1])]},
+                "theta": None if self.theta is None else str(self.theta), "endpoints": self.endpoints,
+                "stable": self.describe(), "detail": self.detail,
+                "intervals": [p.to_dict() for p in self.pieces]}
+
+
+def _num(p: Point) -> str:
+    """A short rational as written, anything else as a 12-digit decimal (the JSON keeps the exact value)."""
+    return str(p.exact) if p.exact is not None and len(str(p.exact)) <= 20 else f"{float(p):.12g}"
+
+
+@dataclass(frozen=True)
+class _Factor:
+    g: sp.Poly
+    fixed: set[Location] | None
+
+
+def _at_ball(g: sp.Poly, point: Point, prec: int = 256) -> bool:
+    """Schur-Cohn in balls: every root of ``g(c, s)`` inside the circle for every ``c`` in the point's interval."""
+    with ctx.workprec(prec):
+        c = _ball(point.low, point.high)
+        coeffs = []
+        for expr in sp.Poly(g.as_expr(), S).all_coeffs():
+            value = arb(0)
+            for x in sp.Poly(expr, C, domain=sp.QQ).all_coeffs():
+                value = value * c + arb(_fmpq(x))
+            coeffs.append(value)
+        monic = [x / coeffs[0] for x in coeffs[1:]]
+        d = len(monic)
+        companion = acb_mat(d, d)
+        for i in range(1, d):
+            companion[i, i - 1] = acb(1)
+        for i in range(d):
+            companion[i, d - 1] = -acb(monic[d - 1 - i])
+        return _schur_cohn(companion, Fraction(1))
+
+
+def _combine(a: Status, b: Status) -> Status:
+    if Status.REFUTED in (a, b):
+        return Status.REFUTED
+    return Status.PROVED if a is b is Status.PROVED else Status.INCONCLUSIVE
+
+
+def c_region(case: Case, low: Fraction, high: Fraction, resilient: bool, zero_mode: bool = True) -> CRegion:
+    """Decide, for every ``c`` in ``[low, high]``, whether every mode of the case's loop is Schur (theta as written).
+
+    Parameters
+    ----------
+    case : sim.Case
+        The design (with a leader, on the pinned Laplacian).
+    low, high : Fraction
+        The window, ``low < high``.
+    resilient : bool
+        The resilient loop's blocks (needs a ``[compensator]``) instead of the standard loop's.
+    zero_mode : bool
+        With ``resilient``: include the eigenvalue 0 of a leaderless ``Lhat`` (the whole
+        loop, as the ``compensator`` check) or not (the disagreement modes only). The
+        standard loop never includes it (Theorem 1's nonzero eigenvalues).
+
+    Returns
+    -------
+    CRegion
+    """
+    if not low < high:
+        raise RegionError(f"the window of c is [{low}, {high}]; expected low < high")
+    design = case.design
+    if resilient and design.compensator is None:
+        raise RegionError("the resilient loop's region needs a [compensator]; found none")
+    values = design_values(design)
+    theta = values.theta if resilient else None
+    check = ("compensator" if zero_mode else "compensator-disagreement") if resilient else "consensus"
+    include_zero = resilient and zero_mode
+    modes = ("every eigenvalue of Lhat (the whole resilient loop)" if include_zero else
+             "the nonzero eigenvalues of Lhat" + (" (the disagreement modes)" if resilient else ""))
+    window = (low, high)
+    ends = Point(low, low), Point(high, high)
+    if case.graph.n > MAX_REGION_AGENTS:
+        return CRegion(check, modes, window, theta, (Piece(ends[0], ends[1], Status.INCONCLUSIVE,
+                       f"{case.graph.n} agents: the exact characteristic polynomial of Lhat is limited to "
+                       f"{MAX_REGION_AGENTS} (MAX_REGION_AGENTS)"),), "none", "not decided: too large")
+    F = block_charpoly(values, theta)
+    factors: list[_Factor] = []
+    notes = []
+    for mf in mode_factors(loop_laplacian(case)):
+        if mf.zero and not include_zero:
+            continue
+        if mf.rational is None and mf.degree * F.degree(S) > MAX_RESULTANT_DEGREE:
+            notes.append(f"the eigenvalues of {mf.text()} need a resultant of degree {mf.degree * F.degree(S)} in s "
+                         f"(limit MAX_RESULTANT_DEGREE = {MAX_RESULTANT_DEGREE})")
+            continue
+        for g, _ in mode_polynomial(F, mf).factor_list()[1]:
+            if g.degree(S) == 0:
+                continue
+            fixed = locate(_fmpq_poly(sp.Poly(g.as_expr(), S, domain=sp.QQ))) if g.degree(C) == 0 else None
+            factors.append(_Factor(g, fixed))
+    if notes:
+        return CRegion(check, modes, window, theta, (Piece(ends[0], ends[1], Status.INCONCLUSIVE, "; ".join(notes)),),
+                       "none", "not decided: " + "; ".join(notes))
+    fixed = [f.fixed for f in factors if f.fixed is not None]
+    fixed_status = _status(set().union(*fixed)) if fixed else Status.PROVED
+    if fixed_status is Status.REFUTED or len(fixed) == len(factors):
+        detail = ("every root is free of c" if fixed_status is not Status.REFUTED else
+                  "a fixed root (free of c) lies on or outside the unit circle: not Schur for any c"
+                  + (" (the eigenvalue 0 of Lhat keeps A's eigenvalues in the loop)" if include_zero else ""))
+        return CRegion(check, modes, window, theta, (Piece(ends[0], ends[1], fixed_status, detail),), "exact", detail)
+    polys: dict[sp.Expr, tuple[sp.Poly, set[str]]] = {}
+    moving = []
+    for f in factors:
+        if f.fixed is not None:
+            continue
+        crit = _critical_factors(f.g)
+        if crit is None:
+            detail = f"the factor {f.g.as_expr()} pairs its roots z, 1/z for every c: not Schur for any c"
+            return CRegion(check, modes, window, theta, (Piece(ends[0], ends[1], Status.REFUTED, detail),), "exact", detail)
+        moving.append(f.g)
+        for p, kind in crit:
+            polys.setdefault(p.as_expr(), (p, set()))[1].add(kind)
+    critical = _isolate(polys, low, high)
+
+    def decide(c: Fraction) -> Status:
+        where: set[Location] = set()
+        for g in moving:
+            where |= locate(_in_s(g, c))
+        return _combine(_status(where), fixed_status)
+
+    points = [ends[0]] + [x.point for x in critical] + [ends[1]]
+    intervals = []
+    for a, b in zip(points, points[1:]):
+        c0 = _simplest_between(a.high, b.low)
+        st = decide(c0)
+        intervals.append(Piece(a, b, st, f"decided at c = {c0}", c0))
+    pieces: list[Piece] = [Piece(ends[0], ends[0], decide(low), "the window's end, decided exactly")]
+    for k, x in enumerate(critical):
+        left, right = intervals[k], intervals[k + 1]
+        pieces.append(left)
+        p = x.point
+        if p.exact is not None:
+            st, why = decide(p.exact), "a rational critical point, decided exactly"
+        elif x.kinds & {"s = 1", "s = -1"}:
+            st, why = Status.REFUTED, "an eigenvalue +1 or -1 exactly here"
+        elif "lead" not in x.kinds and Status.REFUTED in (left.status, right.status):
+            st, why = Status.REFUTED, "beside an unstable interval: spectral radius >= 1 here by continuity"
+        elif all(_at_ball(g, p) for g in moving) and fixed_status is Status.PROVED:
+            st, why = Status.PROVED, "Schur-Cohn in balls on the isolating interval"
+        else:
+            st, why = Status.INCONCLUSIVE, "a root may touch the circle here (not decided in balls)"
+        pieces.append(Piece(p, p, st, f"critical point ({', '.join(sorted(x.kinds))}): {why}"))
+    pieces.append(intervals[-1])
+    pieces.append(Piece(ends[1], ends[1], decide(high), "the window's end, decided exactly"))
+    region = CRegion(check, modes, window, theta, tuple(pieces), "exact",
+                     f"{len(critical)} critical point(s) in the window from {len(moving)} moving factor(s) of "
+                     f"degree <= {max((g.degree(S) for g in moving), default=0)} in s")
+    return region
+
+
+# --- two parameters -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Box:
+    """``[c_low, c_high] x [theta_low, theta_high]`` and what was proved on it.
+
+    ``status``: proved (Schur at every point), refuted (not Schur at every point; the
+    centre is a witness), inconclusive (undecided).
+    """
+
+    c_low: Fraction
+    c_high: Fraction
+    theta_low: Fraction
+    theta_high: Fraction
+    status: Status
+
+    @property
+    def area(self) -> Fraction:
+        """Its area."""
+        return (self.c_high - self.c_low) * (self.theta_high - self.theta_low)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON of the box (``c`` and ``theta`` with ``low``/``high``)."""
+        return {"status": self.status.value, "c": {"low": str(self.c_low), "high": str(self.c_high)},
+                "theta": {"low": str(self.theta_low), "high": str(self.theta_high)}}
+
+
+@dataclass(frozen=True)
+class BoxRegion:
+    """A subdivision of a ``(c, theta)`` window into decided and undecided boxes.
+
+    ``undecided_fraction`` etc. are shares of the window's area; ``tolerance`` the asked
+    undecided share; ``reached`` whether it was reached within :data:`MAX_BOXES`.
+    """
+
+    check: str
+    modes: str
+    c_window: tuple[Fraction, Fraction]
+    theta_window: tuple[Fraction, Fraction]
+    boxes: tuple[Box, ...]
+    tolerance: Fraction
+    reached: bool
+    detail: str
+    decided_boxes: int = 0
+
+    def share(self, status: Status) -> float:
+        """The share of the window's area of the boxes of one status."""
+        total = (self.c_window[1] - self.c_window[0]) * (self.theta_window[1] - self.theta_window[0])
+        return float(sum((b.area for b in self.boxes if b.status is status), Fraction(0)) / total)
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON of the region."""
+        return {"check": self.check, "parameters": ["c", "theta"], "modes": self.modes,
+                "window": {"c": [str(x) for x in self.c_window], "theta": [str(x) for x in self.theta_window]},
+                "tolerance": str(self.tolerance), "reached": self.reached, "detail": self.detail,
+                "boxes_decided": self.decided_boxes,
+                "shares": {s.value: self.share(s) for s in (Status.PROVED, Status.REFUTED, Status.INCONCLUSIVE)},
+                "boxes": [b.to_dict() for b in self.boxes]}
+
+
+def _eigenvalue_balls(factors: Sequence[ModeFactor]) -> list[tuple[acb, Fraction | None]]:
+    """Balls of every root of the factors, one of each conjugate pair, with the exact value of a rational one."""
+    out: list[tuple[acb, Fraction | None]] = []
+    for mf in factors:
+        if mf.rational is not None:
+            out.append((acb(_fmpq(_rational(mf.rational))), mf.rational))
+            continue
+        p = fmpq_poly([fmpq(x.numerator, x.denominator) for x in mf.coefficients])
+        with ctx.workprec(BOX_PREC * 2):
+            out += [(z, None) for z, _ in p.complex_roots() if float(z.imag.mid()) >= 0]
+    return out
+
+
+def _box_matrix(values: DesignValues, lam: acb, c: arb, theta: arb) -> acb_mat:
+    n, m = values.n, values.m
+    A, BK, B, K = acb_mat(values.A), acb_mat(values.BK), acb_mat(values.B), acb_mat(values.K)
+    top = A - (c * lam) * BK
+    low = (theta * c * lam) * K
+    M = acb_mat(n + m, n + m)
+    for i in range(n):
+        for j in range(n):
+            M[i, j] = top[i, j]
+        for j in range(m):
+            M[i, n + j] = -B[i, j]
+    for i in range(m):
+        for j in range(n):
+            M[n + i, j] = low[i, j]
+        M[n + i, n + i] = theta
+    return M
+
+
+@functools.lru_cache(maxsize=8192)
+def _arc_ball(k: int, depth: int) -> acb:
+    """A ball holding the unit circle's arc ``exp(i pi q)``, ``k <= q (ARC_START 2^depth) <= k + 1``."""
+    parts = ARC_START * 2**depth
+    box = circle_box(Fraction(0), Fraction(1), Fraction(k, parts), Fraction(k + 1, parts), BOX_PREC)
+    with ctx.workprec(BOX_PREC):
+        return acb(_ball(box.re_lo, box.re_hi), _ball(box.im_lo, box.im_hi))
+
+
+def _off_circle(coeffs: Sequence[acb], half: bool) -> bool:
+    """Proved: the polynomial (ball coefficients from degree 0 up) has no root on the unit circle, for every
+    polynomial in the balls; the circle is cut into arcs where a value's ball holds 0 (``half``: the upper half
+    suffices, real coefficients)."""
+    stack = [(k, 0) for k in range(ARC_START * (1 if half else 2))]
+    zero = acb(0)
+    with ctx.workprec(BOX_PREC):
+        while stack:
+            k, depth = stack.pop()
+            z = _arc_ball(k, depth)
+            value = zero
+            for x in reversed(coeffs):
+                value = value * z + x
+            if value.contains(zero):
+                if depth >= MAX_ARC_DEPTH:
+                    return False
+                stack += [(2 * k, depth + 1), (2 * k + 1, depth + 1)]
+    return True
+
+
+def _point_status(values: DesignValues, lam: acb, exact_lam: Fraction | None, c: Fraction, theta: Fraction) -> Status:
+    """The block at one rational ``(c, theta)``: exactly for a rational eigenvalue, else in balls."""
+    if exact_lam is not None:
+        R = resilient_block(values, exact_lam * c, theta)
+        with ctx.workprec(BOX_PREC):
+            if _schur_cohn(acb_mat(R), Fraction(1)):
+                return Status.PROVED
+        cert = schur_certificate(R, margin=0.0, name="R")
+        return Status.PROVED if cert.certified else Status.REFUTED if cert.refuted else Status.INCONCLUSIVE
+    with ctx.workprec(BOX_PREC * 4):
+        M = _box_matrix(values, lam, arb(_fmpq(_rational(c))), arb(_fmpq(_rational(theta))))
+        if _schur_cohn(M, Fraction(1)):
+            return Status.PROVED
+        try:
+            eig = M.eig()
+        except ValueError:
+            return Status.INCONCLUSIVE
+        return Status.REFUTED if any(abs(e) > 1 for e in eig) else Status.INCONCLUSIVE
+
+
+def resilient_block(values: DesignValues, t: Fraction, theta: Fraction) -> fmpq_mat:
+    """``R = [[A - t B K, -B], [theta t K, theta I]]`` exactly, for rational ``t = c lambda`` and ``theta``."""
+    tq, thq = fmpq(t.numerator, t.denominator), fmpq(theta.numerator, theta.denominator)
+    return block([[values.A - tq * values.BK, -values.B], [thq * tq * values.K, thq * eye(values.m)]])
+
+
+def _decide_box(values: DesignValues, lams: Sequence[tuple[acb, Fraction | None]], c_lo: Fraction, c_hi: Fraction,
+                t_lo: Fraction, t_hi: Fraction) -> Status:
+    """Every mode Schur on the box (Schur-Cohn in balls; or no root on the circle anywhere in the box and Schur
+    at its centre), not Schur anywhere in it (no root on the circle and unstable at the centre), or undecided."""
+    proved = True
+    for lam, exact in lams:
+        with ctx.workprec(BOX_PREC):
+            M = _box_matrix(values, lam, _ball(c_lo, c_hi), _ball(t_lo, t_hi))
+            if _schur_cohn(M, Fraction(1)):
+                continue
+            off = _off_circle(M.charpoly().coeffs(), exact is not None or lam.imag == 0)
+        if not off:
+            proved = False
+            continue
+        centre = _point_status(values, lam, exact, (c_lo + c_hi) / 2, (t_lo + t_hi) / 2)
+        if centre is Status.REFUTED:
+            return Status.REFUTED
+        proved = proved and centre is Status.PROVED
+    return Status.PROVED if proved else Status.INCONCLUSIVE
+
+
+def box_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window: tuple[Fraction, Fraction],
+               tolerance: Fraction = DEFAULT_TOLERANCE, zero_mode: bool = True, max_boxes: int = MAX_BOXES) -> BoxRegion:
+    """Subdivide a ``(c, theta)`` window of the resilient loop into proved, refuted and undecided boxes.
+
+    Parameters
+    ----------
+    case : sim.Case
+        A design with a ``[compensator]`` (its theta is replaced by the window's).
+    c_window, theta_window : (Fraction, Fraction)
+        The window, each ``low < high``.
+    tolerance : Fraction
+        Stop when the undecided boxes cover at most this share of the window (default 1 %).
+    zero_mode : bool
+        Include the eigenvalue 0 of a leaderless ``Lhat`` (the ``compensator`` check) or
+        only the disagreement modes.
+    max_boxes : int
+        Most boxes decided before stopping short of the tolerance.
+    """
+    (c_lo, c_hi), (t_lo, t_hi) = c_window, theta_window
+    if not (c_lo < c_hi and t_lo < t_hi):
+        raise RegionError(f"the window is c in [{c_lo}, {c_hi}], theta in [{t_lo}, {t_hi}]; expected low < high in each")
+    if case.design.compensator is None:
+        raise RegionError("a (c, theta) region needs a [compensator]; found none")
+    if not 0 < tolerance < 1:
+        raise RegionError(f"the tolerance is {tolerance}; expected a share in (0, 1)")
+    values = design_values(case.design)
+    check = "compensator" if zero_mode else "compensator-disagreement"
+    modes = "every eigenvalue of Lhat (the whole resilient loop)" if zero_mode else "the nonzero eigenvalues of Lhat (the disagreement modes)"
+    if case.graph.n > MAX_REGION_AGENTS:
+        box = Box(c_lo, c_hi, t_lo, t_hi, Status.INCONCLUSIVE)
+        return BoxRegion(check, modes, c_window, theta_window, (box,), tolerance, False,
+                         f"{case.graph.n} agents: the exact characteristic polynomial of Lhat is limited to {MAX_REGION_AGENTS}")
+    factors = [f for f in mode_factors(loop_laplacian(case)) if zero_mode or not f.zero]
+    if any(f.zero for f in factors):
+        where = locate(values.A.charpoly())
+        if _status(where) is Status.REFUTED:
+            box = Box(c_lo, c_hi, t_lo, t_hi, Status.REFUTED)
+            return BoxRegion(check, modes, c_window, theta_window, (box,), tolerance, True,
+                             "the eigenvalue 0 of Lhat keeps A's eigenvalues in the loop, and A has one on or outside "
+                             "the unit circle (exact): not Schur at any (c, theta)", 1)
+    lams = _eigenvalue_balls(factors)
+    total = (c_hi - c_lo) * (t_hi - t_lo)
+    first = Box(c_lo, c_hi, t_lo, t_hi, _decide_box(values, lams, c_lo, c_hi, t_lo, t_hi))
+    done: list[Box] = []
+    heap: list[tuple[Fraction, int, Box]] = []
+    undecided = Fraction(0)
+    counter = 1
+
+    def place(b: Box) -> None:
+        nonlocal undecided
+        if b.status is Status.INCONCLUSIVE:
+            heapq.heappush(heap, (-b.area, counter, b))
+            undecided += b.area
+        else:
+            done.append(b)
+
+    place(first)
+    while heap and undecided > tolerance * total and counter + 4 <= max_boxes:
+        _, _, b = heapq.heappop(heap)
+        undecided -= b.area
+        cm, tm = (b.c_low + b.c_high) / 2, (b.theta_low + b.theta_high) / 2
+        for cl, ch in ((b.c_low, cm), (cm, b.c_high)):
+            for tl, th in ((b.theta_low, tm), (tm, b.theta_high)):
+                counter += 1
+                place(Box(cl, ch, tl, th, _decide_box(values, lams, cl, ch, tl, th)))
+    boxes = tuple(done + [b for _, _, b in heap])
+    reached = undecided <= tolerance * total
+    return BoxRegion(check, modes, c_window, theta_window, boxes, tolerance, reached,
+                     f"{counter} boxes decided by ball arithmetic ({BOX_PREC} bits) over {len(lams)} eigenvalue "
+                     f"enclosure(s); undecided share {float(undecided / total):.4g}"
+                     + ("" if reached else f", above the tolerance {float(tolerance):g} (MAX_BOXES = {max_boxes})"),
+                     counter)
+
+
+# --- the regions of a design ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RegionReport:
+    """The regions ``certify --region`` prints: ``consensus`` over ``c``; with a compensator, ``compensator``
+    over ``c`` (theta as written) or over ``(c, theta)``, and for a leaderless network also
+    ``compensator-disagreement`` (the nonzero modes: the whole loop also carries A's own eigenvalues on the
+    consensus direction). ``seconds``: the wall time the regions took."""
+
+    c_window: tuple[Fraction, Fraction]
+    theta_window: tuple[Fraction, Fraction] | None
+    regions: tuple[CRegion | BoxRegion, ...]
+    seconds: float
+
+    def to_json(self) -> dict[str, Any]:
+        """``{"window": ..., "seconds": ..., "regions": [...]}``."""
+        window = {"c": [str(x) for x in self.c_window]}
+        if self.theta_window is not None:
+            window["theta"] = [str(x) for x in self.theta_window]
+        return {"window": window, "seconds": self.seconds, "regions": [r.to_json() for r in self.regions]}
+
+
+def certify_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window: tuple[Fraction, Fraction] | None = None,
+                   tolerance: Fraction = DEFAULT_TOLERANCE) -> RegionReport:
+    """Every region of a design over a window of ``c`` (and of ``theta``).
+
+    Parameters
+    ----------
+    case : sim.Case
+        The design, as written.
+    c_window : (Fraction, Fraction)
+        ``[low, high]`` of ``c``.
+    theta_window : (Fraction, Fraction) or None
+        ``[low, high]`` of ``theta`` (needs a ``[compensator]``); None keeps the design's theta.
+    tolerance : Fraction
+        The undecided share at which a two-parameter subdivision stops.
+
+    Raises
+    ------
+    RegionError
+        A theta window without a compensator, or an empty window.
+    """
+    start = time.perf_counter()
+    if theta_window is not None and case.design.compensator is None:
+        raise RegionError("a theta window needs a [compensator] in the design; found none")
+    regions: list[CRegion | BoxRegion] = [c_region(case, *c_window, resilient=False)]
+    if case.design.compensator is not None:
+        parts = (True, False) if case.leader is None else (True,)
+        for zero in parts:
+            regions.append(c_region(case, *c_window, resilient=True, zero_mode=zero) if theta_window is None
+                           else box_region(case, c_window, theta_window, tolerance, zero_mode=zero))
+    return RegionReport(c_window, theta_window, tuple(regions), time.perf_counter() - start)
