@@ -4,7 +4,7 @@ The sweep file
 --------------
 Two tables, nothing else::
 
-    [base]                      # a case in the case schema (DESIGN.md), without the swept parts
+    [base]                      # a case (docs/contracts.md, "Case schema"), without the swept parts
     agents = { model = "oscillator" }
     gain = { Q = "identity", R = "identity" }      # no c: it is swept
     compensator = { start = 0 }                    # no theta: it is swept

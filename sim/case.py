@@ -1,6 +1,6 @@
 """A case: design + attacks (+ leader) + run settings, from TOML, JSON or a mapping.
 
-The schema is the one of ``DESIGN.md``; every object is validated where it is built and
+The schema is the one of ``docs/contracts.md, "Case schema"``; every object is validated where it is built and
 every error names its field. Decimal numbers are read exactly (see :mod:`sim.values`).
 """
 

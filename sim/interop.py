@@ -1,7 +1,7 @@
 """Cases from python-control objects and numpy arrays, for the Python API.
 
 :func:`case_from_statespace` takes a discrete-time ``control.StateSpace`` or the pair of
-arrays ``(A, B)``, writes the case schema's dict (DESIGN.md) from its keyword arguments and
+arrays ``(A, B)``, writes the case schema's dict (docs/contracts.md, "Case schema") from its keyword arguments and
 validates it with the one validator, :func:`sim.case.validate_spec`. The dict is the
 returned case's ``spec``: plain floats and lists, ready for :func:`sim.case_to_toml` or
 ``json.dumps``.
@@ -19,7 +19,7 @@ conventions agree: ``dlqr``'s ``K`` is passed as it is, no sign changes, and a `
 Only ``A`` and ``B`` of a state-space system enter the case: the agents exchange their
 states (eq. 2), never outputs, so ``C`` and ``D`` play no part. The sample time is not part
 of a case either (the dynamics run in steps ``k``); the system only has to be discrete-time.
-Values are read as floats, so what is certified is their binary values (DESIGN.md, "Rigour").
+Values are read as floats, so what is certified is their binary values (docs/contracts.md, "Rigour").
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ minimal one, which the check re-verifies on its printed form (:func:`confirm`) b
 is reported. Each way a conclusion can fail (the claim's ``failure_kinds``) raises its
 own exception, so hypothesis shrinks each kind apart and never trades an unbounded
 counterexample for a merely bounded one; the strongest kind is reported first. The claim's status
-follows DESIGN.md: any verified counterexample refutes; otherwise ``holds`` (never
+follows docs/contracts.md, "Folding statuses": any verified counterexample refutes; otherwise ``holds`` (never
 ``proved``: "no counterexample found" is not a proof), ``vacuous`` when no instance
 satisfied the hypotheses, or ``inconclusive``. A claim about a single instance of the
 paper (no strategy, one instance) takes that instance's status, ``proved`` included.

@@ -183,7 +183,7 @@ class Claim(Generic[T]):
     Attributes
     ----------
     id : str
-        The fixed id of DESIGN.md's catalogue.
+        The fixed id of the paper's catalogue (docs/contracts.md, "Claim ids").
     where : str
         Where it stands in the paper (section, equation numbers).
     statement : str

@@ -3,7 +3,7 @@
 :func:`solve_clarabel` runs a cvxpy problem and reports a :class:`SolverOutcome`; only a
 status in :data:`USABLE_STATUSES` (``OPTIMAL``) lets a solution reach the kernel
 (:func:`certificate_usable`): ``OPTIMAL_INACCURATE``, ``USER_LIMIT``, ``INFEASIBLE`` and
-every other status, known or not, are inconclusive (DESIGN.md, "Rigour"), and an infeasible
+every other status, known or not, are inconclusive (docs/contracts.md, "Rigour"), and an infeasible
 LMI is never a refutation. :func:`rationalize_symmetric` turns a solver's float proposal into
 the exactly symmetric rational matrix the kernel checks. Nothing here makes a result
 ``proved``: :mod:`verify.lyapunov` and :mod:`verify.hinf_norm` hand every candidate to

@@ -1,7 +1,7 @@
 """Verdicts: what every check and claim returns, and their JSON form.
 
 A check never returns a bool. It returns a :class:`Verdict` whose :class:`Status`
-is one of five values (DESIGN.md, "Verdicts"), together with the evidence that
+is one of five values (docs/contracts.md, "Statuses"), together with the evidence that
 decided it, the number of cases tried, a counterexample when one was found, and
 the tolerance the decision used. :func:`combine_statuses` folds per-case
 statuses into one.
@@ -48,7 +48,7 @@ __all__ = [
 
 
 class Status(enum.Enum):
-    """The five outcomes of a check; see DESIGN.md, "Verdicts"."""
+    """The five outcomes of a check; see docs/contracts.md, "Statuses"."""
 
     PROVED = "proved"
     HOLDS = "holds"
@@ -271,7 +271,7 @@ class Verdict:
     cases : int
         How many cases were tried.
     counterexample : dict or None
-        A Case in the case schema (DESIGN.md), or None.
+        A Case in the case schema (docs/contracts.md, "Case schema"), or None.
     tolerance : Tolerance or dict
         The tolerance the decision used.
     """
@@ -308,7 +308,7 @@ class Verdict:
         object.__setattr__(self, "tolerance", to_jsonable(self.tolerance, "tolerance"))
 
     def to_json(self) -> dict[str, Any]:
-        """Return the DESIGN.md JSON form, keys in the documented order."""
+        """Return the JSON form, keys in the order of docs/contracts.md, "Verdict fields and JSON"."""
         return {
             "status": self.status.value,
             self.kind: self.id,
@@ -380,7 +380,7 @@ class Verdict:
 
 
 def combine_statuses(statuses: Iterable[Status], *, single_instance: bool = False) -> Status:
-    """Fold per-case statuses into one status, by the rule of DESIGN.md.
+    """Fold per-case statuses into one status, by the rule of docs/contracts.md, "Folding statuses".
 
     In order:
 

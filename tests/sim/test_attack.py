@@ -1,6 +1,6 @@
 """sim/attack.py: the four attack signals, the two channels and the validation of attack tables.
 
-- Signals against the formulas of their docstrings and DESIGN.md, all zero before ``start``
+- Signals against the formulas of their docstrings and docs/contracts.md, "[[attack]]", all zero before ``start``
   with ``k`` the absolute step: ``const`` = amplitude * vector; ``sin`` = amplitude *
   sin(frequency k + phase) * vector; ``imp`` = amplitude * C w(k), w(start) = f0,
   w(k+1) = W w(k) (Def. 3); ``random`` uniform in [-amplitude, amplitude], reproducible from

@@ -1,4 +1,4 @@
-"""Whole case dicts: a design, its attacks and a ``[run]`` table, as DESIGN.md's schema writes them."""
+"""Whole case dicts: a design, its attacks and a ``[run]`` table, in the case schema (docs/contracts.md, "Case schema")."""
 
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ def cases(
     max_attacks: int = 2,
     max_steps: int = 20,
 ) -> st.SearchStrategy[dict[str, Any]]:
-    """Whole case dicts in the schema of DESIGN.md, accepted by :meth:`sim.Case.from_dict`.
+    """Whole case dicts in the case schema (docs/contracts.md, "Case schema"), accepted by :meth:`sim.Case.from_dict`.
 
     A design from :func:`designs` (written by :func:`design_table`), 0..``max_attacks``
     attack tables from :func:`attacks` (IMP generators from the drawn A) and

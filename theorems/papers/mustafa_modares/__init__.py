@@ -23,7 +23,7 @@ from pathlib import Path
 from theorems.claim import Claim
 from theorems.registry import Paper, PaperFigure
 
-#: Every claim id of DESIGN.md's catalogue, in the paper's order.
+#: Every claim id of the catalogue (docs/contracts.md, "Claim ids"), in the paper's order.
 CATALOGUE = (
     "laplacian-spectrum", "lemma-1", "theorem-1", "theorem-2.1", "theorem-2.2", "theorem-2.3",
     "theorem-3.1", "theorem-3.2", "lemma-2", "theorem-4", "corollary-1", "corollary-2.1",

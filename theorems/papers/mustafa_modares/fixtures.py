@@ -30,7 +30,7 @@ from theorems.predicates import every_listed_agent_compromised
 EXAMPLE_1_GRAPH = "example-1"
 #: The choice the scenario files of the paper's figures make (``scenarios/``): agent 2 the only root.
 FIVE_AGENT_EXAMPLE = [[2, 1], [2, 3], [3, 4], [4, 5]]
-#: The choice DESIGN.md's schema example shows (agents 1 and 2 roots).
+#: The choice the schema example shows (docs/contracts.md, "Case schema"; agents 1 and 2 roots).
 FIVE_AGENT_DESIGN_EXAMPLE = [[1, 2], [2, 1], [2, 3], [3, 4], [4, 5]]
 
 #: The IMP attack w(k+1) = A w(k) for the oscillator of eq. (d1): W = A, read through its first component.
@@ -69,7 +69,7 @@ def paper_graphs() -> list[tuple[str, Digraph]]:
     return [
         ("paper: Example 1 (eqs. ex2a-ex2d)", Digraph.named(EXAMPLE_1_GRAPH)),
         ("examples/: 5-agent choice 2->1, 2->3, 3->4, 4->5", Digraph.from_edges(FIVE_AGENT_EXAMPLE)),
-        ("DESIGN.md: 5-agent choice 1<->2, 2->3, 3->4, 4->5", Digraph.from_edges(FIVE_AGENT_DESIGN_EXAMPLE)),
+        ("5-agent choice 1<->2, 2->3, 3->4, 4->5 (the schema example)", Digraph.from_edges(FIVE_AGENT_DESIGN_EXAMPLE)),
     ]
 
 
