@@ -17,20 +17,42 @@ the exact system, so a ``proved`` gain is about the design as written.
 
 from __future__ import annotations
 
+import heapq
+import math
 from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
 
 import numpy as np
-from flint import fmpq_mat
+from flint import arb, fmpq_mat
 
-from sim import Case
+from sim import Case, augmented_graph
 
-from .exact import to_float
-from .hinf_norm import HinfResult, hinf_norm_brl, hinf_norm_sweep
-from .systems import Loop, attack_inputs, case_loop, disagreement_loop, loop_laplacian
+from .enclosure import Box, CircleArc
+from .exact import block, eye, to_float, to_fmpq, zeros
+from .hinf_norm import (AffineFamily, BoxBound, HinfResult, box_centre, box_hinf_upper, family_sweep, hinf_norm_brl,
+                        hinf_norm_sweep, witness_lower)
+from .kernel import _float_down, _float_up, ball_endpoints
+from .spectrum import Mode, exact_rows, laplacian_modes
+from .systems import Loop, attack_inputs, case_loop, design_values, disagreement_loop, loop_laplacian
 from .verdict import Status, Verdict, combine_statuses
 
-#: Systems with more states than this get the frequency sweep only (no LMI certificate).
+#: Systems with more states than this get the frequency sweep only (no LMI certificate);
+#: :func:`hinf_verdict` takes the per-mode route (:func:`network_gains`) for them.
 MAX_BRL_STATES = 40
+#: Most agents (followers, with a leader) of the per-mode route; past it ``hinf`` is ``inconclusive``.
+MAX_HINF_AGENTS = 1000
+#: Most boxes of Laplacian modes (or of diagonal entries) decided per bound.
+MAX_GAIN_PIECES = 800
+#: Boxes are cut until the largest certified bound is within this relative distance of the
+#: largest float estimate (at a box centre), or :data:`MAX_GAIN_PIECES` is reached.
+GAIN_TOLERANCE = Fraction(1, 50)
+#: Most distinct diagonal entries of ``Lhat`` the small-gain bound takes one by one (else their interval).
+MAX_DIAGONAL_VALUES = 64
+#: Narrowest box of modes that is cut further.
+MIN_PIECE_WIDTH = Fraction(1, 2**20)
+#: Most products of the exact normality test ``Lhat^T Lhat == Lhat Lhat^T`` (sparse rows).
+MAX_NORMALITY_PRODUCTS = 4_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,10 +93,14 @@ def gain_systems(case: Case) -> list[GainSystem]:
     core: Loop = loop if case.leader is not None else disagreement_loop(case.design, loop_laplacian(case), resilient)
     systems = []
     for channel, agents in attack_inputs(case):
-        label = f"{channel} attack on agent{'s' if len(agents) > 1 else ''} {', '.join(str(a + 1) for a in agents)}"
+        label = _label(channel, agents)
         systems.append(_gain_system(f"{label} -> x - xhat", loop.M, loop.attack_input(channel, agents), loop.C_state))
         systems.append(_gain_system(f"{label} -> eps", core.M, core.attack_input(channel, agents), core.C_eps))
     return systems
+
+
+def _label(channel: str, agents: tuple[int, ...]) -> str:
+    return f"{channel} attack on agent{'s' if len(agents) > 1 else ''} {', '.join(str(a + 1) for a in agents)}"
 
 
 def _evaluate(sys: GainSystem) -> tuple[Status, dict]:
@@ -102,8 +128,22 @@ def _evaluate(sys: GainSystem) -> tuple[Status, dict]:
 
 def hinf_verdict(case: Case) -> Verdict:
     """``proved`` when every gain has a kernel-checked bounded-real-lemma bound, else
-    ``inconclusive`` (a loop with unit-circle eigenvalues has no finite certified gain)."""
-    results = [_evaluate(s) for s in gain_systems(case)]
+    ``inconclusive`` (a loop with unit-circle eigenvalues has no finite certified gain).
+
+    A loop of at most :data:`MAX_BRL_STATES` states is decided whole (:func:`gain_systems`),
+    a larger one of at most :data:`MAX_HINF_AGENTS` agents per mode (:func:`network_gains`);
+    past that the check is ``inconclusive`` at once.
+    """
+    agents = case.graph.n
+    if agents > MAX_HINF_AGENTS:
+        return Verdict(Status.INCONCLUSIVE, "hinf", "check",
+                       f"too large for this check ({agents} agents; limit MAX_HINF_AGENTS = {MAX_HINF_AGENTS}): "
+                       "not decided.", {"agents": agents}, cases=0, tolerance={"max_hinf_agents": MAX_HINF_AGENTS})
+    per_agent = case.design.model.A.shape[0] + (0 if case.design.compensator is None else case.design.model.B.shape[1])
+    if agents * per_agent <= MAX_BRL_STATES:
+        results = [_evaluate(s) for s in gain_systems(case)]
+    else:
+        results = [(g.status, g.evidence()) for g in network_gains(case)]
     status = combine_statuses([s for s, _ in results], single_instance=True)
     gains = [r for _, r in results]
     proved = [g for g in gains if g.get("status") == "proved"]
@@ -116,3 +156,407 @@ def hinf_verdict(case: Case) -> Verdict:
         )
     return Verdict(status, "hinf", "check", summary, {"gains": gains}, cases=len(gains),
                    tolerance={"brl": "kernel re-check of the bounded real lemma with inflated gamma"})
+
+
+# --- the per-mode route: any number of agents -------------------------------------------
+
+
+@dataclass(frozen=True)
+class LaplacianStructure:
+    """What is proved about the eigenvectors of ``Lhat = V diag(lambda) V^-1``, exactly.
+
+    Attributes
+    ----------
+    kind : str
+        ``"normal"`` (``Lhat^T Lhat == Lhat Lhat^T``: V unitary), ``"symmetrizable"``
+        (``Delta Lhat`` symmetric for ``Delta = diag(1 / (1 - Lhat_ii)) > 0``: V =
+        ``Delta^-1/2 U``, U orthogonal, and the spectrum is real) or ``"general"`` (neither).
+    kappa_squared : Fraction or None
+        An exact upper bound on ``kappa(V)^2 = (||V|| ||V^-1||)^2``: 1 when normal,
+        ``max Delta / min Delta`` when symmetrizable; None for a general ``Lhat``.
+    real_spectrum : bool
+        Proved real eigenvalues (symmetrizable).
+    detail : str
+    """
+
+    kind: str
+    kappa_squared: Fraction | None
+    real_spectrum: bool
+    detail: str
+
+
+def laplacian_structure(rows: list[dict[int, Fraction]]) -> LaplacianStructure:
+    """Decide exactly whether a sparse ``Lhat`` is symmetrizable by its diagonal, or normal.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Row ``i`` maps a column to the exact entry (:func:`verify.spectrum.exact_rows`); every
+        diagonal entry is below 1 (it is ``d_i / (1 + d_i)``).
+    """
+    delta = [1 / (1 - row.get(i, Fraction(0))) for i, row in enumerate(rows)]
+    symmetric = all(delta[i] * x == delta[j] * rows[j].get(i, Fraction(0))
+                    for i, row in enumerate(rows) for j, x in row.items() if j != i)
+    ratio = max(delta) / min(delta)
+    if symmetric and ratio == 1:
+        return LaplacianStructure("normal", Fraction(1), True, "Delta Lhat is symmetric with Delta constant: Lhat is "
+                                  "symmetric, V orthogonal, kappa(V) = 1 (exact check)")
+    cols: list[dict[int, Fraction]] = [{} for _ in rows]
+    for i, row in enumerate(rows):
+        for j, x in row.items():
+            cols[j][i] = x
+    products = sum(len(r) ** 2 for r in rows) + sum(len(c) ** 2 for c in cols)
+    if products <= MAX_NORMALITY_PRODUCTS and _gram(cols) == _gram(rows):
+        return LaplacianStructure("normal", Fraction(1), symmetric, "Lhat^T Lhat == Lhat Lhat^T (exact check): V "
+                                  "unitary, kappa(V) = 1")
+    if symmetric:
+        return LaplacianStructure("symmetrizable", ratio, True,
+                                  f"Delta Lhat is symmetric for Delta = diag(1 / (1 - Lhat_ii)) (exact check): "
+                                  f"V = Delta^-1/2 U with U orthogonal, kappa(V)^2 <= max Delta / min Delta = {ratio}")
+    normality = ("not normal" if products <= MAX_NORMALITY_PRODUCTS
+                 else f"normality not tested (more than {MAX_NORMALITY_PRODUCTS} products)")
+    return LaplacianStructure("general", None, False, f"Delta Lhat is not symmetric and Lhat is {normality}")
+
+
+def _gram(vectors: list[dict[int, Fraction]]) -> dict[tuple[int, int], Fraction]:
+    """``sum_k v_k v_k^T`` over sparse vectors: with rows, ``Lhat^T Lhat``; with columns, ``Lhat Lhat^T``."""
+    out: dict[tuple[int, int], Fraction] = {}
+    for v in vectors:
+        for a, x in v.items():
+            for b, y in v.items():
+                out[(a, b)] = out.get((a, b), Fraction(0)) + x * y
+    return {k: x for k, x in out.items() if x != 0}
+
+
+@dataclass(frozen=True, eq=False)
+class AgentSystems:
+    """One agent's matrices of the case's loop, exactly: ``z+ = (I kron M0 + Lhat kron M1) z``
+    in agent-major coordinates (``z_i = e_i``, or ``(e_i, d_i)`` for the resilient protocol).
+
+    ``inputs[channel] = (E0, E1)``: the channel on every agent enters as
+    ``I kron E0 + Lhat kron E1``; ``outputs[name] = (C0, C1)``: ``x - xhat`` and ``eps``
+    leave as ``I kron C0 + Lhat kron C1`` (:mod:`verify.systems`, permuted agent-major).
+    """
+
+    M0: fmpq_mat
+    M1: fmpq_mat
+    inputs: dict[str, tuple[fmpq_mat, fmpq_mat]]
+    outputs: dict[str, tuple[fmpq_mat, fmpq_mat]]
+
+    def family(self, channel: str, output: str) -> AffineFamily:
+        """The family ``s -> (M0 + s M1, E0 + s E1, C0 + s C1)`` of one input-output pair."""
+        return AffineFamily(self.M0, self.M1, *self.inputs[channel], *self.outputs[output])
+
+
+def agent_systems(case: Case) -> AgentSystems:
+    """The per-agent matrices of :func:`verify.systems.case_loop` (see :class:`AgentSystems`)."""
+    v = design_values(case.design)
+    n, m, c, BK = v.n, v.m, to_fmpq(v.c), v.BK
+    if case.design.compensator is None:
+        return AgentSystems(v.A, -c * BK, {"actuator": (v.B, zeros(n, m)), "sensor": (zeros(n, n), -c * BK)},
+                            {"x - xhat": (eye(n), zeros(n, n)), "eps": (zeros(n, n), -eye(n))})
+    theta = to_fmpq(v.theta)
+    M0 = block([[v.A, -v.B], [zeros(m, n), theta * eye(m)]])
+    M1 = block([[-c * BK, zeros(n, m)], [theta * c * v.K, zeros(m, m)]])
+    sensor = block([[-c * BK], [theta * c * v.K]])
+    C_state, C_zero = block([[eye(n), zeros(n, m)]]), zeros(n, n + m)
+    return AgentSystems(M0, M1, {"actuator": (block([[v.B], [zeros(m, m)]]), zeros(n + m, m)),
+                                 "sensor": (zeros(n + m, n), sensor)},
+                        {"x - xhat": (C_state, C_zero), "eps": (C_zero, -C_state)})
+
+
+@dataclass(frozen=True)
+class _Piece:
+    """A box of ``s``; ``arc`` the closed-form eigenvalues it holds, ``holds`` whether it holds an eigenvalue."""
+
+    box: Box
+    arc: CircleArc | None
+    holds: bool
+
+    def halves(self) -> tuple[_Piece, ...]:
+        if self.arc is not None and self.arc.count > 1:
+            return tuple(_Piece(a.box(), a, True) for a in self.arc.halves())
+        b = self.box
+        if b.re_hi - b.re_lo >= b.im_hi - b.im_lo:
+            mid = (b.re_lo + b.re_hi) / 2
+            return _Piece(Box(b.re_lo, mid, b.im_lo, b.im_hi), None, False), _Piece(Box(mid, b.re_hi, b.im_lo, b.im_hi), None, False)
+        mid = (b.im_lo + b.im_hi) / 2
+        return _Piece(Box(b.re_lo, b.re_hi, b.im_lo, mid), None, False), _Piece(Box(b.re_lo, b.re_hi, mid, b.im_hi), None, False)
+
+    @property
+    def splittable(self) -> bool:
+        """An arc of several eigenvalues, or a box wider than :data:`MIN_PIECE_WIDTH` (cutting
+        a narrower one does not help a solver that fails on it)."""
+        if self.arc is not None:
+            return self.arc.count > 1
+        return max(self.box.re_hi - self.box.re_lo, self.box.im_hi - self.box.im_lo) > MIN_PIECE_WIDTH
+
+
+def _pieces(modes: list[Mode], real: bool) -> list[_Piece]:
+    """Boxes holding every mode, each or its conjugate (a real family's gain is the same there),
+    on the real axis when the spectrum is proved real."""
+    out = []
+    arcs: dict[tuple[Fraction, Fraction, int], list[tuple[int, int]]] = {}
+    for mode in modes:
+        if isinstance(mode.shape, CircleArc) and not real:
+            for a in mode.shape.canonical():
+                arcs.setdefault((a.centre, a.radius, a.size), []).append((a.first, a.last))
+            continue
+        if real or mode.exact is not None:
+            lo, hi = Fraction(0), Fraction(0)
+        else:  # the conjugates of the box's points with Im < 0 lie in the upper half
+            lo, hi = (-mode.im_hi, -mode.im_lo) if mode.im_hi <= 0 else (max(mode.im_lo, Fraction(0)), max(mode.im_hi, -mode.im_lo))
+        out.append(_Piece(Box(mode.re_lo, mode.re_hi, lo, hi), None, True))
+    for (centre, radius, size), spans in arcs.items():  # conjugate arcs overlap: merge them
+        spans.sort()
+        merged = [list(spans[0])]
+        for first, last in spans[1:]:
+            if first <= merged[-1][1] + 1:
+                merged[-1][1] = max(merged[-1][1], last)
+            else:
+                merged.append([first, last])
+        out += [_Piece(a.box(), a, True) for a in (CircleArc(centre, radius, size, f, t) for f, t in merged)]
+    return out
+
+
+@dataclass(frozen=True)
+class _Sup:
+    """The rigorous sup of a family's gain over pieces: ``gamma`` (None if some piece is not
+    certified), the pieces decided, the worst leaf, and why not."""
+
+    gamma: Fraction | None
+    pieces: int
+    worst: BoxBound | None
+    detail: str
+
+
+def _sup_over(family: AffineFamily, pieces: list[_Piece]) -> _Sup:
+    """Certify every piece, cutting the worst until it is within :data:`GAIN_TOLERANCE` of the best estimate."""
+    heap: list[tuple[float, int, _Piece, BoxBound]] = []
+    best = 0.0
+    done = 0
+
+    def push(piece: _Piece) -> None:
+        nonlocal best, done
+        bound = box_hinf_upper(family, piece.box)
+        done += 1
+        best = max(best, bound.estimate)
+        key = -float(bound.gamma_upper) if bound.certified else -math.inf
+        heapq.heappush(heap, (key, done, piece, bound))
+
+    for piece in pieces:
+        push(piece)
+    while heap:
+        _, _, piece, bound = heap[0]
+        if bound.certified and bound.gamma_upper <= (1 + GAIN_TOLERANCE) * Fraction(best):
+            break
+        if done + 2 > MAX_GAIN_PIECES or not piece.splittable or (
+                not bound.certified and _radius(family, box_centre(piece.box)) >= 1):
+            break  # no cut helps where the float loop is not Schur
+        heapq.heappop(heap)
+        for half in piece.halves():
+            push(half)
+    worst = heap[0][3]
+    if not worst.certified:
+        z = box_centre(worst.box)
+        rho = _radius(family, z)
+        return _Sup(None, done, worst, f"not certified on the box of s near {z.real:.6g}{z.imag:+.6g}j, where the "
+                    f"agents' loop M(s) has float spectral radius {rho:.6g} ({worst.detail}; {done} boxes)")
+    return _Sup(worst.gamma_upper, done, worst, f"{done} boxes certified")
+
+
+def _radius(family: AffineFamily, s: complex) -> float:
+    """The float spectral radius of ``M(s)`` (a guide for where to stop, never a decision)."""
+    return float(np.max(np.abs(np.linalg.eigvals(family.floats(s)[0]))))
+
+
+def _witness(family: AffineFamily, pieces: list[_Piece]) -> tuple[Fraction, float, complex] | None:
+    """A rigorous lower bound from the piece holding an eigenvalue with the largest float estimate
+    (an arc halved down to one eigenvalue): ``(bound, frequency, s)``, or None."""
+    holding = [p for p in pieces if p.holds]
+    if not holding:
+        return None
+    sweeps = [family_sweep(family, box_centre(p.box)) for p in holding]
+    k = int(np.argmax([sw.gamma_lower for sw in sweeps]))
+    piece, sweep = holding[k], sweeps[k]
+    while piece.arc is not None and piece.arc.count > 1:
+        halves = piece.halves()
+        found = [family_sweep(family, box_centre(h.box)) for h in halves]
+        j = int(np.argmax([sw.gamma_lower for sw in found]))
+        piece, sweep = halves[j], found[j]
+    lower = witness_lower(family, piece.box, sweep.peak_frequency)
+    return None if lower is None else (lower, sweep.peak_frequency, box_centre(piece.box))
+
+
+@dataclass(frozen=True)
+class NetworkGain:
+    """A rigorous bound on one l2 gain of the network from its per-agent systems.
+
+    Attributes
+    ----------
+    system : str
+        The input-output pair (as :func:`gain_systems` names it).
+    status : Status
+        ``PROVED`` when `gamma_upper` is certified, else ``INCONCLUSIVE``.
+    gamma_upper : float or None
+        The proved upper bound (rounded up to a float).
+    gamma_lower : float or None
+        A proved lower bound (rounded down), from `witness_frequency` and `witness_mode`.
+    witness_frequency : float or None
+    witness_mode : complex or None
+        The centre of the box of ``s`` (holding an eigenvalue of ``Lhat``) that gave `gamma_lower`.
+    bound : str
+        Which bound: per-mode (normal or symmetrizable ``Lhat``) or small-gain (any ``Lhat``).
+    pieces : int
+        Boxes decided.
+    detail : str
+        How, or why not.
+    """
+
+    system: str
+    status: Status
+    gamma_upper: float | None
+    gamma_lower: float | None
+    witness_frequency: float | None
+    witness_mode: complex | None
+    bound: str
+    pieces: int
+    detail: str
+
+    def evidence(self) -> dict[str, Any]:
+        """The gain as a verdict's evidence entry."""
+        mode = self.witness_mode
+        return {"system": self.system, "status": self.status.value, "gamma_upper": self.gamma_upper,
+                "gamma_lower": self.gamma_lower, "witness_frequency": self.witness_frequency,
+                "witness_mode": None if mode is None else {"re": mode.real, "im": mode.imag},
+                "method": "per-agent systems on boxes of Laplacian modes (bounded real lemma at box corners, exact "
+                          "check; lower bound by ball arithmetic)", "bound": self.bound, "pieces": self.pieces,
+                "detail": self.detail}
+
+
+def _sqrt_up(q: Fraction) -> Fraction:
+    return ball_endpoints(arb(to_fmpq(q)).sqrt())[1]
+
+
+def _norm_up(X: fmpq_mat) -> Fraction:
+    """``||X||_2 <= sqrt(||X^T X||_inf)`` (the spectral radius is below any induced norm), exactly rounded up."""
+    G = X.transpose() * X
+    rows = [sum((abs(Fraction(int(G[i, j].p), int(G[i, j].q))) for j in range(G.ncols())), Fraction(0))
+            for i in range(G.nrows())]
+    return _sqrt_up(max(rows, default=Fraction(0)))
+
+
+def _sparse_norm_up(rows: list[dict[int, Fraction]], diagonal: bool) -> Fraction:
+    """``||L||_2 <= sqrt(||L||_1 ||L||_inf)`` of the sparse rows (without the diagonal unless `diagonal`)."""
+    row_sums = [Fraction(0)] * len(rows)
+    col_sums = [Fraction(0)] * len(rows)
+    for i, row in enumerate(rows):
+        for j, x in row.items():
+            if diagonal or j != i:
+                row_sums[i] += abs(x)
+                col_sums[j] += abs(x)
+    return _sqrt_up(max(row_sums) * max(col_sums))
+
+
+def _is_zero(X: fmpq_mat) -> bool:
+    return all(x == 0 for x in X.entries())
+
+
+def _small_gain(agents: AgentSystems, channel: str, output: str, rows: list[dict[int, Fraction]]) -> tuple[Fraction | None, int, str]:
+    """The bound valid for any ``Lhat``: with ``R = (zI - I kron M0 - diag(Lhat) kron M1)^-1``
+    (block diagonal) and ``N = offdiag(Lhat) kron M1``, ``(zI - M)^-1 = (I - R N)^-1 R``, so
+    ``||G|| <= (||C0|| + ||L|| ||C1||) (nu(E0) + ||L|| nu(E1)) / (1 - ||offdiag L|| nu(M1))``,
+    ``nu(X) = sup ||(zI - M0 - l M1)^-1 X||_inf`` over the diagonal entries ``l = Lhat_ii``
+    (each exactly, or the interval between the least and the largest when there are more
+    than :data:`MAX_DIAGONAL_VALUES`), certified for ``|z| >= 1``, so the loop is Schur too."""
+    diag = [row.get(i, Fraction(0)) for i, row in enumerate(rows)]
+    values = sorted(set(diag))
+    if len(values) <= MAX_DIAGONAL_VALUES:
+        interval = [_Piece(Box(x, x, Fraction(0), Fraction(0)), None, False) for x in values]
+    else:
+        interval = [_Piece(Box(values[0], values[-1], Fraction(0), Fraction(0)), None, False)]
+    (E0, E1), (C0, C1) = agents.inputs[channel], agents.outputs[output]
+    n = agents.M0.nrows()
+    nu: dict[str, Fraction] = {}
+    done = 0
+    for name, X in (("M1", agents.M1), ("E0", E0), ("E1", E1)):
+        if _is_zero(X):
+            nu[name] = Fraction(0)
+            continue
+        sup = _sup_over(AffineFamily(agents.M0, agents.M1, X, zeros(n, X.ncols()), eye(n), zeros(n, n)), interval)
+        done += sup.pieces
+        if sup.gamma is None:
+            return None, done, f"small gain: the agents' loop is {sup.detail}"
+        nu[name] = sup.gamma
+    loop = _sparse_norm_up(rows, diagonal=False) * nu["M1"]
+    if loop >= 1:
+        return None, done, f"small gain fails: ||offdiag Lhat|| nu(M1) <= {float(loop):.4g} is not below 1"
+    L = _sparse_norm_up(rows, diagonal=True)
+    gamma = (_norm_up(C0) + L * _norm_up(C1)) * (nu["E0"] + L * nu["E1"]) / (1 - loop)
+    return gamma, done, (f"small gain on the diagonal agents' loops ({len(values)} values of Lhat_ii in "
+                         f"[{float(values[0]):.6g}, {float(values[-1]):.6g}]): ||offdiag Lhat|| nu(M1) <= {float(loop):.4g}")
+
+
+def loop_rows(case: Case) -> list[dict[int, Fraction]]:
+    """The exact sparse rows of :func:`verify.systems.loop_laplacian` (:func:`verify.spectrum.exact_rows`)."""
+    if case.leader is None:
+        return exact_rows(case.graph, np.arange(case.graph.n))
+    return exact_rows(augmented_graph(case.graph, case.leader), np.arange(1, case.graph.n + 1))
+
+
+def network_gains(case: Case) -> list[NetworkGain]:
+    """Rigorous bounds on the gains of :func:`gain_systems` from the per-agent systems, for any size.
+
+    With ``Lhat = V diag(lambda) V^-1`` the loop's transfer function from a channel on every
+    agent is ``(V kron I) diag(G_lambda) (V^-1 kron I)`` (:class:`AgentSystems`), so
+    ``||G|| <= kappa(V) max_lambda ||G_lambda||``; an attack on some agents only selects
+    columns (a contraction), which keeps the bound. ``kappa`` is proved by
+    :func:`laplacian_structure`; the maximum runs over the rigorous mode boxes of
+    :func:`verify.spectrum.laplacian_modes` (plus the exact consensus mode 0 without a
+    leader, which ``eps`` does not see) by :func:`verify.hinf_norm.box_hinf_upper`. A
+    general ``Lhat`` takes the small-gain bound of :func:`_small_gain`. The lower bound holds
+    for an attack on every agent: at an eigenvalue ``lambda`` with eigenvector ``v``,
+    ``G (v kron u) = v kron G_lambda u``, bounded below on a box holding ``lambda`` by
+    :func:`verify.hinf_norm.witness_lower`.
+
+    Parameters
+    ----------
+    case : Case
+    """
+    rows = loop_rows(case)
+    N = len(rows)
+    structure = laplacian_structure(rows)
+    graph = case.graph if case.leader is None else augmented_graph(case.graph, case.leader)
+    spectrum = laplacian_modes(graph)
+    modes = list(spectrum.modes)
+    agents = agent_systems(case)
+    expected = N - 1 if case.leader is None else N
+    gains = []
+    for channel, attacked in attack_inputs(case):
+        for output in ("x - xhat", "eps"):
+            name = f"{_label(channel, attacked)} -> {output}"
+            family = agents.family(channel, output)
+            pieces = _pieces(modes, structure.real_spectrum)
+            if case.leader is None and not (_is_zero(family.E0) or _is_zero(family.C0)):
+                pieces.append(_Piece(Box(*(Fraction(0),) * 4), None, True))  # the consensus mode, eigenvector 1
+            witness = _witness(family, pieces) if len(set(attacked)) == N else None
+            lower = None if witness is None else _float_down(witness[0])
+            wf, ws = (None, None) if witness is None else (witness[1], witness[2])
+            if spectrum.count != expected:
+                gains.append(NetworkGain(name, Status.INCONCLUSIVE, None, lower, wf, ws, "none", 0,
+                                         f"the mode boxes hold {spectrum.count} eigenvalues, not {expected}"))
+                continue
+            if structure.kappa_squared is not None:
+                sup = _sup_over(family, pieces)
+                bound = f"per-mode, kappa(V) <= sqrt({structure.kappa_squared}): {structure.detail}"
+                gamma = None if sup.gamma is None else _sqrt_up(structure.kappa_squared) * sup.gamma
+                done, detail = sup.pieces, sup.detail
+            else:
+                bound = f"small gain (any Lhat; {structure.detail})"
+                gamma, done, detail = _small_gain(agents, channel, output, rows)
+            if len(set(attacked)) < N:
+                detail += f"; the attack on {len(attacked)} of {N} agents selects inputs (||S|| <= 1), no modal lower bound"
+            status = Status.INCONCLUSIVE if gamma is None else Status.PROVED
+            gains.append(NetworkGain(name, status, None if gamma is None else _float_up(gamma), lower, wf, ws, bound, done,
+                                     detail))
+    return gains

@@ -14,18 +14,21 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
+from fractions import Fraction
 from typing import Any
 
 import cvxpy as cp
 import numpy as np
-from flint import fmpq_mat
+from flint import acb, acb_mat, arb, ctx, fmpq_mat
 
-from .exact import block_diagonal, eye, hstack, to_fmpq, zeros
-from .kernel import SchurCertificate, is_positive_definite_exact, schur_certificate, to_fmpq_mat
+from .enclosure import Box
+from .exact import block, block_diagonal, eye, hstack, to_float, to_fmpq, zeros
+from .kernel import SchurCertificate, ball_endpoints, is_positive_definite_exact, schur_certificate, to_fmpq_mat
 from .solver import NOT_RUN, RATIONAL_BITS, SolverOutcome, rationalize_symmetric, solve_clarabel, solver_matrix
 from .verdict import Status
 
-__all__ = ["HinfResult", "SweepResult", "hinf_norm_brl", "hinf_norm_sweep", "is_brl_certificate"]
+__all__ = ["AffineFamily", "BoxBound", "HinfResult", "SweepResult", "box_centre", "box_corners", "box_hinf_upper", "family_sweep", "hinf_norm_brl",
+           "hinf_norm_sweep", "is_box_brl_certificate", "is_brl_certificate", "witness_lower"]
 
 _GAMMA_ATOL = 1e-9  # absolute inflation of gamma, in the normalized units of the BRL
 _ZOOM_PEAKS = 8  # local maxima of the sweep grid that are refined
@@ -34,7 +37,8 @@ _ZOOM_POINTS = 65
 _CHUNK = 2**20  # complex entries per batched solve of the sweep
 _BALANCE_SWEEPS = 100
 _MAX_SCALE_EXP = 100
-_TRACE_WEIGHT = 1e-6  # times the scaled gain^2, on trace(P)/n in the last BRL proposal
+_TRACE_WEIGHT = 1e-6
+_NARROW = Fraction(1, 2**30)  # a box narrower than this is proposed at its centre only  # times the scaled gain^2, on trace(P)/n in the last BRL proposal
 
 
 @dataclass(frozen=True)
@@ -139,7 +143,13 @@ def hinf_norm_sweep(A: Any, B: Any, C: Any, D: Any, points: int = 2000) -> Sweep
     A, B, C, D = _system(A, B, C, D)
     if not (isinstance(points, int) and points >= 2):
         raise ValueError(f"points is {points!r}; expected an int >= 2")
-    grid = np.linspace(0.0, np.pi, points)
+    return _sweep(A, B, C, D, points, complex_data=False)
+
+
+def _sweep(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, points: int, complex_data: bool) -> SweepResult:
+    """:func:`hinf_norm_sweep` on checked data; complex data need the whole circle ``[-pi, pi]``."""
+    start = -np.pi if complex_data else 0.0
+    grid = np.linspace(start, np.pi, points)
     values = _sigma_max(A, B, C, D, grid)
     best = int(np.argmax(values))
     best_w, best_value = float(grid[best]), float(values[best])
@@ -147,9 +157,9 @@ def hinf_norm_sweep(A: Any, B: Any, C: Any, D: Any, points: int = 2000) -> Sweep
     peaks = np.flatnonzero((values >= padded[:-2]) & (values >= padded[2:]) & np.isfinite(values))
     for k in peaks[np.argsort(values[peaks])[::-1][:_ZOOM_PEAKS]]:
         w, value = float(grid[k]), float(values[k])
-        half = np.pi / (points - 1)
+        half = (np.pi - start) / (points - 1)
         for _ in range(_ZOOM_LEVELS):
-            ws = np.linspace(max(w - half, 0.0), min(w + half, np.pi), _ZOOM_POINTS)
+            ws = np.linspace(max(w - half, start), min(w + half, np.pi), _ZOOM_POINTS)
             vs = _sigma_max(A, B, C, D, ws)
             j = int(np.argmax(vs))
             if vs[j] > value:
@@ -160,7 +170,7 @@ def hinf_norm_sweep(A: Any, B: Any, C: Any, D: Any, points: int = 2000) -> Sweep
     evaluations = points + min(peaks.size, _ZOOM_PEAKS) * _ZOOM_LEVELS * _ZOOM_POINTS
     return SweepResult(
         best_value, best_w, evaluations,
-        f"{points}-point grid on [0, pi], then {_ZOOM_LEVELS} zoom levels of {_ZOOM_POINTS} points "
+        f"{points}-point grid on [{'-pi' if complex_data else '0'}, pi], then {_ZOOM_LEVELS} zoom levels of {_ZOOM_POINTS} points "
         f"around each of the {_ZOOM_PEAKS} highest local maxima",
     )
 
@@ -447,3 +457,277 @@ def _sigma_max(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, w: np
             if idx.size > 1:
                 out[idx] = np.concatenate([_sigma_max(A, B, C, D, w[i:i + 1]) for i in idx])
     return out
+
+
+# --- affine families: one small system per Laplacian mode ---------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class AffineFamily:
+    """The systems ``x+ = M(s) x + E(s) w``, ``z = C(s) x`` with ``X(s) = X0 + s X1``, exactly.
+
+    One system per complex ``s`` (a Laplacian eigenvalue, :mod:`verify.hinf`); every matrix
+    is a real exact ``fmpq_mat`` (``M0``, ``M1`` square ``n``, ``E0``, ``E1`` of ``m``
+    columns, ``C0``, ``C1`` of ``p`` rows). As the data are real, the system at
+    ``conj(s)`` has the conjugate frequency response and the same l2 gain.
+    """
+
+    M0: fmpq_mat
+    M1: fmpq_mat
+    E0: fmpq_mat
+    E1: fmpq_mat
+    C0: fmpq_mat
+    C1: fmpq_mat
+
+    def at(self, re: Fraction, im: Fraction, real_form: bool) -> tuple[fmpq_mat, fmpq_mat, fmpq_mat]:
+        """``(M, E, C)`` at ``s = re + i im`` as real systems, exactly: with `real_form` the
+        real forms ``[[X0 + re X1, -im X1], [im X1, X0 + re X1]]`` (the same system on the
+        real and imaginary parts of complex signals), else (``im == 0``) the matrices."""
+        if not real_form and im != 0:
+            raise ValueError(f"s has imaginary part {im}; a complex s needs real_form=True")
+        out = []
+        for X0, X1 in ((self.M0, self.M1), (self.E0, self.E1), (self.C0, self.C1)):
+            real = X0 + to_fmpq(re) * X1
+            out.append(block([[real, -to_fmpq(im) * X1], [to_fmpq(im) * X1, real]]) if real_form else real)
+        return out[0], out[1], out[2]
+
+    def floats(self, s: complex) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(M(s), E(s), C(s))`` as complex floats (the sweep's data)."""
+        return tuple(to_float(X0) + s * to_float(X1)  # type: ignore[return-value]
+                     for X0, X1 in ((self.M0, self.M1), (self.E0, self.E1), (self.C0, self.C1)))
+
+
+@dataclass(frozen=True)
+class BoxBound:
+    """A rigorous upper bound on the l2 gain of every system of a family on a box of ``s``.
+
+    Attributes
+    ----------
+    box : Box
+        The exact box of ``s``.
+    certified : bool
+        The kernel checked the bounded real lemma at every corner (module docstring of
+        :func:`box_hinf_upper`), so every system on the box is Schur with gain < `gamma_upper`.
+    gamma_upper : Fraction or None
+        The bound (exact), when certified.
+    estimate : float
+        The float sweep's gain at the box centre (a guide, not rigorous).
+    detail : str
+        How, or why not.
+    """
+
+    box: Box
+    certified: bool
+    gamma_upper: Fraction | None
+    estimate: float
+    detail: str
+
+
+def box_corners(box: Box) -> list[tuple[Fraction, Fraction]]:
+    """The distinct corners ``(re, im)`` of an exact box (one point for a degenerate box)."""
+    return [(r, i) for r in sorted({box.re_lo, box.re_hi}) for i in sorted({box.im_lo, box.im_hi})]
+
+
+def box_centre(box: Box) -> complex:
+    """The centre of an exact box as a complex float."""
+    return complex(float((box.re_lo + box.re_hi) / 2), float((box.im_lo + box.im_hi) / 2))
+
+
+def family_sweep(family: AffineFamily, s: complex, points: int = 400) -> SweepResult:
+    """:func:`hinf_norm_sweep` of the family's system at ``s`` (floats; over ``[-pi, pi]`` for a complex ``s``).
+
+    Parameters
+    ----------
+    family : AffineFamily
+    s : complex
+    points : int
+        Size of the initial grid, ``>= 2``.
+    """
+    M, E, C = family.floats(s)
+    return _sweep(M, E, C, np.zeros((C.shape[0], E.shape[1])), points, complex_data=s.imag != 0)
+
+
+def _is_real(box: Box) -> bool:
+    return box.im_lo == box.im_hi == 0
+
+
+def _affine_brl(M: Any, E: Any, C: Any, P: Any, g: Any) -> Any:
+    """``[[-P, 0, M^T P, C^T], [0, -g I, E^T P, 0], [P M, P E, -P, 0], [C, 0, 0, -I]]`` (cvxpy blocks):
+    negative definite iff (Schur complements) ``P > 0`` and the bounded real lemma with
+    ``gamma^2 = g`` holds; affine in ``(M, E, C)`` for fixed ``P``, and in ``(P, g)`` for fixed data."""
+    n, m, p = M.shape[0], E.shape[1], C.shape[0]
+    return [[-P, np.zeros((n, m)), M.T @ P, C.T],
+            [np.zeros((m, n)), -g * np.eye(m), E.T @ P, np.zeros((m, p))],
+            [P @ M, P @ E, -P, np.zeros((n, p))],
+            [C, np.zeros((p, m)), np.zeros((p, n)), -np.eye(p)]]
+
+
+def is_box_brl_certificate(family: AffineFamily, box: Box, P: Any, gamma: float) -> bool:
+    """Check exactly that ``(P, gamma)`` proves every system of the family on the box Schur with l2 gain < gamma.
+
+    At every corner of the box :func:`is_brl_certificate` decides the bounded real lemma
+    with this one ``P``. By Schur complements (``P > 0``) it holds at a corner iff the matrix
+    of :func:`_affine_brl` is negative definite there; that matrix is affine in ``s`` for a
+    fixed ``P``, so it is negative definite on the convex hull of the corners, the box, and
+    so the lemma holds at every ``s`` of the box.
+
+    Parameters
+    ----------
+    family : AffineFamily
+    box : Box
+        Exact box of ``s``; a real box (``im_lo == im_hi == 0``) uses the real systems, any
+        other the real forms (then ``P`` is of twice the size).
+    P : array_like
+        Exactly symmetric, of the size of :meth:`AffineFamily.at`'s ``M``.
+    gamma : float
+        The bound, taken as an exact binary float.
+
+    Returns
+    -------
+    bool
+        Whether the lemma holds exactly at every corner.
+    """
+    for re, im in box_corners(box):
+        M, E, C = family.at(re, im, not _is_real(box))
+        if not is_brl_certificate(M, E, C, zeros(C.nrows(), E.ncols()), P, gamma):
+            return False
+    return True
+
+
+def box_hinf_upper(family: AffineFamily, box: Box, margin: float = 1e-7, inflation: float = 1e-6,
+                   solver_settings: Mapping[str, Any] | None = None) -> BoxBound:
+    """Prove an upper bound on the l2 gain of every system of the family on a box of ``s``.
+
+    With the input scaled by the power of two ``beta`` nearest to the float sweep's gain at
+    the box centre (the estimate), Clarabel minimizes ``g`` subject to the matrix of
+    :func:`_affine_brl` at every corner ``<= -margin diag(P, g I, P, I)`` with one common
+    ``P`` (on a complex box the real form of a Hermitian ``P``); then
+    ``gamma = beta (sqrt(g) (1 + inflation) + 1e-9)`` and the 40-bit rational ``P`` go to
+    :func:`is_box_brl_certificate` on the unscaled family (a congruence by ``diag(I, beta I,
+    I, I)`` maps one matrix to the other), which alone makes the bound certified; so any
+    solution the solver returns is tried, an inaccurate one too. The problem is compiled
+    once per shape (cvxpy parameters) and re-solved for each box. On a box narrower than
+    ``2^-30``, whose nearly equal corners make a degenerate problem, the proposals are
+    those of :func:`hinf_norm_brl` at the centre (given and balanced coordinates), each
+    checked at the corners.
+
+    Parameters
+    ----------
+    family : AffineFamily
+    box : Box
+        Exact box of ``s``.
+    margin, inflation : float
+        As in :func:`hinf_norm_brl`.
+    solver_settings : mapping, optional
+        Clarabel settings.
+
+    Returns
+    -------
+    BoxBound
+    """
+    sweep = family_sweep(family, box_centre(box))
+    estimate = sweep.gamma_lower
+    real_form = not _is_real(box)
+    tried = []
+    if max(box.re_hi - box.re_lo, box.im_hi - box.im_lo) < _NARROW:
+        # nearly equal corners make a degenerate problem: the proposals of hinf_norm_brl at the centre
+        M, E, C = (to_float(X) for X in family.at((box.re_lo + box.re_hi) / 2, (box.im_lo + box.im_hi) / 2, real_form))
+        D = np.zeros((C.shape[0], E.shape[1]))
+        for coordinates, t in (("given", np.ones(M.shape[0])), ("balanced", _balance_states(M, E, C))):
+            outcome, gamma, P_cert = _brl_proposal(M, E, C, D, t, estimate, 0.0, margin, inflation, solver_settings)
+            if gamma is None:
+                tried.append(f"{coordinates} coordinates: solver status {outcome.solver_status}")
+            elif math.isfinite(gamma) and np.all(np.isfinite(P_cert)) and is_box_brl_certificate(family, box, P_cert, gamma):
+                return BoxBound(box, True, Fraction(gamma), estimate, f"bounded real lemma at the centre ({coordinates} "
+                                f"coordinates), checked exactly at the {len(box_corners(box))} corner(s)")
+            else:
+                tried.append(f"{coordinates} coordinates: the {RATIONAL_BITS}-bit P with gamma = {gamma!r} failed the exact check")
+        return BoxBound(box, False, None, estimate, "; ".join(tried))
+    corners = [tuple(to_float(X) for X in family.at(re, im, real_form)) for re, im in box_corners(box)]
+    n, m, p = corners[0][0].shape[0], corners[0][1].shape[1], corners[0][2].shape[0]
+    beta = _power_of_two(estimate)
+    problem, P, g, params = _box_problem(n, m, p, len(corners), not real_form, margin)
+    for (Mv, Ev, Cv), (Mp, Ep, Cp) in zip(corners, params):
+        Mp.value, Ep.value, Cp.value = Mv, Ev / beta, Cv
+    outcome = solve_clarabel(problem, solver_settings)
+    if (outcome.solver_status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or g.value is None
+            or not np.all(np.isfinite(P.value))):  # the status first: a reused problem keeps old values
+        return BoxBound(box, False, None, estimate, f"solver status {outcome.solver_status} gave no solution")
+    gamma = (math.sqrt(max(float(g.value), 0.0)) * (1 + inflation) + _GAMMA_ATOL) * beta
+    P_cert = rationalize_symmetric(np.asarray(P.value))
+    if not is_box_brl_certificate(family, box, P_cert, gamma):
+        return BoxBound(box, False, None, estimate, f"the {RATIONAL_BITS}-bit rational P with gamma = {gamma!r} "
+                        f"(solver status {outcome.solver_status}) failed the exact check")
+    return BoxBound(box, True, Fraction(gamma), estimate,
+                    f"bounded real lemma at the {len(corners)} corner(s), one {RATIONAL_BITS}-bit rational P, exact check")
+
+
+_BOX_PROBLEMS: dict[tuple[int, int, int, int, bool, float], tuple[Any, Any, Any, list[tuple[Any, Any, Any]]]] = {}
+
+
+def _box_problem(n: int, m: int, p: int, corners: int, real: bool, margin: float) -> tuple[Any, Any, Any, list[tuple[Any, Any, Any]]]:
+    """The compiled problem of :func:`box_hinf_upper` for one shape: ``(problem, P, g, corner parameters)``."""
+    key = (n, m, p, corners, real, margin)
+    if key not in _BOX_PROBLEMS:
+        if real:
+            P = cp.Variable((n, n), symmetric=True)
+        else:  # the real form of a Hermitian P: without it the optimal P are a degenerate face for the solver
+            half = n // 2
+            Pr, S = cp.Variable((half, half), symmetric=True), cp.Variable((half, half))
+            P = cp.bmat([[Pr, S.T - S], [S - S.T, Pr]])
+        g = cp.Variable()
+        diagonal, sizes = [P, g * np.eye(m), P, np.eye(p)], [n, m, n, p]
+        scale = cp.bmat([[diagonal[i] if i == j else np.zeros((sizes[i], sizes[j])) for j in range(4)] for i in range(4)])
+        params = [(cp.Parameter((n, n)), cp.Parameter((n, m)), cp.Parameter((p, n))) for _ in range(corners)]
+        constraints = []
+        for Mp, Ep, Cp in params:
+            L = cp.bmat(_affine_brl(Mp, Ep, Cp, P, g))
+            constraints.append((L + L.T) / 2 << -margin * scale)
+        _BOX_PROBLEMS[key] = (cp.Problem(cp.Minimize(g), constraints), P, g, params)
+    return _BOX_PROBLEMS[key]
+
+
+def witness_lower(family: AffineFamily, box: Box, frequency: float, prec: int = 106) -> Fraction | None:
+    """A rigorous lower bound of ``sigma_max(G_s(e^{i w}))`` for every ``s`` in the box, or None.
+
+    ``w = pi q`` with ``q`` the 40-bit rational nearest to ``frequency / pi``; the input
+    direction is the float top right singular vector at the box centre, rounded to
+    rationals ``u``; ball arithmetic (flint acb at `prec` bits, ``s`` a complex ball over
+    the box) encloses ``y = C(s) (e^{i w} I - M(s))^{-1} E(s) u`` and the bound is the
+    lower end of ``||y|| / ||u||``. None when the balls do not separate it from 0.
+
+    Parameters
+    ----------
+    family : AffineFamily
+    box : Box
+    frequency : float
+        The witness frequency in radians.
+    prec : int
+        Working precision in bits.
+    """
+    q = Fraction(frequency / math.pi).limit_denominator(2**40)
+    Mf, Ef, Cf = family.floats(box_centre(box))
+    try:
+        G = Cf @ np.linalg.solve(np.exp(1j * math.pi * float(q)) * np.eye(Mf.shape[0]) - Mf, Ef)
+    except np.linalg.LinAlgError:  # a pole at the frequency in floats
+        return None
+    u = np.linalg.svd(G)[2][0].conj()
+    u = u / np.max(np.abs(u))
+    ur = [acb(to_fmpq(Fraction(x.real).limit_denominator(2**30)), to_fmpq(Fraction(x.imag).limit_denominator(2**30)))
+          for x in u]
+    with ctx.workprec(prec):
+        s = acb(arb(to_fmpq(box.re_lo)).union(arb(to_fmpq(box.re_hi))), arb(to_fmpq(box.im_lo)).union(arb(to_fmpq(box.im_hi))))
+        M, E, C = (acb_mat(X0) + s * acb_mat(X1) for X0, X1 in ((family.M0, family.M1), (family.E0, family.E1),
+                                                                   (family.C0, family.C1)))
+        z = acb(to_fmpq(q)).exp_pi_i()
+        n = M.nrows()
+        try:
+            y = C * (z * acb_mat(eye(n)) - M).solve(E * acb_mat([[x] for x in ur]))
+        except ZeroDivisionError:
+            return None
+        num = sum((abs(y[i, 0]) ** 2 for i in range(y.nrows())), arb(0))
+        den = sum((abs(x) ** 2 for x in ur), arb(0))
+        if not (num.is_finite() and num > 0):
+            return None
+        lo, _ = ball_endpoints((num / den).sqrt())
+    return lo if lo > 0 else None

@@ -3,6 +3,7 @@ kernel checks every certificate on those exact systems."""
 
 from __future__ import annotations
 
+import math
 import tomllib
 from fractions import Fraction
 from pathlib import Path
@@ -10,12 +11,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from flint import fmpq, fmpq_mat
 
+import verify.hinf as hinf_module
 from sim import Case, load_case
 from verify import Status
-from verify.hinf import MAX_BRL_STATES, gain_systems, hinf_verdict
-from verify.hinf_norm import hinf_norm_brl, is_brl_certificate
+from verify.exact import eye, kron
+from verify.hinf import (MAX_BRL_STATES, _evaluate, agent_systems, gain_systems, hinf_verdict, laplacian_structure,
+                         loop_rows, network_gains)
+from verify.hinf_norm import hinf_norm_brl, hinf_norm_sweep, is_brl_certificate
+from verify.systems import case_loop, loop_laplacian
 
 from test_certify import REPRO  # tests/verify is on sys.path (rootdir-less test folders)
 
@@ -99,3 +106,136 @@ def test_proved_gains_hold_on_the_exact_system(tmp_path: Path, channel: str) -> 
     r = hinf_norm_brl(full.A, full.B, full.C, D, exact=(full.A_exact, full.B_exact, full.C_exact, D))
     assert r.status is Status.PROVED
     assert is_brl_certificate(_fmpq(exact), full.B_exact, full.C_exact, D, r.P, r.gamma_upper)
+
+
+# --- the per-mode route -------------------------------------------------------------------------
+
+
+def _case(graph: dict, comp: bool = False, leader: list[int] | None = None, model: str = "oscillator", c: float = 0.8,
+          attack: list[dict] | None = None, weights: list[int] | None = None) -> Case:
+    spec: dict = {"agents": {"model": model}, "graph": graph, "gain": {"Q": "identity", "R": "identity", "c": c}}
+    if comp:
+        spec["compensator"] = {"theta": 0.5}
+    if leader:
+        n = {"oscillator": 2, "single-integrator": 1}[model]
+        spec["leader"] = {"K0": [[0.0] * n], "listeners": leader, **({"weights": weights} if weights else {})}
+    if attack:
+        spec["attack"] = attack
+    return Case.from_dict(spec)
+
+
+UNDIRECTED_PATH = {"edges": [[1, 2], [2, 1], [2, 3], [3, 2], [3, 4], [4, 3]]}
+UNDIRECTED_STAR = {"edges": [[1, 2], [2, 1], [1, 3], [3, 1], [1, 4], [4, 1]]}
+
+
+@pytest.mark.parametrize(("comp", "leader"), [(False, None), (True, None), (False, [1]), (True, [2])])
+def test_agent_systems_assemble_the_exact_loop(comp: bool, leader: list[int] | None) -> None:
+    """I kron M0 + Lhat kron M1 (and the inputs and outputs alike), permuted from agent-major to the loop's
+    (e block, d block) order, is exactly verify.systems' loop."""
+    case = _case({"name": "example-1"}, comp=comp, leader=leader)
+    loop, L, parts = case_loop(case), loop_laplacian(case), agent_systems(case)
+    N, n, m = L.nrows(), loop.n, loop.m
+    k = parts.M0.nrows()
+    order = [i * n + j if j < n else N * n + i * m + (j - n) for i in range(N) for j in range(k)]
+    perm = fmpq_mat(N * k, N * k)
+    for row, col in enumerate(order):
+        perm[col, row] = 1  # agent-major coordinate `row` is the loop's coordinate `col`
+
+    def assemble(X0: fmpq_mat, X1: fmpq_mat) -> fmpq_mat:
+        return kron(eye(N), X0) + kron(L, X1)
+
+    assert perm * assemble(parts.M0, parts.M1) * perm.transpose() == loop.M
+    assert perm * assemble(*parts.inputs["actuator"]) == loop.E_actuator
+    sensor = assemble(*parts.inputs["sensor"])
+    assert perm * sensor == loop.E_sensor
+    assert assemble(*parts.outputs["x - xhat"]) * perm.transpose() == loop.C_state
+    assert assemble(*parts.outputs["eps"]) * perm.transpose() == loop.C_eps
+
+
+def test_laplacian_structure_is_decided_exactly() -> None:
+    cycle = laplacian_structure(loop_rows(_case({"name": "cycle:7"})))
+    assert (cycle.kind, cycle.kappa_squared, cycle.real_spectrum) == ("normal", 1, False)
+    path = laplacian_structure(loop_rows(_case(UNDIRECTED_PATH)))
+    assert (path.kind, path.kappa_squared, path.real_spectrum) == ("symmetrizable", Fraction(3, 2), True)  # (1+2)/(1+1)
+    ring = laplacian_structure(loop_rows(_case({"edges": [[1, 2], [2, 1], [2, 3], [3, 2], [3, 1], [1, 3]]})))
+    assert (ring.kind, ring.kappa_squared) == ("normal", 1)  # symmetric with equal degrees
+    assert laplacian_structure(loop_rows(_case({"name": "path:4"}))).kind == "general"
+    assert laplacian_structure(loop_rows(_case({"name": "cycle:5"}, leader=[1]))).kind == "general"
+
+
+@settings(max_examples=20, deadline=None)
+@given(n=st.integers(3, 8), seed=st.integers(0, 2**16))
+def test_symmetrizable_kappa_bounds_the_eigenvectors(n: int, seed: int) -> None:
+    """For random weighted undirected graphs: the eigenvalues of Lhat are real and the eigenvector matrix
+    V = Delta^-1/2 U has cond(V) <= sqrt(kappa_squared) (floats, to 1e-9)."""
+    rng = np.random.default_rng(seed)
+    edges = [[i + 1, i + 2, w] for i, w in zip(range(n - 1), rng.integers(1, 5, n - 1))]
+    edges += [[j, i, w] for i, j, w in edges]
+    case = _case({"edges": edges})
+    s = laplacian_structure(loop_rows(case))
+    assert s.kind in ("symmetrizable", "normal") and s.real_spectrum
+    L = case.graph.normalized_laplacian(sparse=False)
+    delta = 1 / (1 - np.diag(L))
+    H = np.diag(np.sqrt(delta)) @ L @ np.diag(1 / np.sqrt(delta))
+    assert np.allclose(H, H.T)
+    _, U = np.linalg.eigh(H)
+    V = np.diag(1 / np.sqrt(delta)) @ U
+    assert np.allclose(L @ V, V @ np.diag(np.diag(np.linalg.solve(V, L @ V))))
+    assert np.linalg.cond(V) <= math.sqrt(float(s.kappa_squared)) * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("case", [
+    _case({"name": "cycle:4"}),  # normal
+    _case(UNDIRECTED_PATH, leader=[1]),  # symmetrizable
+    _case(UNDIRECTED_PATH, comp=True, leader=[1]),
+    _case(UNDIRECTED_STAR, attack=[{"agent": 2, "channel": "sensor", "signal": "const"}]),
+    _case({"edges": [[1, 2], [1, 3], [1, 4]]}, model="single-integrator", leader=[1, 2, 3, 4], weights=[4, 4, 4, 4]),
+], ids=["cycle", "undirected-path-leader", "undirected-path-leader-resilient", "star-sensor", "small-gain"])
+def test_per_mode_bounds_bracket_the_whole_loop(case: Case) -> None:
+    """Upper bounds >= the whole loop's sweep value, lower bounds <= its certified bound; the route's
+    gains are proved where the whole loop's are."""
+    whole = [_evaluate(s)[1] for s in gain_systems(case)]
+    gains = network_gains(case)
+    assert [g.system for g in gains] == [w["system"] for w in whole]
+    for g, w in zip(gains, whole):
+        if w["status"] == "proved":
+            assert g.status is Status.PROVED, g.detail
+        if g.gamma_upper is not None:
+            assert g.gamma_upper >= w["gamma_sweep_lower"]
+        if g.gamma_lower is not None and w["gamma_upper"] is not None:
+            assert g.gamma_lower <= w["gamma_upper"]
+            assert g.gamma_upper is None or g.gamma_lower <= g.gamma_upper
+
+
+def test_sensor_attack_misses_the_consensus_mode() -> None:
+    """Without a leader the loop carries A's unit-circle eigenvalues, but a sensor attack enters through Lhat
+    (E0 = 0), so the consensus mode is not excited: a finite gain to x - xhat is proved per mode."""
+    case = _case(UNDIRECTED_STAR, attack=[{"agent": 2, "channel": "sensor", "signal": "const"}])
+    to_state = network_gains(case)[0]
+    assert to_state.system.endswith("x - xhat") and to_state.status is Status.PROVED
+    s = gain_systems(case)[0]
+    sweep = hinf_norm_sweep(s.A, s.B, s.C, np.zeros((s.C.shape[0], s.B.shape[1])))
+    assert np.isfinite(sweep.gamma_lower) and sweep.gamma_lower <= to_state.gamma_upper
+
+
+def test_large_cycle_is_bounded_on_both_sides() -> None:
+    """cycle:300: eps's gain proved within 5 % of a rigorous lower bound; x - xhat has A's unit-circle
+    eigenvalues in the consensus mode, so it is not certified, and says where."""
+    x, eps = network_gains(_case({"name": "cycle:300"}))
+    assert eps.status is Status.PROVED and eps.gamma_lower is not None
+    assert eps.gamma_lower <= eps.gamma_upper <= 1.05 * eps.gamma_lower
+    assert x.status is Status.INCONCLUSIVE and x.gamma_upper is None
+    assert "near 0+0j" in x.detail and "spectral radius 1" in x.detail
+
+
+def test_verdict_takes_the_per_mode_route_and_has_a_size_limit(monkeypatch: pytest.MonkeyPatch) -> None:
+    case = _case({"name": "cycle:30"})  # 60 states > MAX_BRL_STATES
+    v = hinf_verdict(case)
+    assert 30 * 2 > MAX_BRL_STATES
+    assert all("bound" in g for g in v.evidence["gains"])
+    eps = v.evidence["gains"][1]
+    assert eps["status"] == "proved" and eps["gamma_lower"] <= eps["gamma_upper"]
+    monkeypatch.setattr(hinf_module, "MAX_HINF_AGENTS", 29)
+    v = hinf_verdict(case)
+    assert v.status is Status.INCONCLUSIVE and v.cases == 0
+    assert v.summary.startswith("too large for this check (30 agents; limit MAX_HINF_AGENTS = 29)")

@@ -14,13 +14,15 @@ from fractions import Fraction
 import cvxpy as cp
 import numpy as np
 import pytest
-from hypothesis import assume, event, given
+from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
 import verify.hinf_norm as hinf_norm
 from lmi_helpers import matrices, with_radius  # tests/verify is on sys.path (rootdir-less test folders)
-from verify.hinf_norm import SweepResult, hinf_norm_brl, hinf_norm_sweep, is_brl_certificate
-from verify.kernel import is_positive_definite_exact
+from verify.enclosure import Box
+from verify.hinf_norm import (AffineFamily, SweepResult, box_corners, box_hinf_upper, family_sweep, hinf_norm_brl,
+                              hinf_norm_sweep, is_box_brl_certificate, is_brl_certificate, witness_lower)
+from verify.kernel import is_positive_definite_exact, to_fmpq_mat
 from verify.solver import NOT_RUN
 from verify.verdict import Status, to_jsonable
 
@@ -225,3 +227,107 @@ def test_solver_error_gives_no_bound(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(cp.Problem, "solve", fail)
     r = hinf_norm_brl([[0.5]], [[1.0]], [[1.0]], [[0.0]])
     assert (r.status, r.solver_status, r.gamma_upper) == (Status.INCONCLUSIVE, cp.SOLVER_ERROR, None)
+
+
+# --- affine families on boxes of s ------------------------------------------------------------
+
+def scalar_family(a: float, b: float) -> AffineFamily:
+    """x+ = (a + s b) x + w, z = x: the gain at s is 1 / (1 - |a + s b|) (peak at e^{jw} = (a + s b) / |a + s b|)."""
+    return AffineFamily(*(to_fmpq_mat([[x]]) for x in (a, b, 1, 0, 1, 0)))
+
+
+def box(re_lo, re_hi, im_lo=0, im_hi=0) -> Box:
+    return Box(*(Fraction(x) for x in (re_lo, re_hi, im_lo, im_hi)))
+
+
+def test_real_form_is_the_complex_system_on_real_and_imaginary_parts() -> None:
+    fam = AffineFamily(*(to_fmpq_mat(X) for X in ([[1, 2], [3, 4]], [[0, 1], [1, 0]], [[1], [0]], [[0], [2]],
+                                                   [[1, 1]], [[0, 3]])))
+    s = complex(0.5, -0.25)
+    M, E, C = fam.floats(s)
+    Mr, Er, Cr = (np.array(X.entries(), dtype=float).reshape(X.nrows(), X.ncols())
+                  for X in fam.at(Fraction(1, 2), Fraction(-1, 4), True))
+    x, w = np.array([1 + 2j, -1j]), np.array([3 - 1j])
+    xr, wr = np.concatenate([x.real, x.imag]), np.concatenate([w.real, w.imag])
+    y, yr = M @ x + E @ w, Mr @ xr + Er @ wr
+    assert np.allclose(yr, np.concatenate([y.real, y.imag]))
+    assert np.allclose(Cr @ xr, np.concatenate([(C @ x).real, (C @ x).imag]))
+    with pytest.raises(ValueError, match="real_form"):
+        fam.at(Fraction(0), Fraction(1), False)
+    assert len(box_corners(box(0, 1, 0, 1))) == 4 and len(box_corners(box(1, 1))) == 1
+
+
+@pytest.mark.parametrize(("lo", "hi", "im"), [(0, 1, 0), (Fraction(1, 2), Fraction(1, 2), 0), (0, 1, Fraction(1, 2))])
+def test_box_bound_contains_the_known_sup(lo, hi, im) -> None:
+    """x+ = (0.5 - 0.3 s) x + w: |a + s b| is largest at the corner s = 0 (or s = 1/2 for the point box),
+    so the sup over the box is 1 / (1 - |0.5 - 0.3 s|) there; the bound is above it and, on a real box, within 1e-4."""
+    fam = scalar_family(0.5, -0.3)
+    b = box(lo, hi, 0, im)
+    worst = max(abs(0.5 - 0.3 * complex(float(r), float(i))) for r, i in box_corners(b))
+    truth = 1 / (1 - worst)
+    r = box_hinf_upper(fam, b)
+    assert r.certified, r.detail
+    assert truth <= float(r.gamma_upper)
+    if im == 0:
+        assert float(r.gamma_upper) <= truth * (1 + 1e-4)
+
+
+def test_box_certificate_check_is_sharp() -> None:
+    """P = 1/(1 - a), gamma^2 = 1/(1 - a)^2 is the BRL's boundary for x+ = a x + w at a = 1/2: slightly above
+    passes on the point box, slightly below fails, and a box reaching a = 0.6 fails with the same pair."""
+    fam = scalar_family(0.5, 0.1)
+    P = [[2.0]]
+    assert is_box_brl_certificate(fam, box(0, 0), P, 2.001)
+    assert not is_box_brl_certificate(fam, box(0, 0), P, 1.999)
+    assert not is_box_brl_certificate(fam, box(0, 1), P, 2.001)
+
+
+def test_unstable_box_is_not_certified() -> None:
+    fam = scalar_family(0.5, 0.3)
+    r = box_hinf_upper(fam, box(0, 2))  # reaches a + s b = 1.1
+    assert not r.certified and r.gamma_upper is None
+
+
+def test_narrow_box_near_the_unit_circle_is_certified() -> None:
+    """A box of width 2^-40 at a + s b = 1 - 1e-5: the centre proposals, checked at both corners."""
+    fam = scalar_family(0.5, 0.5)
+    centre = Fraction(1) - Fraction(2, 10**5)
+    b = box(centre, centre + Fraction(1, 2**40))
+    r = box_hinf_upper(fam, b)
+    assert r.certified, r.detail
+    assert 1e5 <= float(r.gamma_upper) <= 1e5 * 1.01
+
+
+@settings(max_examples=25, deadline=None)
+@given(dims=st.tuples(st.integers(1, 3), st.integers(1, 2), st.integers(1, 2)), data=st.data(),
+       rho=st.floats(0.1, 0.9), width=st.floats(0, 0.3), height=st.sampled_from([0.0, 0.1]))
+def test_random_box_bounds_are_sound(dims: tuple[int, int, int], data: st.DataObject, rho: float, width: float,
+                                     height: float) -> None:
+    """Every certified box bound is above the sweep at the box's corners and centre, and the witness lower
+    bound at the centre's peak is below the sweep there (it holds for every s of the box)."""
+    n, m, p = dims
+    M0 = with_radius(data.draw(matrices(n, n)), rho)
+    M1, E0, E1, C0, C1 = (data.draw(matrices(*shape)) * 0.3 for shape in ((n, n), (n, m), (n, m), (p, n), (p, n)))
+    fam = AffineFamily(*(to_fmpq_mat(X) for X in (M0, M1, E0, E1, C0, C1)))
+    b = Box(Fraction(0), Fraction(width), Fraction(0), Fraction(height))
+    r = box_hinf_upper(fam, b)
+    event(f"certified={r.certified}")
+    points = [complex(float(x), float(y)) for x, y in box_corners(b)] + [complex(width / 2, height / 2)]
+    sweeps = [family_sweep(fam, s) for s in points]
+    if r.certified:
+        assert all(sw.gamma_lower <= float(r.gamma_upper) * (1 + 1e-9) for sw in sweeps)
+    lower = witness_lower(fam, b, sweeps[-1].peak_frequency)
+    if lower is not None:
+        assert float(lower) <= sweeps[-1].gamma_lower * (1 + 1e-9)
+        if r.certified:
+            assert lower <= r.gamma_upper
+
+
+def test_witness_lower_on_a_point_is_the_value() -> None:
+    """At s = 1/2, x+ = a x + w (a = 1/2 + (-0.3)/2 ~ 0.35, exactly) peaks at w = 0 with 1/(1 - a);
+    the ball bound is below it, within 1e-12."""
+    fam = scalar_family(0.5, -0.3)
+    truth = 1 / (1 - (Fraction(1, 2) + Fraction(-0.3) / 2))
+    lower = witness_lower(fam, box(Fraction(1, 2), Fraction(1, 2)), 0.0)
+    assert lower is not None and truth * (1 - Fraction(1, 10**12)) <= lower <= truth
+    assert witness_lower(scalar_family(1.0, 0.0), box(0, 0), 0.0) is None  # a pole at z = 1: no bound
