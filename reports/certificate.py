@@ -67,7 +67,8 @@ def region_line(region: CRegion | BoxRegion) -> str:
     if isinstance(region, CRegion):
         return f"region {region.check}: {region.describe()} (exact endpoints: {region.endpoints})"
     shares = ", ".join(f"{s.value} {100 * region.share(s):.3g} %" for s in (Status.PROVED, Status.REFUTED, Status.INCONCLUSIVE))
-    return f"region {region.check}: {shares} of the window in {len(region.boxes)} boxes"
+    short = "" if region.reached else f" (the tolerance {100 * float(region.tolerance):g} % undecided not reached)"
+    return f"region {region.check}: {shares} of the window in {len(region.boxes)} boxes{short}"
 
 
 def render_region(report: RegionReport, figure: str | None) -> list[str]:

@@ -31,6 +31,12 @@ A factor free of ``c`` has fixed roots, located once; a factor whose resultant w
 reciprocal vanishes identically pairs its roots ``z``, ``1 / z`` for every ``c`` and is
 never Schur.
 
+Past :data:`MAX_REGION_AGENTS` agents, or where a resultant would pass
+:data:`MAX_RESULTANT_DEGREE`, the one-parameter region is decided in balls instead on
+segments of ``c`` (the rigorous mode boxes of :func:`verify.spectrum.laplacian_modes`,
+the test of the boxes below with theta fixed): its endpoints are then *enclosed* in
+undecided segments, not exact, and :attr:`CRegion.endpoints` says so.
+
 Two parameters (:func:`box_region`): a subdivision of the window into boxes, each decided
 by ball arithmetic on the per-mode blocks with the box as balls of ``c`` and ``theta``
 (``lambda`` as the balls of the exact factors' roots): ``proved`` by Schur-Cohn in balls
@@ -53,13 +59,14 @@ from typing import Any
 import sympy as sp
 from flint import acb, acb_mat, arb, ctx, fmpq, fmpq_mat, fmpq_poly
 
-from sim import Case
+from sim import Case, augmented_graph
 
 from .enclosure import circle_box
 from .exact import block, eye, fraction
 from .kernel import schur_certificate, to_fmpq_mat
 from .longrun import Location, _polynomial_modes
 from .modes import _ball, _schur_cohn
+from .spectrum import laplacian_modes
 from .systems import DesignValues, design_values, loop_laplacian
 from .verdict import Status
 
@@ -76,6 +83,9 @@ LOCATE_PRECISIONS = (200, 800)
 #: Default undecided share of a two-parameter window, and the most boxes decided.
 DEFAULT_TOLERANCE = Fraction(1, 100)
 MAX_BOXES = 40_000
+#: Undecided share of the window, and the most segments, of a one-parameter region decided in balls.
+BALL_TOLERANCE = Fraction(1, 10**4)
+MAX_SEGMENTS = 4096
 #: Working precision (bits) of a box's ball test.
 BOX_PREC = 64
 #: The unit circle's upper half starts in this many arcs when roots are kept off it, each halved at most this often.
@@ -458,9 +468,9 @@ def c_region(case: Case, low: Fraction, high: Fraction, resilient: bool, zero_mo
     window = (low, high)
     ends = Point(low, low), Point(high, high)
     if case.graph.n > MAX_REGION_AGENTS:
-        return CRegion(check, modes, window, theta, (Piece(ends[0], ends[1], Status.INCONCLUSIVE,
-                       f"{case.graph.n} agents: the exact characteristic polynomial of Lhat is limited to "
-                       f"{MAX_REGION_AGENTS} (MAX_REGION_AGENTS)"),), "none", "not decided: too large")
+        return _ball_c_region(case, low, high, resilient, include_zero, (check, modes),
+                              f"{case.graph.n} agents: the exact characteristic polynomial of Lhat is limited to "
+                              f"{MAX_REGION_AGENTS}, MAX_REGION_AGENTS")
     F = block_charpoly(values, theta)
     factors: list[_Factor] = []
     notes = []
@@ -477,8 +487,7 @@ def c_region(case: Case, low: Fraction, high: Fraction, resilient: bool, zero_mo
             fixed = locate(_fmpq_poly(sp.Poly(g.as_expr(), S, domain=sp.QQ))) if g.degree(C) == 0 else None
             factors.append(_Factor(g, fixed))
     if notes:
-        return CRegion(check, modes, window, theta, (Piece(ends[0], ends[1], Status.INCONCLUSIVE, "; ".join(notes)),),
-                       "none", "not decided: " + "; ".join(notes))
+        return _ball_c_region(case, low, high, resilient, include_zero, (check, modes), "; ".join(notes))
     fixed = [f.fixed for f in factors if f.fixed is not None]
     fixed_status = _status(set().union(*fixed)) if fixed else Status.PROVED
     if fixed_status is Status.REFUTED or len(fixed) == len(factors):
@@ -610,10 +619,13 @@ def _eigenvalue_balls(factors: Sequence[ModeFactor]) -> list[tuple[acb, Fraction
     return out
 
 
-def _box_matrix(values: DesignValues, lam: acb, c: arb, theta: arb) -> acb_mat:
+def _box_matrix(values: DesignValues, lam: acb, c: arb, theta: arb | None) -> acb_mat:
+    """The mode block in balls: ``A - c lambda B K`` (``theta`` None) or the resilient ``R(lambda)``."""
     n, m = values.n, values.m
     A, BK, B, K = acb_mat(values.A), acb_mat(values.BK), acb_mat(values.B), acb_mat(values.K)
     top = A - (c * lam) * BK
+    if theta is None:
+        return top
     low = (theta * c * lam) * K
     M = acb_mat(n + m, n + m)
     for i in range(n):
@@ -657,17 +669,19 @@ def _off_circle(coeffs: Sequence[acb], half: bool) -> bool:
     return True
 
 
-def _point_status(values: DesignValues, lam: acb, exact_lam: Fraction | None, c: Fraction, theta: Fraction) -> Status:
-    """The block at one rational ``(c, theta)``: exactly for a rational eigenvalue, else in balls."""
+def _point_status(values: DesignValues, lam: acb, exact_lam: Fraction | None, c: Fraction, theta: Fraction | None) -> Status:
+    """The block at one rational ``c`` (and ``theta``): exactly for a rational eigenvalue, else in balls."""
     if exact_lam is not None:
-        R = resilient_block(values, exact_lam * c, theta)
+        t = exact_lam * c
+        R = (values.A - fmpq(t.numerator, t.denominator) * values.BK if theta is None
+             else resilient_block(values, t, theta))
         with ctx.workprec(BOX_PREC):
             if _schur_cohn(acb_mat(R), Fraction(1)):
                 return Status.PROVED
         cert = schur_certificate(R, margin=0.0, name="R")
         return Status.PROVED if cert.certified else Status.REFUTED if cert.refuted else Status.INCONCLUSIVE
     with ctx.workprec(BOX_PREC * 4):
-        M = _box_matrix(values, lam, arb(_fmpq(_rational(c))), arb(_fmpq(_rational(theta))))
+        M = _box_matrix(values, lam, arb(_fmpq(_rational(c))), None if theta is None else arb(_fmpq(_rational(theta))))
         if _schur_cohn(M, Fraction(1)):
             return Status.PROVED
         try:
@@ -684,24 +698,79 @@ def resilient_block(values: DesignValues, t: Fraction, theta: Fraction) -> fmpq_
 
 
 def _decide_box(values: DesignValues, lams: Sequence[tuple[acb, Fraction | None]], c_lo: Fraction, c_hi: Fraction,
-                t_lo: Fraction, t_hi: Fraction) -> Status:
+                theta: tuple[Fraction, Fraction] | None) -> Status:
     """Every mode Schur on the box (Schur-Cohn in balls; or no root on the circle anywhere in the box and Schur
-    at its centre), not Schur anywhere in it (no root on the circle and unstable at the centre), or undecided."""
+    at its centre), not Schur anywhere in it (no root on the circle and unstable at the centre), or undecided.
+    ``theta`` None: the standard block; ``(t, t)``: theta fixed."""
     proved = True
     for lam, exact in lams:
         with ctx.workprec(BOX_PREC):
-            M = _box_matrix(values, lam, _ball(c_lo, c_hi), _ball(t_lo, t_hi))
+            M = _box_matrix(values, lam, _ball(c_lo, c_hi), None if theta is None else _ball(*theta))
             if _schur_cohn(M, Fraction(1)):
                 continue
-            off = _off_circle(M.charpoly().coeffs(), exact is not None or lam.imag == 0)
+            off = _off_circle(M.charpoly().coeffs(), lam.imag == 0)
         if not off:
             proved = False
             continue
-        centre = _point_status(values, lam, exact, (c_lo + c_hi) / 2, (t_lo + t_hi) / 2)
+        centre = _point_status(values, lam, exact, (c_lo + c_hi) / 2, None if theta is None else sum(theta) / 2)
         if centre is Status.REFUTED:
             return Status.REFUTED
         proved = proved and centre is Status.PROVED
     return Status.PROVED if proved else Status.INCONCLUSIVE
+
+
+def _ball_modes(case: Case, include_zero: bool) -> tuple[list[tuple[acb, Fraction | None]], str]:
+    """Balls of the rigorous mode boxes of :func:`verify.spectrum.laplacian_modes` (with a leader, the augmented
+    graph's, whose nonzero eigenvalues are the pinned Laplacian's), with the exact zero when asked."""
+    graph = augmented_graph(case.graph, case.leader) if case.leader is not None else case.graph
+    spectrum = laplacian_modes(graph)
+    if not spectrum.zero_simple:
+        return [], "0 is not proved a simple eigenvalue of Lhat"
+    with ctx.workprec(BOX_PREC):
+        lams = [(acb(_ball(m.re_lo, m.re_hi), _ball(m.im_lo, m.im_hi)), m.exact) for m in spectrum.modes]
+    zero = [(acb(0), Fraction(0))] if include_zero and case.leader is None else []
+    return lams + zero, spectrum.method
+
+
+def _ball_c_region(case: Case, low: Fraction, high: Fraction, resilient: bool, include_zero: bool,
+                   labels: tuple[str, str], reason: str) -> CRegion:
+    """The one-parameter region by ball arithmetic on segments of ``c`` (the exact route was out of reach:
+    ``reason``): segments halved, the longest undecided first, until the undecided length is at most
+    :data:`BALL_TOLERANCE` of the window or :data:`MAX_SEGMENTS` were decided."""
+    values = design_values(case.design)
+    theta = (values.theta, values.theta) if resilient else None
+    check, modes = labels
+    lams, method = _ball_modes(case, include_zero)
+    if not lams:
+        piece = Piece(Point(low, low), Point(high, high), Status.INCONCLUSIVE, method)
+        return CRegion(check, modes, (low, high), values.theta if resilient else None, (piece,), "none", method)
+    decided: list[Piece] = []
+    heap: list[tuple[Fraction, Fraction, Fraction]] = []
+    undecided = Fraction(0)
+    count = 0
+
+    def place(a: Fraction, b: Fraction) -> None:
+        nonlocal undecided, count
+        count += 1
+        st = _decide_box(values, lams, a, b, theta)
+        if st is Status.INCONCLUSIVE:
+            heapq.heappush(heap, (a - b, a, b))
+            undecided += b - a
+        else:
+            decided.append(Piece(Point(a, a), Point(b, b), st, "ball arithmetic on the closed segment"))
+
+    place(low, high)
+    while heap and undecided > BALL_TOLERANCE * (high - low) and count + 2 <= MAX_SEGMENTS:
+        _, a, b = heapq.heappop(heap)
+        undecided -= b - a
+        place(a, (a + b) / 2)
+        place((a + b) / 2, b)
+    pieces = decided + [Piece(Point(a, a), Point(b, b), Status.INCONCLUSIVE, "undecided in balls") for _, a, b in heap]
+    pieces.sort(key=lambda p: p.low.low)
+    endpoints = "enclosed: each boundary lies in an undecided segment"
+    return CRegion(check, modes, (low, high), values.theta if resilient else None, tuple(pieces), endpoints,
+                   f"not exact ({reason}): {count} segments decided by ball arithmetic on the mode enclosures "
+                   f"({method}); undecided length {float(undecided / (high - low)):.3g} of the window")
 
 
 def box_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window: tuple[Fraction, Fraction],
@@ -733,20 +802,22 @@ def box_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window: tu
     check = "compensator" if zero_mode else "compensator-disagreement"
     modes = "every eigenvalue of Lhat (the whole resilient loop)" if zero_mode else "the nonzero eigenvalues of Lhat (the disagreement modes)"
     if case.graph.n > MAX_REGION_AGENTS:
+        lams, method = _ball_modes(case, zero_mode)
+        has_zero = any(exact == 0 for _, exact in lams)
+    else:
+        factors = [f for f in mode_factors(loop_laplacian(case)) if zero_mode or not f.zero]
+        lams, method = _eigenvalue_balls(factors), "the exact characteristic polynomial of Lhat"
+        has_zero = any(f.zero for f in factors)
+    if has_zero and _status(locate(values.A.charpoly())) is Status.REFUTED:
+        box = Box(c_lo, c_hi, t_lo, t_hi, Status.REFUTED)
+        return BoxRegion(check, modes, c_window, theta_window, (box,), tolerance, True,
+                         "the eigenvalue 0 of Lhat keeps A's eigenvalues in the loop, and A has one on or outside "
+                         "the unit circle (exact): not Schur at any (c, theta)", 1)
+    if not lams:
         box = Box(c_lo, c_hi, t_lo, t_hi, Status.INCONCLUSIVE)
-        return BoxRegion(check, modes, c_window, theta_window, (box,), tolerance, False,
-                         f"{case.graph.n} agents: the exact characteristic polynomial of Lhat is limited to {MAX_REGION_AGENTS}")
-    factors = [f for f in mode_factors(loop_laplacian(case)) if zero_mode or not f.zero]
-    if any(f.zero for f in factors):
-        where = locate(values.A.charpoly())
-        if _status(where) is Status.REFUTED:
-            box = Box(c_lo, c_hi, t_lo, t_hi, Status.REFUTED)
-            return BoxRegion(check, modes, c_window, theta_window, (box,), tolerance, True,
-                             "the eigenvalue 0 of Lhat keeps A's eigenvalues in the loop, and A has one on or outside "
-                             "the unit circle (exact): not Schur at any (c, theta)", 1)
-    lams = _eigenvalue_balls(factors)
+        return BoxRegion(check, modes, c_window, theta_window, (box,), tolerance, False, f"not decided: {method}")
     total = (c_hi - c_lo) * (t_hi - t_lo)
-    first = Box(c_lo, c_hi, t_lo, t_hi, _decide_box(values, lams, c_lo, c_hi, t_lo, t_hi))
+    first = Box(c_lo, c_hi, t_lo, t_hi, _decide_box(values, lams, c_lo, c_hi, (t_lo, t_hi)))
     done: list[Box] = []
     heap: list[tuple[Fraction, int, Box]] = []
     undecided = Fraction(0)
@@ -768,12 +839,12 @@ def box_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window: tu
         for cl, ch in ((b.c_low, cm), (cm, b.c_high)):
             for tl, th in ((b.theta_low, tm), (tm, b.theta_high)):
                 counter += 1
-                place(Box(cl, ch, tl, th, _decide_box(values, lams, cl, ch, tl, th)))
+                place(Box(cl, ch, tl, th, _decide_box(values, lams, cl, ch, (tl, th))))
     boxes = tuple(done + [b for _, _, b in heap])
     reached = undecided <= tolerance * total
     return BoxRegion(check, modes, c_window, theta_window, boxes, tolerance, reached,
                      f"{counter} boxes decided by ball arithmetic ({BOX_PREC} bits) over {len(lams)} eigenvalue "
-                     f"enclosure(s); undecided share {float(undecided / total):.4g}"
+                     f"enclosure(s) ({method}); undecided share {float(undecided / total):.4g}"
                      + ("" if reached else f", above the tolerance {float(tolerance):g} (MAX_BOXES = {max_boxes})"),
                      counter)
 

@@ -203,3 +203,26 @@ def test_certify_region_names_each_region_and_refuses_a_theta_window_without_a_c
         certify_region(oscillator(None), (Fr(0), Fr(8)), (Fr(0), Fr(1)))
     with pytest.raises(RegionError, match="low < high"):
         c_region(oscillator(), Fr(1), Fr(1), resilient=False)
+
+
+@pytest.mark.parametrize("resilient", [False, True])
+def test_past_the_exact_limit_balls_enclose_the_exact_endpoints(resilient: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+    import verify.interval_region as ir
+
+    case = Case.from_dict({**OSCILLATOR, "graph": {"name": "cycle:5"}, "compensator": {"theta": Fr(3, 10)}})
+    exact = c_region(case, Fr(0), Fr(4), resilient=resilient, zero_mode=False)
+    (lo, _, hi, _), = exact.stable_runs()
+    monkeypatch.setattr(ir, "MAX_REGION_AGENTS", 2)
+    balls = c_region(case, Fr(0), Fr(4), resilient=resilient, zero_mode=False)
+    assert balls.endpoints.startswith("enclosed") and "MAX_REGION_AGENTS" in balls.detail
+    undecided = Fr(0)
+    for piece in balls.pieces:
+        a, b = piece.low.exact, piece.high.exact
+        if piece.status is Status.PROVED:
+            assert lo.high <= a and b <= hi.low
+        elif piece.status is Status.REFUTED:
+            assert b <= lo.low or a >= hi.high
+        else:
+            undecided += b - a
+    assert undecided <= Fr(4, 100)  # the cycle's arcs enclose its eigenvalues in boxes ~1e-3 wide
+    assert sum(p.high.exact - p.low.exact for p in balls.pieces) == 4
