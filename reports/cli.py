@@ -163,9 +163,12 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     checks = certify(case)
     region = None
     if windows is not None:
-        from verify.interval_region import certify_region
+        from verify.interval_region import RegionError, certify_region
 
-        region = certify_region(case, windows["c"], windows.get("theta"))
+        try:
+            region = certify_region(case, windows["c"], windows.get("theta"))
+        except RegionError as exc:
+            raise UsageError(f"--region: {exc}") from None
     if out is not None:
         _write_certificate(case, checks, Path(args.design).name, out, region)
     if args.json:

@@ -226,3 +226,24 @@ def test_past_the_exact_limit_balls_enclose_the_exact_endpoints(resilient: bool,
             undecided += b - a
     assert undecided <= Fr(4, 100)  # the cycle's arcs enclose its eigenvalues in boxes ~1e-3 wide
     assert sum(p.high.exact - p.low.exact for p in balls.pieces) == 4
+
+
+@settings(max_examples=20, deadline=None)
+@given(A=st.lists(st.sampled_from([Fr(-1), Fr(-1, 2), Fr(0), Fr(1, 2), Fr(1)]), min_size=4, max_size=4),
+       K=st.lists(st.sampled_from([Fr(-1), Fr(1, 4), Fr(1, 2), Fr(1), Fr(2)]), min_size=2, max_size=2),
+       edges=st.sampled_from([[[1, 2]], [[1, 2], [2, 3]], [[1, 2], [2, 3], [3, 1]], [[1, 2], [1, 3], [2, 3]]]),
+       theta=st.sampled_from([None, Fr(1, 5), Fr(3, 5)]))
+def test_drawn_designs_agree_with_float_spectral_radii(A: list[Fr], K: list[Fr], edges: list[list[int]],
+                                                      theta: Fr | None) -> None:
+    spec: dict[str, Any] = {"agents": {"A": [A[:2], A[2:]], "B": [[0], [1]]}, "graph": {"edges": edges},
+                            "gain": {"K": [K], "c": 1}}
+    if theta is not None:
+        spec["compensator"] = {"theta": theta}
+    case = Case.from_dict(spec)
+    region = c_region(case, Fr(-4), Fr(4), resilient=theta is not None, zero_mode=False)
+    assert region.endpoints == "exact"
+    for c in np.linspace(-4, 4, 81):
+        rho = _rho(case, float(c), theta is not None)
+        status = _inside(region, Fr(float(c)))
+        if abs(rho - 1) > 1e-6 and status is not Status.INCONCLUSIVE:
+            assert status is (Status.PROVED if rho < 1 else Status.REFUTED), (c, rho)
