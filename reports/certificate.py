@@ -65,7 +65,7 @@ def _end(point: dict[str, Any]) -> str:
 def region_line(region: CRegion | BoxRegion) -> str:
     """One line on a region: the proved set of c, or the shares of a (c, theta) window."""
     if isinstance(region, CRegion):
-        return f"region {region.check}: {region.describe()} (exact endpoints: {region.endpoints})"
+        return f"region {region.check}: {region.describe()} (endpoints: {region.endpoints})"
     shares = ", ".join(f"{s.value} {100 * region.share(s):.3g} %" for s in (Status.PROVED, Status.REFUTED, Status.INCONCLUSIVE))
     short = "" if region.reached else f" (the tolerance {100 * float(region.tolerance):g} % undecided not reached)"
     return f"region {region.check}: {shares} of the window in {len(region.boxes)} boxes{short}"
@@ -77,7 +77,9 @@ def render_region(report: RegionReport, figure: str | None) -> list[str]:
     if report.theta_window is not None:
         window += f", theta in [{report.theta_window[0]}, {report.theta_window[1]}]"
     lines = ["## Certified regions", "", f"Window: {window}; decided in {report.seconds:.2f} s. **proved**: every mode "
-             "Schur at every point; **refuted**: at none (or, for a point, not Schur there); **inconclusive**: not decided."]
+             "Schur at every point; **refuted**: at none (or, for a point, not Schur there); **inconclusive**: not decided. "
+             "A, B, K, theta are taken as written (a DARE gain K as its floats' binary values, so its boundaries "
+             "are exact rationals of long denominators)."]
     for region in report.regions:
         lines += ["", f"### `{region.check}`: {region.modes}", "", markdown_cell(region_line(region)), "",
                   markdown_cell(region.detail)]

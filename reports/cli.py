@@ -145,8 +145,16 @@ def parse_region(text: str) -> dict[str, tuple[Fraction, Fraction]]:
     return windows
 
 
+def _region_tolerance(text: str) -> Fraction:
+    """The share of ``--region-tolerance``, exactly as written, in (0, 1)."""
+    if not _REGION_NUMBER.fullmatch(text.strip()) or not 0 < Fraction(text.strip()) < 1:
+        raise UsageError(f"--region-tolerance: expected a share strictly between 0 and 1; found {text!r}")
+    return Fraction(text.strip())
+
+
 def _cmd_certify(args: argparse.Namespace) -> int:
     windows = parse_region(args.region) if args.region is not None else None
+    tolerance = _region_tolerance(args.region_tolerance)
     out = _output_path(args.out, "--out") if args.out else None
     if out is not None:
         from .certificate import figure_path, parameter_figure_path
@@ -166,7 +174,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         from verify.interval_region import RegionError, certify_region
 
         try:
-            region = certify_region(case, windows["c"], windows.get("theta"))
+            region = certify_region(case, windows["c"], windows.get("theta"), tolerance)
         except RegionError as exc:
             raise UsageError(f"--region: {exc}") from None
     if out is not None:
@@ -438,6 +446,9 @@ def build_parser() -> argparse.ArgumentParser:
     cert.add_argument("--region", metavar="c=LO:HI[,theta=LO:HI]",
                       help="also certify the region of c (exact intervals) or of (c, theta) (boxes) in the window "
                       "where the consensus and compensator checks hold")
+    cert.add_argument("--region-tolerance", metavar="SHARE", default="0.01",
+                      help="with --region c=...,theta=...: refine the boxes until at most this share of the window "
+                      "is undecided (default 0.01)")
     cert.set_defaults(run=_cmd_certify)
     paper_help = ("the paper: a registered id, a module or a .py file that defines PAPER, a theorems.Paper "
                   "(default: mustafa-modares, bare ids)")

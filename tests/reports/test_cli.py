@@ -515,14 +515,17 @@ def test_a_closed_stdout_ends_quietly_with_141(argv: list[str]) -> None:
         ("c=0:1,foo=1:2", "(theta at part 2); found 'c=0:1,foo=1:2'"),
         ("c=0:1,theta=0:1,c=2:3", "(nothing more at part 3)"),
         ("c=0:1,theta=0:1", "--region: expected theta=LO:HI only for a design with a [compensator]; found none"),
+        ("c=0:1 --region-tolerance 0", "--region-tolerance: expected a share strictly between 0 and 1; found '0'"),
+        ("c=0:1 --region-tolerance x", "--region-tolerance: expected a share strictly between 0 and 1; found 'x'"),
     ],
 )
 def test_a_bad_region_is_one_line_exit_2(region: str, expected: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "cert.md"
-    argv = ["certify", str(SCENARIOS / "oscillator-attack-3.toml"), "--region", region, "--out", str(out)]
+    region, *more = region.split(" ")
+    argv = ["certify", str(SCENARIOS / "oscillator-attack-3.toml"), "--region", region, *more, "--out", str(out)]
     assert main(argv) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("dmas-verify: error: --region: ") and expected in err
+    assert err.count("\n") == 1 and err.startswith("dmas-verify: error: --region") and expected in err
     assert "Traceback" not in err and not out.exists()
 
 
@@ -549,8 +552,10 @@ def test_certify_region_json_and_markdown(tmp_path: Path, capsys: pytest.Capture
 
 def test_certify_region_in_c_and_theta_prints_shares(capsys: pytest.CaptureFixture[str]) -> None:
     design = SCENARIOS / "oscillator-attack-3-compensated.toml"
-    assert main(["certify", str(design), "--region", "c=0:6,theta=0.2:0.4"]) == 0
+    assert main(["certify", str(design), "--region", "c=0:6,theta=0.2:0.4", "--region-tolerance", "0.05"]) == 0
     lines = capsys.readouterr().out.splitlines()
     region = [line for line in lines if line.startswith("region compensator-disagreement:")]
-    assert len(region) == 1 and "proved" in region[0] and "boxes" in region[0]
+    assert len(region) == 1 and "proved" in region[0] and "boxes" in region[0] and "not reached" not in region[0]
+    undecided = float(region[0].split("inconclusive ")[1].split(" %")[0])
+    assert 0 < undecided <= 5
     assert any(line.startswith("region consensus: c in (0, 5.464") for line in lines)
