@@ -13,6 +13,16 @@ Every system is built exactly from ``A``, ``B``, ``K``, ``c``, ``theta`` as writ
 exact ``Lhat`` (the similarity too); the solver and the sweep see its rounded floats, and
 the kernel checks each certificate of a system small enough for the bounded real lemma on
 the exact system, so a ``proved`` gain is about the design as written.
+
+A loop of more than :data:`MAX_BRL_STATES` states (up to :data:`MAX_HINF_AGENTS` agents) is
+bounded per Laplacian mode instead (:func:`network_gains`): the loop, its attack inputs and
+its outputs are ``I kron X0 + Lhat kron X1`` for small per-agent matrices
+(:func:`agent_systems`), so ``Lhat = V diag(lambda) V^-1`` splits the transfer function into
+``G_lambda``, and ``||G|| <= kappa(V) max ||G_lambda||`` over rigorous boxes of the
+eigenvalues (:func:`verify.spectrum.laplacian_modes`), each bounded by a bounded-real-lemma
+certificate checked exactly at the box's corners (:func:`verify.hinf_norm.box_hinf_upper`).
+``kappa(V)`` is proved by an exact test of ``Lhat`` (:func:`laplacian_structure`); a
+``Lhat`` that passes none gets a small-gain bound, and the evidence says which bound was used.
 """
 
 from __future__ import annotations
@@ -49,6 +59,8 @@ MAX_GAIN_PIECES = 800
 GAIN_TOLERANCE = Fraction(1, 50)
 #: Most distinct diagonal entries of ``Lhat`` the small-gain bound takes one by one (else their interval).
 MAX_DIAGONAL_VALUES = 64
+#: Boxes holding eigenvalues tried for the lower bound, largest float estimate first.
+WITNESS_TRIES = 4
 #: Narrowest box of modes that is cut further.
 MIN_PIECE_WIDTH = Fraction(1, 2**20)
 #: Most products of the exact normality test ``Lhat^T Lhat == Lhat Lhat^T`` (sparse rows).
@@ -284,6 +296,14 @@ class _Piece:
         return _Piece(Box(b.re_lo, b.re_hi, b.im_lo, mid), None, False), _Piece(Box(b.re_lo, b.re_hi, mid, b.im_hi), None, False)
 
     @property
+    def arc_middle(self) -> complex:
+        """The arc's middle eigenvalue as a complex float."""
+        assert self.arc is not None
+        a = self.arc
+        j = (a.first + a.last) // 2
+        return complex(float(a.centre) - float(a.radius) * np.exp(2j * np.pi * j / a.size))
+
+    @property
     def splittable(self) -> bool:
         """An arc of several eigenvalues, or a box wider than :data:`MIN_PIECE_WIDTH` (cutting
         a narrower one does not help a solver that fails on it)."""
@@ -351,17 +371,19 @@ def _sup_over(family: AffineFamily, pieces: list[_Piece]) -> _Sup:
         if bound.certified and bound.gamma_upper <= (1 + GAIN_TOLERANCE) * Fraction(best):
             break
         if done + 2 > MAX_GAIN_PIECES or not piece.splittable or (
-                not bound.certified and _radius(family, box_centre(piece.box)) >= 1):
-            break  # no cut helps where the float loop is not Schur
+                not bound.certified and piece.arc is not None and _radius(family, piece.arc_middle) >= 1):
+            break  # no cut helps where the float loop is not Schur at an eigenvalue
         heapq.heappop(heap)
         for half in piece.halves():
             push(half)
-    worst = heap[0][3]
+    _, _, piece, worst = heap[0]
     if not worst.certified:
         z = box_centre(worst.box)
-        rho = _radius(family, z)
-        return _Sup(None, done, worst, f"not certified on the box of s near {z.real:.6g}{z.imag:+.6g}j, where the "
-                    f"agents' loop M(s) has float spectral radius {rho:.6g} ({worst.detail}; {done} boxes)")
+        at = (f"the box of s near {z.real:.6g}{z.imag:+.6g}j" if piece.arc is None else
+              f"the box of {piece.arc.count} closed-form eigenvalue(s) around s = {piece.arc_middle:.6g}")
+        rho = _radius(family, z if piece.arc is None else piece.arc_middle)
+        return _Sup(None, done, worst, f"not certified on {at}, where the agents' loop M(s) has float spectral "
+                    f"radius {rho:.6g} ({worst.detail}; {done} boxes)")
     return _Sup(worst.gamma_upper, done, worst, f"{done} boxes certified")
 
 
@@ -377,15 +399,17 @@ def _witness(family: AffineFamily, pieces: list[_Piece]) -> tuple[Fraction, floa
     if not holding:
         return None
     sweeps = [family_sweep(family, box_centre(p.box)) for p in holding]
-    k = int(np.argmax([sw.gamma_lower for sw in sweeps]))
-    piece, sweep = holding[k], sweeps[k]
-    while piece.arc is not None and piece.arc.count > 1:
-        halves = piece.halves()
-        found = [family_sweep(family, box_centre(h.box)) for h in halves]
-        j = int(np.argmax([sw.gamma_lower for sw in found]))
-        piece, sweep = halves[j], found[j]
-    lower = witness_lower(family, piece.box, sweep.peak_frequency)
-    return None if lower is None else (lower, sweep.peak_frequency, box_centre(piece.box))
+    for k in np.argsort([-sw.gamma_lower for sw in sweeps])[:WITNESS_TRIES]:  # a wide box may give no bound
+        piece, sweep = holding[k], sweeps[k]
+        while piece.arc is not None and piece.arc.count > 1:
+            halves = piece.halves()
+            found = [family_sweep(family, box_centre(h.box)) for h in halves]
+            j = int(np.argmax([sw.gamma_lower for sw in found]))
+            piece, sweep = halves[j], found[j]
+        lower = witness_lower(family, piece.box, sweep.peak_frequency)
+        if lower is not None:
+            return lower, sweep.peak_frequency, box_centre(piece.box)
+    return None
 
 
 @dataclass(frozen=True)

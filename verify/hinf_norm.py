@@ -38,7 +38,9 @@ _CHUNK = 2**20  # complex entries per batched solve of the sweep
 _BALANCE_SWEEPS = 100
 _MAX_SCALE_EXP = 100
 _TRACE_WEIGHT = 1e-6
-_NARROW = Fraction(1, 2**30)  # a box narrower than this is proposed at its centre only  # times the scaled gain^2, on trace(P)/n in the last BRL proposal
+_NARROW = Fraction(1, 2**30)  # a box narrower than this is proposed at its centre only
+_MARGIN_RETRY = 100  # the box LMI is retried with this many times the margin
+_BOX_BITS = 52  # bits of the box certificates' P  # times the scaled gain^2, on trace(P)/n in the last BRL proposal
 
 
 @dataclass(frozen=True)
@@ -598,18 +600,19 @@ def box_hinf_upper(family: AffineFamily, box: Box, margin: float = 1e-7, inflati
                    solver_settings: Mapping[str, Any] | None = None) -> BoxBound:
     """Prove an upper bound on the l2 gain of every system of the family on a box of ``s``.
 
-    With the input scaled by the power of two ``beta`` nearest to the float sweep's gain at
-    the box centre (the estimate), Clarabel minimizes ``g`` subject to the matrix of
-    :func:`_affine_brl` at every corner ``<= -margin diag(P, g I, P, I)`` with one common
-    ``P`` (on a complex box the real form of a Hermitian ``P``); then
-    ``gamma = beta (sqrt(g) (1 + inflation) + 1e-9)`` and the 40-bit rational ``P`` go to
-    :func:`is_box_brl_certificate` on the unscaled family (a congruence by ``diag(I, beta I,
-    I, I)`` maps one matrix to the other), which alone makes the bound certified; so any
-    solution the solver returns is tried, an inaccurate one too. The problem is compiled
-    once per shape (cvxpy parameters) and re-solved for each box. On a box narrower than
-    ``2^-30``, whose nearly equal corners make a degenerate problem, the proposals are
-    those of :func:`hinf_norm_brl` at the centre (given and balanced coordinates), each
-    checked at the corners.
+    With the output scaled by the power of two ``kappa`` nearest to ``max ||C||`` over the
+    corners, and the input by the power of two ``beta`` nearest to the estimate (the float
+    sweep's gain at the box centre) over ``kappa``, Clarabel minimizes ``g`` subject to the
+    matrix of :func:`_affine_brl` at every corner ``<= -margin diag(P, g I, P, I)`` with one
+    common ``P`` (on a complex box the real form of a Hermitian ``P``), and again with 100
+    times the margin if that fails. ``gamma = beta kappa (sqrt(g) (1 + inflation) + 1e-9)``
+    and the 52-bit rational ``kappa^2 P`` go to :func:`is_box_brl_certificate` on the
+    unscaled family (scaling by powers of two is a congruence of the lemma's matrix), which
+    alone makes the bound certified; so any solution the solver returns is tried, an
+    inaccurate one too. The problem is compiled once per shape (cvxpy parameters) and
+    re-solved for each box. When that fails, or on a box narrower than ``2^-30`` (whose
+    nearly equal corners make a degenerate problem), the proposals of :func:`hinf_norm_brl`
+    at the centre (given and balanced coordinates) are each checked at the corners.
 
     Parameters
     ----------
@@ -625,41 +628,43 @@ def box_hinf_upper(family: AffineFamily, box: Box, margin: float = 1e-7, inflati
     -------
     BoxBound
     """
-    sweep = family_sweep(family, box_centre(box))
-    estimate = sweep.gamma_lower
+    estimate = family_sweep(family, box_centre(box)).gamma_lower
     real_form = not _is_real(box)
     tried = []
-    if max(box.re_hi - box.re_lo, box.im_hi - box.im_lo) < _NARROW:
-        # nearly equal corners make a degenerate problem: the proposals of hinf_norm_brl at the centre
-        M, E, C = (to_float(X) for X in family.at((box.re_lo + box.re_hi) / 2, (box.im_lo + box.im_hi) / 2, real_form))
-        D = np.zeros((C.shape[0], E.shape[1]))
-        for coordinates, t in (("given", np.ones(M.shape[0])), ("balanced", _balance_states(M, E, C))):
-            outcome, gamma, P_cert = _brl_proposal(M, E, C, D, t, estimate, 0.0, margin, inflation, solver_settings)
-            if gamma is None:
-                tried.append(f"{coordinates} coordinates: solver status {outcome.solver_status}")
-            elif math.isfinite(gamma) and np.all(np.isfinite(P_cert)) and is_box_brl_certificate(family, box, P_cert, gamma):
-                return BoxBound(box, True, Fraction(gamma), estimate, f"bounded real lemma at the centre ({coordinates} "
-                                f"coordinates), checked exactly at the {len(box_corners(box))} corner(s)")
-            else:
-                tried.append(f"{coordinates} coordinates: the {RATIONAL_BITS}-bit P with gamma = {gamma!r} failed the exact check")
-        return BoxBound(box, False, None, estimate, "; ".join(tried))
-    corners = [tuple(to_float(X) for X in family.at(re, im, real_form)) for re, im in box_corners(box)]
-    n, m, p = corners[0][0].shape[0], corners[0][1].shape[1], corners[0][2].shape[0]
-    beta = _power_of_two(estimate)
-    problem, P, g, params = _box_problem(n, m, p, len(corners), not real_form, margin)
-    for (Mv, Ev, Cv), (Mp, Ep, Cp) in zip(corners, params):
-        Mp.value, Ep.value, Cp.value = Mv, Ev / beta, Cv
-    outcome = solve_clarabel(problem, solver_settings)
-    if (outcome.solver_status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or g.value is None
-            or not np.all(np.isfinite(P.value))):  # the status first: a reused problem keeps old values
-        return BoxBound(box, False, None, estimate, f"solver status {outcome.solver_status} gave no solution")
-    gamma = (math.sqrt(max(float(g.value), 0.0)) * (1 + inflation) + _GAMMA_ATOL) * beta
-    P_cert = rationalize_symmetric(np.asarray(P.value))
-    if not is_box_brl_certificate(family, box, P_cert, gamma):
-        return BoxBound(box, False, None, estimate, f"the {RATIONAL_BITS}-bit rational P with gamma = {gamma!r} "
-                        f"(solver status {outcome.solver_status}) failed the exact check")
-    return BoxBound(box, True, Fraction(gamma), estimate,
-                    f"bounded real lemma at the {len(corners)} corner(s), one {RATIONAL_BITS}-bit rational P, exact check")
+    if max(box.re_hi - box.re_lo, box.im_hi - box.im_lo) >= _NARROW:  # nearly equal corners: a degenerate problem
+        corners = [tuple(to_float(X) for X in family.at(re, im, real_form)) for re, im in box_corners(box)]
+        n, m, p = corners[0][0].shape[0], corners[0][1].shape[1], corners[0][2].shape[0]
+        kappa = _power_of_two(max(np.linalg.norm(Cv, 2) for _, _, Cv in corners))
+        beta = _power_of_two(estimate / kappa) if estimate > 0 else 1.0
+        for relative in (margin, margin * _MARGIN_RETRY):  # a wider margin survives rounding P near the circle
+            problem, P, g, params = _box_problem(n, m, p, len(corners), not real_form, relative)
+            for (Mv, Ev, Cv), (Mp, Ep, Cp) in zip(corners, params):
+                Mp.value, Ep.value, Cp.value = Mv, Ev / beta, Cv / kappa
+            outcome = solve_clarabel(problem, solver_settings)
+            if (outcome.solver_status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or g.value is None
+                    or not np.all(np.isfinite(P.value))):  # the status first: a reused problem keeps old values
+                tried.append(f"corners, margin {relative:g}: solver status {outcome.solver_status} gave no solution")
+                continue
+            gamma = (math.sqrt(max(float(g.value), 0.0)) * (1 + inflation) + _GAMMA_ATOL) * beta * kappa
+            P_cert = rationalize_symmetric(np.asarray(P.value), bits=_BOX_BITS) * kappa**2
+            if is_box_brl_certificate(family, box, P_cert, gamma):
+                return BoxBound(box, True, Fraction(gamma), estimate, f"bounded real lemma at the {len(corners)} "
+                                f"corner(s), margin {relative:g}, one {_BOX_BITS}-bit rational P, exact check")
+            tried.append(f"corners, margin {relative:g}: the {_BOX_BITS}-bit P with gamma = {gamma!r} (solver status "
+                         f"{outcome.solver_status}) failed the exact check")
+    M, E, C = (to_float(X) for X in family.at((box.re_lo + box.re_hi) / 2, (box.im_lo + box.im_hi) / 2, real_form))
+    D = np.zeros((C.shape[0], E.shape[1]))
+    for coordinates, t in (("given", np.ones(M.shape[0])), ("balanced", _balance_states(M, E, C))):
+        outcome, gamma, P_cert = _brl_proposal(M, E, C, D, t, estimate, 0.0, margin, inflation, solver_settings)
+        if gamma is None:
+            tried.append(f"centre, {coordinates} coordinates: solver status {outcome.solver_status}")
+        elif math.isfinite(gamma) and np.all(np.isfinite(P_cert)) and is_box_brl_certificate(family, box, P_cert, gamma):
+            return BoxBound(box, True, Fraction(gamma), estimate, f"bounded real lemma at the centre ({coordinates} "
+                            f"coordinates), checked exactly at the {len(box_corners(box))} corner(s)")
+        else:
+            tried.append(f"centre, {coordinates} coordinates: the {RATIONAL_BITS}-bit P with gamma = {gamma!r} "
+                         "failed the exact check at the corners")
+    return BoxBound(box, False, None, estimate, "; ".join(tried))
 
 
 _BOX_PROBLEMS: dict[tuple[int, int, int, int, bool, float], tuple[Any, Any, Any, list[tuple[Any, Any, Any]]]] = {}
