@@ -3,8 +3,11 @@
 The claims are decided by :mod:`theorems` (this module only runs and renders them); the
 paper's record (:class:`theorems.Paper`, default the default paper) gives its catalogue,
 title, figures and scenario files.
-Output: ``DIR/paper-verification.md``, ``DIR/verdicts.json``, ``DIR/figures/*.png``,
-written into a fresh staging folder that replaces ``DIR`` only when complete, so a failed or
+Output: ``DIR/paper-verification.md``, ``DIR/verdicts.json``, ``DIR/figures/*.png``, the
+same bytes on every run of the same tree, settings and installed packages' outputs (so the
+committed report is what the main job writes on a fresh clone), and ``DIR/run-log.json``
+(:data:`RUN_LOG`, untracked): what differs from run to run (the date, the run time, the
+seconds of each claim, the package versions). All are written into a fresh staging folder that replaces ``DIR`` only when complete, so a failed or
 interrupted run leaves the previous report whole (see :func:`reports.files.swap_folder`;
 the next run restores a report left in ``.DIR.old`` and removes stale staging folders).
 """
@@ -68,6 +71,10 @@ def decide_all(ids: tuple[str, ...], examples: int, seed: int, progress: Progres
     if interrupted(verdicts, len(claims)):
         raise KeyboardInterrupt
     return verdicts
+
+
+#: The run's details that differ from run to run, beside the report and not tracked.
+RUN_LOG = "run-log.json"
 
 
 def _versions() -> dict[str, str]:
@@ -271,8 +278,7 @@ def render_report(verdicts: list[Verdict], provenance: dict[str, Any], figures: 
         lines += _claim_section(v, paper, drawn)
     lines += _paper_figures(by_id, paper)
     lines += ["## Provenance", "", "| | |", "|---|---|"]
-    lines += [f"| {k} | {markdown_cell(str(val))} |" for k, val in provenance.items() if k != "versions"]
-    lines += [f"| {k} | {val} |" for k, val in provenance["versions"].items()]
+    lines += [f"| {k} | {markdown_cell(str(val))} |" for k, val in provenance.items()]
     return "\n".join(lines) + "\n"
 
 
@@ -318,16 +324,19 @@ def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: 
         try:
             figures = staging / "figures"
             figures.mkdir()
-            provenance = {
-                "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-                "seed": seed, "examples per claim": examples, "claims": len(ids),
-                "run time (s)": None, "workers": scheduler or workers, "versions": _versions(),
-            }
-            provenance["run time (s)"] = round(time.perf_counter() - start, 1)
+            provenance = {"seed": seed, "examples per claim": examples, "claims": len(ids),
+                          "workers": scheduler or workers, "run details": f"{RUN_LOG} (not tracked)"}
+            claims = [{**c, "evidence": {k: x for k, x in c["evidence"].items() if k != "seconds"}}
+                      for c in (v.to_json() for v in verdicts)]  # a copy: the verdicts keep their seconds
+            run_log = {"date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+                       "run time (s)": None, "versions": _versions(),
+                       "seconds per claim": {v.id: v.evidence.get("seconds") for v in verdicts}}
             markdown = render_report(verdicts, provenance, figures, record, pool)
             (staging / "paper-verification.md").write_text(markdown, encoding="utf-8")
-            doc = {"provenance": provenance, "claims": [v.to_json() for v in verdicts]}
+            doc = {"provenance": provenance, "claims": claims}
             (staging / "verdicts.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n", encoding="utf-8")
+            run_log["run time (s)"] = round(time.perf_counter() - start, 1)
+            (staging / RUN_LOG).write_text(json.dumps(run_log, indent=1) + "\n", encoding="utf-8")
             swap_folder(staging, out)
         except BaseException:
             shutil.rmtree(staging, ignore_errors=True)

@@ -45,19 +45,25 @@ def test_verdicts_json_holds_every_claim(report: Path) -> None:
     assert doc["provenance"]["seed"] == 3
 
 
-def test_same_seed_gives_identical_verdicts_apart_from_timings(report: Path, tmp_path: Path) -> None:
+def test_same_seed_writes_the_same_bytes_and_the_timings_go_to_the_untracked_run_log(report: Path, tmp_path: Path) -> None:
+    """The tracked files (Markdown, JSON, figures) are byte-identical from run to run; the date, run time,
+    seconds per claim and versions are only in run-log.json, which git ignores."""
+    import subprocess
+
     again = tmp_path / "again"
     write_report(again, examples=5, seed=3, quiet=True, ids=IDS)
-
-    def strip(path: Path) -> dict:
-        doc = json.loads((path / "verdicts.json").read_text())
-        for c in doc["claims"]:
-            c["evidence"].pop("seconds")
-        for key in ("date", "run time (s)"):
-            doc["provenance"].pop(key)
-        return doc
-
-    assert strip(report) == strip(again)
+    tracked = sorted(p.relative_to(report) for p in report.rglob("*") if p.is_file() and p.name != paper_report.RUN_LOG)
+    assert tracked == sorted(p.relative_to(again) for p in again.rglob("*")
+                             if p.is_file() and p.name != paper_report.RUN_LOG)
+    for name in tracked:
+        assert (report / name).read_bytes() == (again / name).read_bytes(), name
+    text = (report / "paper-verification.md").read_text() + (report / "verdicts.json").read_text()
+    assert not re.search(r"\b20\d\d-\d\d-\d\d\b|run time|\"seconds\"|numpy", text)
+    log = json.loads((again / paper_report.RUN_LOG).read_text())
+    assert set(log["seconds per claim"]) == set(IDS) and log["run time (s)"] > 0 and "numpy" in log["versions"]
+    root = Path(__file__).resolve().parents[2]
+    ignored = subprocess.run(["git", "check-ignore", "-q", "reports/paper/" + paper_report.RUN_LOG], cwd=root)
+    assert ignored.returncode == 0
 
 
 def test_an_interrupted_run_leaves_the_old_report_whole(report: Path, monkeypatch: pytest.MonkeyPatch) -> None:
