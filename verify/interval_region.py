@@ -39,10 +39,19 @@ undecided segments, not exact, and :attr:`CRegion.endpoints` says so.
 
 Two parameters (:func:`box_region`): a subdivision of the window into boxes, each decided
 by ball arithmetic on the per-mode blocks with the box as balls of ``c`` and ``theta``
-(``lambda`` as the balls of the exact factors' roots): ``proved`` by Schur-Cohn in balls
-(every point of the box Schur), ``refuted`` when some eigenvalue's ball, over the whole
-box, lies outside the unit circle (every point unstable; the box centre is the witness),
-else undecided and cut in four, the largest first, until the undecided area is at most
+(``lambda`` as the balls of the exact factors' roots), every point of the box at once:
+
+* Gershgorin discs of ``V^-1 R V`` (``V`` the float eigenvectors of the box centre, ``V^-1``
+  enclosed): every disc inside the circle proves the box; an isolated disc outside it
+  refutes every point;
+* Schur-Cohn in balls on the characteristic polynomial, whose coefficients for a rational
+  eigenvalue come from the exact polynomial in ``(c, theta)`` in the mean-value form;
+* or no root on the unit circle anywhere in the box (the circle cut into arcs, each
+  polynomial value's ball free of 0): then where the roots lie is the same at every point,
+  and the exact decision at the box centre (the witness) decides the whole box.
+
+A box none of these decides is cut in two (across the parameter whose width spreads the
+coefficient balls most), the largest first, until the undecided area is at most
 ``tolerance`` of the window's.
 """
 
@@ -56,6 +65,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
+import numpy as np
 import sympy as sp
 from flint import acb, acb_mat, arb, ctx, fmpq, fmpq_mat, fmpq_poly
 
@@ -70,7 +80,7 @@ from .spectrum import laplacian_modes
 from .systems import DesignValues, design_values, loop_laplacian
 from .verdict import Status
 
-C, S, T, LAMBDA = sp.symbols("c s t lambda")
+C, S, T, LAMBDA, THETA = sp.symbols("c s t lambda theta")
 
 #: Width (relative to the window) to which a critical point's isolating interval is refined.
 CRITICAL_WIDTH = Fraction(1, 10**12)
@@ -109,7 +119,7 @@ def _sym(X: fmpq_mat) -> sp.Matrix:
     return sp.Matrix(X.nrows(), X.ncols(), lambda i, j: _rational(X[i, j]))
 
 
-def block_charpoly(values: DesignValues, theta: Fraction | None) -> sp.Poly:
+def block_charpoly(values: DesignValues, theta: Fraction | sp.Symbol | None) -> sp.Poly:
     """``F(t, s) = det(s I - block(t))`` in ``QQ[t, s]``: the standard block ``A - t B K`` (``theta`` None)
     or the resilient one ``[[A - t B K, -B], [theta t K, theta I]]``, from the exact values.
 
@@ -117,17 +127,19 @@ def block_charpoly(values: DesignValues, theta: Fraction | None) -> sp.Poly:
     ----------
     values : DesignValues
         The design's exact ``A``, ``B``, ``K``.
-    theta : Fraction or None
-        The compensator's parameter, None for the standard loop.
+    theta : Fraction, the symbol THETA, or None
+        The compensator's parameter (the symbol: ``F`` in ``QQ[t, s, theta]``), None for the standard loop.
     """
     A, B, K = _sym(values.A), _sym(values.B), _sym(values.K)
     top = A - T * B * K
+    gens = (T, S)
     if theta is None:
         M = top
     else:
-        th = _rational(theta)
+        th = theta if isinstance(theta, sp.Symbol) else _rational(theta)
+        gens += (th,) if isinstance(th, sp.Symbol) else ()
         M = sp.BlockMatrix([[top, -B], [th * T * K, th * sp.eye(values.m)]]).as_explicit()
-    return sp.Poly((S * sp.eye(M.rows) - M).det(method="berkowitz"), T, S, domain=sp.QQ)
+    return sp.Poly((S * sp.eye(M.rows) - M).det(method="berkowitz"), *gens, domain=sp.QQ)
 
 
 @dataclass(frozen=True)
@@ -697,15 +709,131 @@ def resilient_block(values: DesignValues, t: Fraction, theta: Fraction) -> fmpq_
     return block([[values.A - tq * values.BK, -values.B], [thq * tq * values.K, thq * eye(values.m)]])
 
 
-def _decide_box(values: DesignValues, lams: Sequence[tuple[acb, Fraction | None]], c_lo: Fraction, c_hi: Fraction,
+Terms = tuple[tuple[int, int, fmpq], ...]
+
+
+@dataclass(frozen=True)
+class ModePolynomial:
+    """``det(s I - block(c lambda, theta))`` of one rational eigenvalue ``lambda``: the coefficient of ``s^k``
+    (``k`` from 0 up) as terms ``(i, j, q)`` of ``q c^i theta^j``, with its two partial derivatives, for
+    boxes' coefficient balls in the mean-value form (far tighter than the charpoly of a ball matrix)."""
+
+    value: tuple[Terms, ...]
+    d_c: tuple[Terms, ...]
+    d_theta: tuple[Terms, ...]
+
+    def balls(self, c: tuple[Fraction, Fraction], theta: tuple[Fraction, Fraction]) -> BallPolynomial:
+        """Coefficient balls holding every coefficient over the box: the value at its centre plus the
+        gradient over the box times the half-widths."""
+        (c_lo, c_hi), (t_lo, t_hi) = c, theta
+        cm, tm = _fmpq(_rational((c_lo + c_hi) / 2)), _fmpq(_rational((t_lo + t_hi) / 2))
+        cb, tb = _ball(c_lo, c_hi), _ball(t_lo, t_hi)
+        rc, rt = arb(0, _fmpq(_rational((c_hi - c_lo) / 2))), arb(0, _fmpq(_rational((t_hi - t_lo) / 2)))
+        out = []
+        for value, dc, dt in zip(self.value, self.d_c, self.d_theta):
+            centre = sum((q * cm**i * tm**j for i, j, q in value), fmpq(0))
+            out.append(acb(arb(centre) + _terms_ball(dc, cb, tb) * rc + _terms_ball(dt, cb, tb) * rt))
+        return BallPolynomial(tuple(out))
+
+
+    def spread(self, c: tuple[Fraction, Fraction], theta: tuple[Fraction, Fraction]) -> tuple[float, float]:
+        """How much of the coefficients' radii over the box comes from its width in ``c`` and in ``theta``
+        (floats, to choose where to cut the box; nothing is decided by them)."""
+        (c_lo, c_hi), (t_lo, t_hi) = c, theta
+        cb, tb = _ball(c_lo, c_hi), _ball(t_lo, t_hi)
+        along_c = sum(float(abs(_terms_ball(dc, cb, tb)).upper()) for dc in self.d_c) * float(c_hi - c_lo)
+        along_t = sum(float(abs(_terms_ball(dt, cb, tb)).upper()) for dt in self.d_theta) * float(t_hi - t_lo)
+        return along_c, along_t
+
+
+def _terms_ball(terms: Terms, c: arb, theta: arb) -> arb:
+    return sum((arb(q) * c**i * theta**j for i, j, q in terms), arb(0))
+
+
+@dataclass(frozen=True)
+class BallPolynomial:
+    """Ball coefficients (degree 0 up) standing for a matrix whose characteristic polynomial they enclose, as
+    :func:`verify.modes._schur_cohn` takes it."""
+
+    coefficients: tuple[acb, ...]
+
+    def charpoly(self) -> BallPolynomial:
+        """Itself (the polynomial the Schur-Cohn test reads)."""
+        return self
+
+    def coeffs(self) -> list[acb]:
+        """The coefficients, degree 0 up."""
+        return list(self.coefficients)
+
+
+def mode_polynomial_in_box(values: DesignValues, lam: Fraction, resilient: bool) -> ModePolynomial:
+    """:class:`ModePolynomial` of a rational eigenvalue (``theta`` free for the resilient block)."""
+    F = block_charpoly(values, THETA if resilient else None)
+    P = sp.Poly(F.as_expr().subs(T, _rational(lam) * C), S, C, THETA, domain=sp.QQ)
+    value: list[list[tuple[int, int, fmpq]]] = [[] for _ in range(P.degree(S) + 1)]
+    d_c: list[list[tuple[int, int, fmpq]]] = [[] for _ in value]
+    d_theta: list[list[tuple[int, int, fmpq]]] = [[] for _ in value]
+    for (k, i, j), q in P.terms():
+        q = _fmpq(q)
+        value[k].append((i, j, q))
+        if i:
+            d_c[k].append((i - 1, j, i * q))
+        if j:
+            d_theta[k].append((i, j - 1, j * q))
+    return ModePolynomial(*(tuple(tuple(x) for x in part) for part in (value, d_c, d_theta)))
+
+
+BoxMode = tuple[acb, Fraction | None, ModePolynomial | None]
+
+
+def _with_polynomials(values: DesignValues, lams: Sequence[tuple[acb, Fraction | None]], resilient: bool) -> list[BoxMode]:
+    return [(lam, exact, None if exact is None else mode_polynomial_in_box(values, exact, resilient))
+            for lam, exact in lams]
+
+
+def _gershgorin(M: acb_mat) -> Status:
+    """Gershgorin discs of ``V^-1 M V`` for a ball matrix ``M``, ``V`` the float eigenvectors of its centre
+    (floats propose; the balls of ``V^-1``, the exact inverse enclosed, decide): PROVED when every disc lies
+    inside the unit circle (every matrix in ``M`` is Schur), REFUTED when a disc disjoint from the others lies
+    outside it (it holds an eigenvalue of every matrix in ``M``), else INCONCLUSIVE."""
+    d = M.nrows()
+    centre = np.array([[complex(M[i, j].mid()) for j in range(d)] for i in range(d)])
+    try:
+        _, vectors = np.linalg.eig(centre)
+        V = acb_mat([[acb(float(x.real), float(x.imag)) for x in row] for row in vectors])
+        G = V.inv() * M * V
+    except (np.linalg.LinAlgError, ZeroDivisionError, ValueError):
+        return Status.INCONCLUSIVE
+    middle = [G[i, i] for i in range(d)]
+    radii = [sum((abs(G[i, j]) for j in range(d) if j != i), arb(0)) for i in range(d)]
+    if all(abs(z) + r < 1 for z, r in zip(middle, radii)):
+        return Status.PROVED
+    for i in range(d):
+        alone = all(abs(middle[i] - middle[j]) > radii[i] + radii[j] for j in range(d) if j != i)
+        if alone and abs(middle[i]) - radii[i] > 1:
+            return Status.REFUTED
+    return Status.INCONCLUSIVE
+
+
+def _decide_box(values: DesignValues, lams: Sequence[BoxMode], c_lo: Fraction, c_hi: Fraction,
                 theta: tuple[Fraction, Fraction] | None) -> Status:
     """Every mode Schur on the box (Schur-Cohn in balls; or no root on the circle anywhere in the box and Schur
     at its centre), not Schur anywhere in it (no root on the circle and unstable at the centre), or undecided.
-    ``theta`` None: the standard block; ``(t, t)``: theta fixed."""
+    ``theta`` None: the standard block; ``(t, t)``: theta fixed. A rational eigenvalue's coefficients come
+    from its :class:`ModePolynomial`, the others' from the charpoly of the ball matrix."""
     proved = True
-    for lam, exact in lams:
+    for lam, exact, poly in lams:
         with ctx.workprec(BOX_PREC):
-            M = _box_matrix(values, lam, _ball(c_lo, c_hi), None if theta is None else _ball(*theta))
+            discs = _gershgorin(_box_matrix(values, lam, _ball(c_lo, c_hi), None if theta is None else _ball(*theta)))
+        if discs is Status.REFUTED:
+            return Status.REFUTED
+        if discs is Status.PROVED:
+            continue
+        with ctx.workprec(BOX_PREC):
+            if poly is not None:
+                M: Any = poly.balls((c_lo, c_hi), theta or (Fraction(0), Fraction(0)))
+            else:
+                M = _box_matrix(values, lam, _ball(c_lo, c_hi), None if theta is None else _ball(*theta))
             if _schur_cohn(M, Fraction(1)):
                 continue
             off = _off_circle(M.charpoly().coeffs(), lam.imag == 0)
@@ -740,7 +868,8 @@ def _ball_c_region(case: Case, low: Fraction, high: Fraction, resilient: bool, i
     values = design_values(case.design)
     theta = (values.theta, values.theta) if resilient else None
     check, modes = labels
-    lams, method = _ball_modes(case, include_zero)
+    balls, method = _ball_modes(case, include_zero)
+    lams = _with_polynomials(values, balls, resilient)
     if not lams:
         piece = Piece(Point(low, low), Point(high, high), Status.INCONCLUSIVE, method)
         return CRegion(check, modes, (low, high), values.theta if resilient else None, (piece,), "none", method)
@@ -771,6 +900,24 @@ def _ball_c_region(case: Case, low: Fraction, high: Fraction, resilient: bool, i
     return CRegion(check, modes, (low, high), values.theta if resilient else None, tuple(pieces), endpoints,
                    f"not exact ({reason}): {count} segments decided by ball arithmetic on the mode enclosures "
                    f"({method}); undecided length {float(undecided / (high - low)):.3g} of the window")
+
+
+def _halves(b: Box, lams: Sequence[BoxMode], c_window: tuple[Fraction, Fraction],
+            theta_window: tuple[Fraction, Fraction]) -> list[tuple[Fraction, Fraction, Fraction, Fraction]]:
+    """Cut a box in two across the parameter whose width spreads the coefficient balls most
+    (:meth:`ModePolynomial.spread`; without polynomials, the wider side relative to the window)."""
+    c, theta = (b.c_low, b.c_high), (b.theta_low, b.theta_high)
+    spreads = [poly.spread(c, theta) for _, _, poly in lams if poly is not None]
+    if spreads:
+        along_c, along_t = max(x for x, _ in spreads), max(y for _, y in spreads)
+    else:
+        along_c = float((b.c_high - b.c_low) / (c_window[1] - c_window[0]))
+        along_t = float((b.theta_high - b.theta_low) / (theta_window[1] - theta_window[0]))
+    if along_c >= along_t:
+        mid = (b.c_low + b.c_high) / 2
+        return [(b.c_low, mid, *theta), (mid, b.c_high, *theta)]
+    mid = (b.theta_low + b.theta_high) / 2
+    return [(*c, b.theta_low, mid), (*c, mid, b.theta_high)]
 
 
 def box_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window: tuple[Fraction, Fraction],
@@ -816,6 +963,7 @@ def box_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window: tu
     if not lams:
         box = Box(c_lo, c_hi, t_lo, t_hi, Status.INCONCLUSIVE)
         return BoxRegion(check, modes, c_window, theta_window, (box,), tolerance, False, f"not decided: {method}")
+    lams = _with_polynomials(values, lams, True)
     total = (c_hi - c_lo) * (t_hi - t_lo)
     first = Box(c_lo, c_hi, t_lo, t_hi, _decide_box(values, lams, c_lo, c_hi, (t_lo, t_hi)))
     done: list[Box] = []
@@ -832,14 +980,12 @@ def box_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window: tu
             done.append(b)
 
     place(first)
-    while heap and undecided > tolerance * total and counter + 4 <= max_boxes:
+    while heap and undecided > tolerance * total and counter + 2 <= max_boxes:
         _, _, b = heapq.heappop(heap)
         undecided -= b.area
-        cm, tm = (b.c_low + b.c_high) / 2, (b.theta_low + b.theta_high) / 2
-        for cl, ch in ((b.c_low, cm), (cm, b.c_high)):
-            for tl, th in ((b.theta_low, tm), (tm, b.theta_high)):
-                counter += 1
-                place(Box(cl, ch, tl, th, _decide_box(values, lams, cl, ch, (tl, th))))
+        for cl, ch, tl, th in _halves(b, lams, c_window, theta_window):
+            counter += 1
+            place(Box(cl, ch, tl, th, _decide_box(values, lams, cl, ch, (tl, th))))
     boxes = tuple(done + [b for _, _, b in heap])
     reached = undecided <= tolerance * total
     return BoxRegion(check, modes, c_window, theta_window, boxes, tolerance, reached,

@@ -247,3 +247,38 @@ def test_drawn_designs_agree_with_float_spectral_radii(A: list[Fr], K: list[Fr],
         status = _inside(region, Fr(float(c)))
         if abs(rho - 1) > 1e-6 and status is not Status.INCONCLUSIVE:
             assert status is (Status.PROVED if rho < 1 else Status.REFUTED), (c, rho)
+
+
+@settings(max_examples=30, deadline=None)
+@given(u=st.fractions(0, 1), v=st.fractions(0, 1), lam=st.sampled_from([Fr(1, 2), Fr(2, 3), Fr(3, 2)]))
+def test_mode_polynomial_balls_hold_the_exact_coefficients_at_every_point_of_the_box(u: Fr, v: Fr, lam: Fr) -> None:
+    from flint import ctx, fmpq
+
+    from verify.interval_region import mode_polynomial_in_box, resilient_block
+
+    values = design_values(oscillator().design)
+    poly = mode_polynomial_in_box(values, lam, resilient=True)
+    c_box, t_box = (Fr(1), Fr(5, 4)), (Fr(1, 5), Fr(1, 4))
+    c, theta = c_box[0] + u * (c_box[1] - c_box[0]), t_box[0] + v * (t_box[1] - t_box[0])
+    exact = resilient_block(values, lam * c, theta).charpoly().coeffs()
+    with ctx.workprec(64):
+        balls = poly.balls(c_box, t_box).coeffs()
+    assert len(balls) == len(exact)
+    for ball, x in zip(balls, exact):
+        assert ball.contains(fmpq(x))
+    assert max(float(b.rad()) for b in balls) < 1  # not a trivial enclosure
+
+
+@pytest.mark.parametrize(("diagonal", "expected"), [((Fr(1, 2), Fr(1, 5)), Status.PROVED),
+                                                    ((Fr(1, 2), Fr(2)), Status.REFUTED),
+                                                    ((Fr(1, 2), Fr(1)), Status.INCONCLUSIVE)])
+def test_gershgorin_discs_after_the_float_eigenvectors(diagonal: tuple[Fr, Fr], expected: Status) -> None:
+    from flint import acb_mat, ctx, fmpq_mat
+
+    from verify.interval_region import _gershgorin
+    from verify.kernel import to_fmpq_mat
+
+    T = fmpq_mat([[1, 1], [0, 1]])
+    M = T * to_fmpq_mat([[diagonal[0], 0], [0, diagonal[1]]]) * T.inv()  # not diagonal, the same eigenvalues
+    with ctx.workprec(64):
+        assert _gershgorin(acb_mat(M)) is expected
