@@ -87,9 +87,10 @@ def compensator_mode_verdict(case: Case, spectrum: LaplacianModes | None = None)
     eigenvalues ``lambda`` of the loop's ``Lhat`` (:mod:`verify.modes`), enclosed by
     :func:`loop_modes`. Each box of eigenvalues is decided by
     :func:`verify.consensus.check_pencil` on the exact ``A``, ``B``, ``K``, ``c``,
-    ``theta``: ``proved`` when every box is certified Schur, ``refuted`` when one box is
-    rigorously not Schur (or an exact mode has a root exactly on the unit circle), named
-    as the witness; ``inconclusive`` otherwise, with the first undecided box. The DC gains
+    ``theta``, exact modes first: ``proved`` when every box is certified Schur, ``refuted``
+    at the first box rigorously not Schur (or an exact mode with a root exactly on the unit
+    circle), named as the witness, the boxes after it left unchecked; ``inconclusive``
+    otherwise, with the first undecided box. The DC gains
     and the excitation of a unit-circle mode need the whole loop and are not computed.
 
     Parameters
@@ -124,21 +125,25 @@ def compensator_mode_verdict(case: Case, spectrum: LaplacianModes | None = None)
         return Verdict(Status.INCONCLUSIVE, "compensator", "check",
                        f"The eigenvalues of Lhat could not be enclosed ({exc}): the resilient loop is not decided.",
                        evidence, cases=0, tolerance=tolerance)
-    modes = loop_modes(case, spectrum)
-    checks = check_pencil(resilient_pencil(design), modes)
+    modes = sorted(loop_modes(case, spectrum), key=lambda m: m.exact is None)  # exact modes (cheapest) first
+    checks = check_pencil(resilient_pencil(design), modes, stop_at_refuted=True)
     evidence.update(eigenvalues_enclosed=sum(m.count for m in modes), spectrum_method=spectrum.method,
-                    modes=[mode_evidence(ch, design.c, leader) for ch in checks])
+                    modes=[mode_evidence(ch, design.c, leader) for ch in checks],
+                    mode_boxes_not_checked=len(modes) - len(checks))
     refuted = [ch for ch in checks if ch.refuted]
     undecided = [ch for ch in checks if not ch.certified and not ch.refuted]
     if refuted:
-        worst = max(refuted, key=lambda ch: ch.radius_lower)
+        worst = refuted[0]  # the only refuted box: checking stops there
         on_circle = "exact minimal polynomial" in worst.method
         status = Status.REFUTED
         summary = (f"The resilient loop is not Schur: its block R(lambda) at "
                    f"{describe_mode(worst.witness or worst.mode, leader)} "
                    + (f"has the root {worst.method.removeprefix('exact mode, exact minimal polynomial: ')}"
                       if on_circle else f"has spectral radius >= {worst.radius_lower:.6g}")
-                   + " (decided per Laplacian mode; whether an attack excites it is not computed at this size).")
+                   + " (decided per Laplacian mode"
+                   + (f"; the other {len(modes) - len(checks)} mode boxes not checked, one witness decides"
+                      if len(checks) < len(modes) else "")
+                   + "; whether an attack excites it is not computed at this size).")
     elif undecided:
         first = undecided[0]
         status = Status.INCONCLUSIVE

@@ -90,10 +90,16 @@ def decide_on_circle(pencil: Pencil, check: ModeCheck) -> ModeCheck:
                                method=f"exact mode, exact minimal polynomial: {describe_root(roots[0])}")
 
 
-def check_pencil(pencil: Pencil, modes: Sequence[Mode]) -> list[ModeCheck]:
-    """Every mode decided on the pencil (:func:`verify.modes.pencil_schur`, then
-    :func:`decide_on_circle` for an exact mode within the margin of the unit circle)."""
-    return [decide_on_circle(pencil, pencil_schur(pencil, mode)) for mode in modes]
+def check_pencil(pencil: Pencil, modes: Sequence[Mode], stop_at_refuted: bool = False) -> list[ModeCheck]:
+    """The modes decided on the pencil in order (:func:`verify.modes.pencil_schur`, then
+    :func:`decide_on_circle` for an exact mode within the margin of the unit circle); with
+    ``stop_at_refuted``, up to the first refuted one (one witness decides)."""
+    checks = []
+    for mode in modes:
+        checks.append(decide_on_circle(pencil, pencil_schur(pencil, mode)))
+        if stop_at_refuted and checks[-1].refuted:
+            break
+    return checks
 
 
 def check_modes(design: Design, spectrum: LaplacianModes | None = None) -> tuple[LaplacianModes, list[ModeCheck]]:

@@ -83,15 +83,21 @@ class Pencil:
     ----------
     M0, M1 : fmpq_mat
         Real rational square matrices of one size.
+    name : str
+        The pencil at a ball ``[lambda]`` in the methods' words.
+    where : str
+        The pencil at a point, in the methods' words.
     """
 
     M0: fmpq_mat
     M1: fmpq_mat
+    name: str = "M0 + [lambda] M1"
+    where: str = "M0 + lambda M1"
 
     @classmethod
     def laplacian_mode(cls, A: fmpq_mat, BK: fmpq_mat, c: Fraction) -> Pencil:
         """The pencil ``A - c lambda B K`` of the ``consensus`` check (``M0 = A``, ``M1 = -c B K``)."""
-        return cls(A, -to_fmpq(c) * BK)
+        return cls(A, -to_fmpq(c) * BK, "A - c[lambda]BK", "A - c lambda B K")
 
     def at(self, lam: Fraction) -> fmpq_mat:
         """``M0 + lam M1`` at a rational ``lam``, exactly."""
@@ -286,7 +292,7 @@ def _disc_schur(pencil: Pencil, mode: Mode, disc: Disc, m: Fraction) -> ModeChec
             continue
         blocked = piece.refuted or (piece.lower is not None and piece.lower >= 1 - m)
         if blocked or edge.hi - edge.lo < 2 * MIN_DISC_PIECE or done + len(edges) + 2 > MAX_PIECES:
-            why = ("reaches where M0 + lambda M1 is not Schur" if blocked
+            why = (f"reaches where {pencil.where} is not Schur" if blocked
                    else f"is not certified within {MAX_PIECES} boxes")
             return ModeCheck(mode, False, False, float("nan"), float("nan"),
                              f"undecided: the {shape} {why} (boundary box near lambda = {edge.where()})", pieces=done)
@@ -439,7 +445,7 @@ def pencil_schur(pencil: Pencil, mode: Mode, margin: float = SCHUR_MARGIN) -> Mo
             certified, refuted = upper < 1 - m, lower > 1 + m
             if certified or refuted:
                 return ModeCheck(mode, certified, refuted, float(lower), float(upper),
-                                 f"ball arithmetic on M0 + [lambda] M1 at {prec} bits")
+                                 f"ball arithmetic on {pencil.name} at {prec} bits")
     disc = _disc_schur(pencil, mode, mode.shape, m) if isinstance(mode.shape, Disc) else None
     if disc is not None and disc.certified:
         return disc

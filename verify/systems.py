@@ -327,7 +327,7 @@ def resilient_pencil(design: Design) -> Pencil:
     theta, c = to_fmpq(v.theta), to_fmpq(v.c)
     M0 = block([[v.A, -v.B], [zeros(m, n), theta * eye(m)]])
     M1 = block([[-c * v.BK, zeros(n, m)], [theta * c * v.K, zeros(m, m)]])
-    return Pencil(M0, M1)
+    return Pencil(M0, M1, "R([lambda])", "R(lambda)")
 
 
 def consensus_projection(r: Sequence[Any], block: fmpq_mat) -> fmpq_mat:

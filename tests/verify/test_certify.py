@@ -249,6 +249,11 @@ def test_past_the_dense_limits_compensator_and_theorem_5_are_decided(
     comp, th5 = checks["compensator"], checks["theorem-5-conditions"]
     assert comp.status is expected, comp.summary
     assert comp.evidence["eigenvalues_enclosed"] == n
+    if expected is Status.REFUTED:  # the exact mode lambda = 0 is checked first and is the witness
+        assert comp.evidence["modes"][-1]["lambda"] == {"re": 0.0, "im": 0.0} and "lambda = 0 " in comp.summary
+        assert comp.evidence["mode_boxes_not_checked"] == 2 and "one witness decides" in comp.summary  # the two arcs
+    else:
+        assert comp.evidence["mode_boxes_not_checked"] == 0 and all(m["certified"] for m in comp.evidence["modes"])
     assert th5.status is not Status.INCONCLUSIVE and "too large" not in th5.summary, th5.summary
     assert all(r["lambda_m_bounds"] is not None for r in th5.evidence["readings"])
 

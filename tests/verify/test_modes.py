@@ -167,7 +167,8 @@ def test_mode_schur_is_the_laplacian_pencil(a: list[Fraction], k: list[Fraction]
     """``mode_schur(A, BK, c)`` and ``pencil_schur`` on ``M0 = A``, ``M1 = -c BK`` decide alike."""
     A, BK, c = to_fmpq_mat([a[:2], a[2:]]), to_fmpq_mat([k[:2], k[2:]]), Fraction(3, 2)
     box = _box(re, im, Fraction(1, 64))
-    one, other = mode_schur(A, BK, c, box), pencil_schur(Pencil(A, -to_fmpq(c) * BK), box)
+    one = mode_schur(A, BK, c, box)
+    other = pencil_schur(Pencil(A, -to_fmpq(c) * BK, "A - c[lambda]BK", "A - c lambda B K"), box)
     assert (one.certified, one.refuted, one.method) == (other.certified, other.refuted, other.method)
     assert Pencil.laplacian_mode(A, BK, c).at(re) == A - to_fmpq(c * re) * BK
 
