@@ -53,10 +53,10 @@ MAX_BRL_STATES = 40
 #: Most agents (followers, with a leader) of the per-mode route; past it ``hinf`` is ``inconclusive``.
 MAX_HINF_AGENTS = 1000
 #: Most boxes of Laplacian modes (or of diagonal entries) decided per bound.
-MAX_GAIN_PIECES = 800
+MAX_GAIN_PIECES = 400
 #: Boxes are cut until the largest certified bound is within this relative distance of the
 #: largest float estimate (at a box centre), or :data:`MAX_GAIN_PIECES` is reached.
-GAIN_TOLERANCE = Fraction(1, 50)
+GAIN_TOLERANCE = Fraction(1, 20)
 #: Most distinct diagonal entries of ``Lhat`` the small-gain bound takes one by one (else their interval).
 MAX_DIAGONAL_VALUES = 64
 #: Boxes holding eigenvalues tried for the lower bound, largest float estimate first.
