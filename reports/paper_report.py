@@ -22,6 +22,7 @@ import platform
 import shutil
 import sys
 import time
+from collections.abc import Callable
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,7 +53,8 @@ def decide_all(ids: tuple[str, ...], examples: int, seed: int, progress: Progres
     examples, seed : int
         Each claim's search budget and seed.
     progress : Progress
-        Told of each part (a claim's known cases, each search shard) as it is in.
+        Told of each part (a claim's known cases, each search shard) as it is in, and of each
+        claim's status as it is decided.
     paper_spec : str
         The paper, as :func:`theorems.load_paper` takes it (an id, a module, or an absolute
         ``.py`` path): worker processes load it themselves.
@@ -67,7 +69,8 @@ def decide_all(ids: tuple[str, ...], examples: int, seed: int, progress: Progres
     """
     paper = load_paper(paper_spec)
     claims = [get_claim(claim_id, paper) for claim_id in ids]
-    verdicts = run_claims(claims, examples=examples, rng_seed=seed, paper=paper, pool=pool, progress=progress.done)
+    verdicts = run_claims(claims, examples=examples, rng_seed=seed, paper=paper, pool=pool, progress=progress.done,
+                          finished=lambda v: progress.finished(f"{v.id}: {v.status.value}"))
     if interrupted(verdicts, len(claims)):
         raise KeyboardInterrupt
     return verdicts
@@ -249,15 +252,19 @@ def _claim_section(v: Verdict, paper: Paper, drawn: set[str]) -> list[str]:
 
 
 def render_report(verdicts: list[Verdict], provenance: dict[str, Any], figures: Path,
-                  paper: Paper | None = None, pool: Executor | None = None) -> str:
+                  paper: Paper | None = None, pool: Executor | None = None,
+                  progress: Callable[[str], None] | None = None) -> str:
     """The Markdown report of a paper (default the default paper) from stored verdicts.
 
     Writes the figures (:func:`figure_jobs`) into ``figures``, drawn on ``pool`` when one is
-    given (:func:`reports.workers.run_in_order`), else here.
+    given (:func:`reports.workers.run_in_order`), else here; ``progress`` is told the name
+    of each figure as it is drawn.
     """
     paper = paper or get_paper(DEFAULT_PAPER)
     jobs = figure_jobs(verdicts, paper)
-    for job, png in zip(jobs, run_in_order(pool, figure_png, [(job,) for job in jobs], lambda i, png: None)):
+    tell = progress or (lambda name: None)
+    drawn_now = run_in_order(pool, figure_png, [(job,) for job in jobs], lambda i, png: tell(jobs[i].name))
+    for job, png in zip(jobs, drawn_now):
         (figures / job.name).write_bytes(png)  # into the staging folder, published whole
     drawn = {job.name for job in jobs}
     by_id = {v.id: v for v in verdicts}
@@ -331,7 +338,11 @@ def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: 
             run_log = {"date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
                        "run time (s)": None, "versions": _versions(),
                        "seconds per claim": {v.id: v.evidence.get("seconds") for v in verdicts}}
-            markdown = render_report(verdicts, provenance, figures, record, pool)
+            drawing = Progress(stderr, quiet, len(figure_jobs(verdicts, record)), "figure")
+            try:
+                markdown = render_report(verdicts, provenance, figures, record, pool, drawing.done)
+            finally:
+                drawing.close()
             (staging / "paper-verification.md").write_text(markdown, encoding="utf-8")
             doc = {"provenance": provenance, "claims": claims}
             (staging / "verdicts.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n", encoding="utf-8")

@@ -22,10 +22,11 @@ paper (no strategy, one instance) takes that instance's status, ``proved`` inclu
 from __future__ import annotations
 
 import hashlib
+import threading
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import Executor
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -404,7 +405,8 @@ class Interrupted:
 
 
 def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int = 0, paper: Paper | None = None,
-               pool: Executor | None = None, progress: Callable[[str], None] | None = None) -> list[Verdict]:
+               pool: Executor | None = None, progress: Callable[[str], None] | None = None,
+               finished: Callable[[Verdict], None] | None = None) -> list[Verdict]:
     """Decide several claims, each as :func:`run_claim`, their parts on ``pool`` when one is given.
 
     Parameters
@@ -425,7 +427,10 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
         dies costs only its task, which the pool runs again.
     progress : callable, optional
         Called with a short note as each part (what is known of a claim, each shard) is in:
-        :func:`parts` of them in all.
+        :func:`parts` of them in all. With a pool it is called as the parts finish, in any
+        order, from the pool's callback thread.
+    finished : callable, optional
+        Called with each claim's verdict as soon as it is assembled, in the order of ``claims``.
 
     Notes
     -----
@@ -439,6 +444,7 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
     searched = [_searched(claim) for claim in claims]
     verdicts: list[Verdict] = []
     tell = progress or (lambda note: None)
+    close = finished or (lambda verdict: None)
     if pool is None:
         try:
             for claim, s in zip(claims, searched):
@@ -453,6 +459,7 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
                     verdicts.append(_assemble(claim, known, done, examples, rng_seed, Interrupted(len(done), len(layout))))
                     raise
                 verdicts.append(_assemble(claim, known, done, examples, rng_seed))
+                close(verdicts[-1])
         except KeyboardInterrupt:
             pass
         return verdicts
@@ -462,24 +469,45 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
     shard_f = [[pool.submit(_shard_task, spec, claim.id, shard) for shard in layout] if s else []
                for claim, s in zip(claims, searched)]
     known_f = [[pool.submit(_known_task, spec, claim.id, part) for part in known_parts(claim)] for claim in claims]
+    for claim, kf, sf in zip(claims, known_f, shard_f):  # progress as the parts finish, not in catalogue order
+        _tell_when_all_done(kf, lambda claim=claim: tell(f"{claim.id}: known cases"))
+        for i, f in enumerate(sf):
+            f.add_done_callback(lambda _, claim=claim, i=i, n=len(sf): tell(f"{claim.id}: shard {i + 1}/{n}"))
     try:
         for claim, kf, sf in zip(claims, known_f, shard_f):
             known = _joined([f.result() for f in kf])
-            tell(f"{claim.id}: known cases")
             try:
                 done = []
                 for f in sf:
                     done.append(f.result())
-                    tell(f"{claim.id}: shard {len(done)}/{len(sf)}")
             except KeyboardInterrupt:
                 finished = [f.result() for f in sf if f.done() and not f.cancelled() and f.exception() is None]
                 verdicts.append(_assemble(claim, known, finished, examples, rng_seed, Interrupted(len(finished), len(sf))))
                 raise
             verdicts.append(_assemble(claim, known, done, examples, rng_seed))
+            close(verdicts[-1])
     except KeyboardInterrupt:
         for f in [f for kf in known_f for f in kf] + [f for sf in shard_f for f in sf]:
             f.cancel()
     return verdicts
+
+
+def _tell_when_all_done(futures: Sequence[Future[Any]], tell: Callable[[], None]) -> None:
+    """Call ``tell()`` once, when the last of ``futures`` is done (at once when there are none)."""
+    left = [len(futures)]
+    lock = threading.Lock()
+
+    def one(_: Future[Any]) -> None:
+        with lock:
+            left[0] -= 1
+            last = left[0] == 0
+        if last:
+            tell()
+
+    if not futures:
+        tell()
+    for f in futures:
+        f.add_done_callback(one)
 
 
 def interrupted(verdicts: Sequence[Verdict], claims: int) -> bool:

@@ -304,3 +304,19 @@ def test_a_conclusion_that_presupposes_its_hypotheses_is_not_evaluated_outside_t
     outside = check_case(claim, {"attack": [{"n": 600}, {"n": 1}]}, "two.toml")  # runs there: said as it is
     assert outside.status is Status.VACUOUS
     assert outside.evidence["conclusion"]["conclusion_without_the_hypotheses"]["status"] == "refuted"
+
+
+def test_progress_counts_every_part_as_it_finishes_and_each_claim_is_reported_once(tmp_path) -> None:
+    """With a pool the notes come from the futures' callbacks (every part once, whatever the order), without
+    one in process; ``finished`` gets each verdict in catalogue order, both ways."""
+    from theorems import load_paper, parts, run_claims
+
+    paper = load_paper(planted_paper(tmp_path))
+    claims = list(paper.claims().values())
+    for pool in (InlineExecutor(), None):
+        notes, closed = [], []
+        verdicts = run_claims(claims, examples=600, rng_seed=2, paper=paper, pool=pool, progress=notes.append,
+                              finished=closed.append)
+        assert len(notes) == parts(claims, 600, 2) == 8
+        assert sorted(n for n in notes if "known" in n) == sorted(f"{c.id}: known cases" for c in claims)
+        assert [v.id for v in closed] == [c.id for c in claims] and closed == verdicts
