@@ -296,10 +296,11 @@ class _Piece:
         return _Piece(Box(b.re_lo, b.re_hi, b.im_lo, mid), None, False), _Piece(Box(b.re_lo, b.re_hi, mid, b.im_hi), None, False)
 
     @property
-    def arc_middle(self) -> complex:
-        """The arc's middle eigenvalue as a complex float."""
-        assert self.arc is not None
+    def sample(self) -> complex:
+        """A point that the pieces cut from this one keep covering: the arc's middle eigenvalue, else the box centre."""
         a = self.arc
+        if a is None:
+            return box_centre(self.box)
         j = (a.first + a.last) // 2
         return complex(float(a.centre) - float(a.radius) * np.exp(2j * np.pi * j / a.size))
 
@@ -371,8 +372,8 @@ def _sup_over(family: AffineFamily, pieces: list[_Piece]) -> _Sup:
         if bound.certified and bound.gamma_upper <= (1 + GAIN_TOLERANCE) * Fraction(best):
             break
         if done + 2 > MAX_GAIN_PIECES or not piece.splittable or (
-                not bound.certified and piece.arc is not None and _radius(family, piece.arc_middle) >= 1):
-            break  # no cut helps where the float loop is not Schur at an eigenvalue
+                not bound.certified and _radius(family, piece.sample) > 1 + 1e-9):
+            break  # some piece always holds the sample, where the float loop is not Schur: no cut helps
         heapq.heappop(heap)
         for half in piece.halves():
             push(half)
@@ -380,8 +381,8 @@ def _sup_over(family: AffineFamily, pieces: list[_Piece]) -> _Sup:
     if not worst.certified:
         z = box_centre(worst.box)
         at = (f"the box of s near {z.real:.6g}{z.imag:+.6g}j" if piece.arc is None else
-              f"the box of {piece.arc.count} closed-form eigenvalue(s) around s = {piece.arc_middle:.6g}")
-        rho = _radius(family, z if piece.arc is None else piece.arc_middle)
+              f"the box of {piece.arc.count} closed-form eigenvalue(s) around s = {piece.sample:.6g}")
+        rho = _radius(family, piece.sample)
         return _Sup(None, done, worst, f"not certified on {at}, where the agents' loop M(s) has float spectral "
                     f"radius {rho:.6g} ({worst.detail}; {done} boxes)")
     return _Sup(worst.gamma_upper, done, worst, f"{done} boxes certified")
