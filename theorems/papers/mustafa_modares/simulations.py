@@ -4,15 +4,16 @@ Sec. V-B (leaderless oscillators, eq. d1): the graph is "the same graph topology
 AUV figure, which is missing; every 5-agent digraph with at most 5 unit edges in which
 agent 2 is a root, agent 3 is not and agents 4 and 5 are reachable from 3
 (:func:`.fixtures.five_agent_graphs`) is checked, with ``c`` the midpoint of the
-admissible interval that contains 1 (or of the first one) and ``theta = 0.3`` (the paper
-gives neither). Sec. V-A (the AUVs, leader-follower) is checked on the sparsest such
+admissible interval that contains 1 (or of the next one) at which Theorem 1's condition is
+proved exactly (a float scan proposes the intervals; the chosen ``c`` is certified), and
+``theta = 0.3`` (the paper gives neither). Sec. V-A (the AUVs, leader-follower) is checked on the sparsest such
 follower graphs. Each figure's statement is decided from the exact linear structure.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -26,7 +27,7 @@ from verify import Status
 from verify.consensus import consensus_verdict
 from verify.exact import submatrix
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, Behaviour
-from verify.region import admissible_c
+from verify.region import Interval, admissible_c
 from verify.spectrum import nonzero_eigenvalues
 from verify.verdict import DecidedBy
 
@@ -85,6 +86,20 @@ def _word(behaviours: Sequence[Behaviour], ok: bool) -> str:
 # --- sim-leaderless ---------------------------------------------------------------------------
 
 
+def _proved_midpoint(intervals: Sequence[Interval], spec_at: Callable[[float], dict[str, Any]],
+                     leader: bool = False) -> float | None:
+    """The midpoint (6 decimals) of the first of ``intervals`` (a float scan's proposal) at which Theorem 1's
+    condition is proved exactly on the case ``spec_at(c)`` (:func:`verify.consensus.consensus_verdict`)."""
+    for iv in intervals:
+        high = iv.high if np.isfinite(iv.high) else 2 * iv.low + 1
+        c = round(float(iv.low + high) / 2, 6)
+        case = Case.from_dict(spec_at(c))
+        design = dataclasses.replace(case.design, graph=augmented_graph(case.graph, case.leader)) if leader else case.design
+        if consensus_verdict(design, leader=leader).status is Status.PROVED:
+            return c
+    return None
+
+
 def _c_for(graph: Digraph) -> float | None:
     if not graph.has_spanning_tree:
         return None
@@ -92,11 +107,8 @@ def _c_for(graph: Digraph) -> float | None:
     K = dare_gain(model).K
     eig = nonzero_eigenvalues(graph)
     intervals = admissible_c(model.A, model.B @ K, list(eig), samples=400)
-    if not intervals:
-        return None
-    iv = next((i for i in intervals if i.low < 1 < i.high), intervals[0])
-    high = iv.high if np.isfinite(iv.high) else 2 * iv.low + 1
-    return round(float(iv.low + high) / 2, 6)
+    first = sorted(intervals, key=lambda i: not i.low < 1 < i.high)  # the one containing 1 first
+    return _proved_midpoint(first, lambda c: _leaderless_spec(graph, c, 2, False))
 
 
 def _leaderless_spec(graph: Digraph, c: float, agent: int, compensator: bool) -> dict[str, Any]:
@@ -205,7 +217,8 @@ SIM_LEADERLESS = Claim(
     to_case=leaderless_case,
     identity=choice_identity,
     method="Every unit-weight 5-agent digraph with at most 5 edges consistent with the text; c the midpoint of the "
-           "admissible interval containing 1, theta = 0.3; attack u^a = sin(k) from k = 0; each figure's statement "
+           "admissible interval containing 1 (Theorem 1's condition proved exactly there), theta = 0.3; attack "
+           "u^a = sin(k) from k = 0; each figure's statement "
            "decided from the exact linear structure (with the compensator: x - xhat -> 0).",
 )
 
@@ -236,13 +249,7 @@ def _auv_c(graph: Digraph) -> float | None:
         return None
     eig = nonzero_eigenvalues(aug)  # the pinned Laplacian's: the leader's zero removed exactly
     intervals = admissible_c(base.model.A, base.design.BK, list(eig), samples=400)
-    for iv in intervals:
-        high = iv.high if np.isfinite(iv.high) else 2 * iv.low + 1
-        c = round(float(iv.low + high) / 2, 6)
-        design = dataclasses.replace(Case.from_dict(_auv_spec(graph, c, None, 1, False)).design, graph=aug)
-        if consensus_verdict(design, leader=True).status is Status.PROVED:
-            return c
-    return None
+    return _proved_midpoint(intervals, lambda c: _auv_spec(graph, c, None, 1, False), leader=True)
 
 
 def leader_follower_choice(spec: dict[str, Any]) -> Choice:
