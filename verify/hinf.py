@@ -357,23 +357,30 @@ def _sup_over(family: AffineFamily, pieces: list[_Piece]) -> _Sup:
     best = 0.0
     done = 0
 
-    def push(piece: _Piece) -> None:
+    def push(piece: _Piece) -> BoxBound:
         nonlocal best, done
         bound = box_hinf_upper(family, piece.box)
         done += 1
         best = max(best, bound.estimate)
         key = -float(bound.gamma_upper) if bound.certified else -math.inf
         heapq.heappush(heap, (key, done, piece, bound))
+        return bound
+
+    def hopeless(piece: _Piece, bound: BoxBound) -> bool:
+        """Some piece always holds the sample, where the float loop is not Schur: no cut certifies it."""
+        return not bound.certified and _radius(family, piece.sample) > 1 + 1e-9
 
     for piece in pieces:
-        push(piece)
+        bound = push(piece)
+        if hopeless(piece, bound):
+            heap = [(-math.inf, done, piece, bound)]  # reported as the worst
+            break
     while heap:
         _, _, piece, bound = heap[0]
         if bound.certified and bound.gamma_upper <= (1 + GAIN_TOLERANCE) * Fraction(best):
             break
-        if done + 2 > MAX_GAIN_PIECES or not piece.splittable or (
-                not bound.certified and _radius(family, piece.sample) > 1 + 1e-9):
-            break  # some piece always holds the sample, where the float loop is not Schur: no cut helps
+        if done + 2 > MAX_GAIN_PIECES or not piece.splittable or hopeless(piece, bound):
+            break
         heapq.heappop(heap)
         for half in piece.halves():
             push(half)

@@ -239,3 +239,14 @@ def test_verdict_takes_the_per_mode_route_and_has_a_size_limit(monkeypatch: pyte
     v = hinf_verdict(case)
     assert v.status is Status.INCONCLUSIVE and v.cases == 0
     assert v.summary.startswith("too large for this check (30 agents; limit MAX_HINF_AGENTS = 29)")
+
+
+def test_an_unstable_mode_ends_the_cutting_at_once() -> None:
+    """auv-diving (unstable A) on cycle:60 with c = 0.8: the modes near 0 leave A - c s BK unstable, so the
+    per-mode bound stops within a few boxes (not MAX_GAIN_PIECES) and says where the float loop is not Schur."""
+    case = Case.from_dict({"agents": {"model": "auv-diving"}, "graph": {"name": "cycle:60"},
+                           "gain": {"Q": "identity", "R": "identity", "c": 0.8}})
+    for gain in network_gains(case):
+        assert gain.status is Status.INCONCLUSIVE and gain.pieces <= 8
+        radius = float(gain.detail.split("float spectral radius ")[1].split(" ")[0])
+        assert radius > 1
