@@ -9,7 +9,9 @@ Sections (issues 11 and 12), one function each:
 - ``certification``: the rigorous ``consensus`` check per graph family and N, with the
   float baseline (numpy eigenvalues of Lhat and of ``A - c lambda BK``) where dense is
   feasible; ``certify`` with every check on ``path:1000``; the mode decomposition against
-  one monolithic Schur certificate.
+  one monolithic Schur certificate; ``certify`` on ``cycle``, ``random`` and ``path`` at
+  N = 1,000 / 10,000 / 100,000 with a compensator (oscillator and AUV), each check's seconds
+  and status beside the spectrum enclosure they all start from.
 - ``simulation``: :func:`sim.simulate` (standard and resilient protocol, attacked) against
   a plain sparse numpy loop, a plain dense loop, the floor of the Lhat products alone and
   ``control.forced_response`` on the Kronecker state space, checking that the trajectories
@@ -55,7 +57,8 @@ from reports.files import write_text_atomic  # noqa: E402
 from sim import Case, simulate  # noqa: E402
 from sim.engine import runs_compiled  # noqa: E402
 from sim.graph import MAX_NAMED_EDGES  # noqa: E402
-from verify.certify import certify  # noqa: E402
+import verify.certify as certify_module  # noqa: E402
+from verify.certify import case_graph, certify  # noqa: E402
 from verify.consensus import consensus_verdict  # noqa: E402
 from verify.kernel import schur_certificate  # noqa: E402
 
@@ -77,6 +80,7 @@ TARGETS = {
     "report_wall_2_workers_s": 45.0,
     "certify_all_s": 30.0,
     "consensus_10000_s": 60.0,
+    "certify_scale_slowest_s": 60.0,
     "simulate_over_plain_sparse": 1.2,
     "simulate_over_plain_dense": 1.0,
     "resilient_100k_over_floor": 1.3,
@@ -375,6 +379,113 @@ def certification_vs_monolithic(sizes: Sequence[int]) -> list[dict[str, Any]]:
         t_mono, cert = _best_of(1, lambda: schur_certificate(mono))
         rows.append({"agents": n_agents, "modes_s": t_modes, "monolithic_s": t_mono, "ratio_monolithic_over_modes": t_mono / t_modes,
                      "modes_status": verdict.status.value, "monolithic_certified": bool(cert.certified)})
+    return rows
+
+
+#: The functions of :mod:`verify.certify` that :func:`certify_scale` times inside one ``certify``
+#: call, and the check (or the shared spectrum) each one's seconds count for.
+CERTIFY_PARTS = {"design_riccati": "dare", "dare_verdict": "dare", "laplacian_modes": "spectrum",
+                 "check_modes": "consensus", "consensus_verdict_from": "consensus", "sync_region_verdict": "sync-region",
+                 "compensator_verdict": "compensator", "theorem5_verdict": "theorem-5-conditions"}
+#: The graph families of :func:`certify_scale`.
+SCALE_FAMILIES = ("cycle", "random", "path")
+#: Largest N of :func:`certify_scale`'s rows with a leader (``sim.augmented_graph`` builds a dense N x N matrix).
+LEADER_SCALE_AGENTS = 3_000
+#: The leader's gain for the oscillators (the AUV model carries the paper's K0).
+OSCILLATOR_K0 = [[0.1, 0.2]]
+#: Most states of the resilient loop for :func:`certify_scale`'s float baseline (numpy's eigenvalues of the dense
+#: loop: about a minute at 3,000 states on the shared machine, so only the --quick rows have it).
+FLOAT_LOOP_STATES = 1_200
+
+
+def float_resilient_radius(case: Case) -> float:
+    """The float spectral radius of the case's dense resilient loop
+    ``[[I kron A - c L kron BK, -I kron B], [theta c L kron K, theta I]]`` (numpy), ``L`` the
+    float ``Lhat`` of the followers (the pinned block, with a leader)."""
+    d = case.design
+    L = case_graph(case).normalized_laplacian(sparse=False)
+    if case.leader is not None:
+        L = L[1:, 1:]  # the followers' block (node 0 the leader): the pinned Laplacian
+    N, A, B, K, theta = L.shape[0], d.model.A, d.model.B, d.K, d.compensator.theta
+    M = np.block([[np.kron(np.eye(N), A) - d.c * np.kron(L, B @ K), -np.kron(np.eye(N), B)],
+                  [theta * d.c * np.kron(L, K), theta * np.eye(N * B.shape[1])]])
+    return float(np.max(np.abs(np.linalg.eigvals(M))))
+
+
+def timed_certify(case: Case) -> tuple[float, dict[str, float], list[Any]]:
+    """One ``certify`` call, with the seconds spent in each of :data:`CERTIFY_PARTS`.
+
+    The functions are wrapped in the :mod:`verify.certify` namespace for this call only (and
+    restored after), so the checks run exactly as ``certify`` runs them.
+
+    Returns
+    -------
+    (float, dict, list)
+        Total seconds, seconds per check (and ``spectrum``), the verdicts.
+    """
+    spent: Counter[str] = Counter()
+    originals = {name: getattr(certify_module, name) for name in CERTIFY_PARTS}
+
+    def timed(name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+        def run(*args: Any, **kwargs: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[CERTIFY_PARTS[name]] += time.perf_counter() - t0
+        return run
+
+    try:
+        for name, fn in originals.items():
+            setattr(certify_module, name, timed(name, fn))
+        t0 = time.perf_counter()
+        verdicts = certify(case)
+        total = time.perf_counter() - t0
+    finally:
+        for name, fn in originals.items():
+            setattr(certify_module, name, fn)
+    return total, dict(spent), verdicts
+
+
+def certify_scale(sizes: Sequence[int], models: Sequence[str] = ("oscillator", "auv-diving")) -> list[dict[str, Any]]:
+    """``certify`` with a compensator (theta = 0.3, c = 1, Q = R = I) per family, N and model.
+
+    Parameters
+    ----------
+    sizes : sequence of int
+        The agent counts N of ``cycle:N``, ``random:N`` and ``path:N``.
+    models : sequence of str
+        Named models.
+
+    Returns
+    -------
+    list of dict
+        One row per graph, model and leader (none, and up to :data:`LEADER_SCALE_AGENTS`
+        agents a leader that every agent listens to, ``sign = -1``): the total seconds,
+        each check's seconds and status, the seconds of the spectrum enclosure
+        (``laplacian_modes``, which ``consensus``, ``sync-region``, ``compensator`` and
+        ``theorem-5-conditions`` share), and ``ratio_certify_over_spectrum``: the whole call
+        over that floor; up to :data:`FLOAT_LOOP_STATES` loop states the float baseline
+        (:func:`float_resilient_radius`: its seconds, the radius, ``ratio_certify_over_float``).
+    """
+    rows = []
+    for family in SCALE_FAMILIES:
+        for n in sizes:
+            for model, leader in [(m, lead) for lead in (False, True) for m in models if not lead or n <= LEADER_SCALE_AGENTS]:
+                extra: dict[str, Any] = {"compensator": {"theta": 0.3}}
+                if leader:
+                    extra["leader"] = {"sign": -1, "listeners": list(range(1, n + 1)),
+                                       **({"K0": OSCILLATOR_K0} if model == "oscillator" else {})}
+                case = _consensus_case(f"{family}:{n}", model, 1.0, **extra)
+                total, spent, verdicts = timed_certify(case)
+                spectrum_s = spent.get("spectrum")
+                float_s, rho = (_best_of(1, lambda: float_resilient_radius(case))
+                                if n * (case.model.n + case.model.m) <= FLOAT_LOOP_STATES else (None, None))
+                rows.append({"graph": f"{family}:{n}", "agents": n, "model": model, "leader": leader, "seconds": total,
+                             "spectrum_s": spectrum_s, "ratio_certify_over_spectrum": _ratio(total, spectrum_s),
+                             "float_s": float_s, "float_loop_rho": rho, "ratio_certify_over_float": _ratio(total, float_s),
+                             "checks": [{"id": v.id, "status": v.status.value, "seconds": spent.get(v.id),
+                                         "too_large": v.summary.startswith("too large for this check")} for v in verdicts]})
     return rows
 
 
@@ -816,6 +927,22 @@ def _render_certification(r: dict[str, Any]) -> list[str]:
                     ("modes verdict", "<"), ("monolithic certified", "<")],
                    [(x["agents"], f"{x['modes_s']:.3f}", f"{x['monolithic_s']:.3f}", f"{x['ratio_monolithic_over_modes']:.1f}x",
                      x["modes_status"], _fmt(x["monolithic_certified"])) for x in r["vs_monolithic"]])
+    if "scale" in r:
+        ids = [c["id"] for c in r["scale"][0]["checks"]] if r["scale"] else []
+        lines += ["", "`certify` at scale: a compensator (theta = 0.3), c = 1, Q = R = I, without a leader and (up to "
+                  f"N = {LEADER_SCALE_AGENTS:,}) with one; each check's seconds inside "
+                  "the one call (status, seconds), the spectrum enclosure (`laplacian_modes`, shared by consensus, "
+                  "sync-region, compensator and theorem-5-conditions) apart, and the whole call over it; up to "
+                  f"{FLOAT_LOOP_STATES:,} loop states the float baseline: numpy's eigenvalues of the dense resilient loop.", ""]
+        lines += table([("graph", "<"), ("model", "<"), ("leader", "<"), ("certify (s)", ">"), ("spectrum (s)", ">"),
+                        ("certify / spectrum", ">"), ("float loop (s)", ">"), ("certify / float loop", ">"),
+                        ("float loop rho", ">")] + [(i, "<") for i in ids],
+                       [(f"`{x['graph']}`", x["model"], "every agent listens" if x["leader"] else "none",
+                         f"{x['seconds']:.2f}", _fmt(x["spectrum_s"], ".2f"),
+                         _fmt(x["ratio_certify_over_spectrum"], ".2f"), _fmt(x["float_s"], ".2f"),
+                         _fmt(x["ratio_certify_over_float"], ".3g"), _fmt(x["float_loop_rho"], ".6f"))
+                        + tuple(f"{c['status']} ({_fmt(c['seconds'], '.2f')})" if c["seconds"] is not None else c["status"]
+                                for c in x["checks"]) for x in r["scale"]])
     return lines + [""]
 
 
@@ -909,6 +1036,13 @@ def targets(results: dict[str, Any]) -> list[dict[str, Any]]:
                      "met": all(r["decided_as_required"] for r in fam)})
         big = [r["seconds"] for r in fam if r["agents"] >= 10_000]
         add("`consensus` at N = 10,000, slowest", max(big) if big else None, TARGETS["consensus_10000_s"], unit=" s")
+        scale = [r for r in cert.get("scale", []) if r["agents"] >= 10_000 and not r["leader"]]
+        add("`certify` with a compensator, N = 10,000 and 100,000, slowest", max((r["seconds"] for r in scale), default=None),
+            TARGETS["certify_scale_slowest_s"], unit=" s")
+        if scale:
+            rows.append({"target": "no check 'too large' at N = 10,000 and 100,000 but hinf (rows)",
+                         "measured": f"{sum(_decided_at_scale(r) for r in scale)} of {len(scale)}",
+                         "met": all(_decided_at_scale(r) for r in scale)})
     sim = results.get("simulation", {})
     if sim:
         large = [r["ratio_simulate_over_plain_sparse"] for r in sim["vs_plain"] if r["agents"] >= 100]
@@ -923,6 +1057,11 @@ def targets(results: dict[str, Any]) -> list[dict[str, Any]]:
         add(f"campaign speed-up on 2 workers (`{camp['claim']}`, {camp['examples']:,} examples, without the cluster start)",
             camp["ratio_speedup"], TARGETS["campaign_speedup"], below=False, unit="x")
     return rows
+
+
+def _decided_at_scale(row: dict[str, Any]) -> bool:
+    """No check of a :func:`certify_scale` row but ``hinf`` ended 'too large for this check'."""
+    return all(c["id"] == "hinf" or not c["too_large"] for c in row["checks"])
 
 
 def _render_targets(rows: list[dict[str, Any]]) -> list[str]:
@@ -1010,6 +1149,7 @@ def measure(quick: bool, only: Sequence[str] = SECTIONS) -> dict[str, Any]:
             "families": certification_families([20, 50] if quick else [100, 1_000, 10_000]),
             "certify_all": certify_all("path:1000"),
             "vs_monolithic": certification_vs_monolithic([8, 16] if quick else [8, 16, 32, 48]),
+            "scale": certify_scale([200] if quick else [1_000, 10_000, 100_000]),
         }
     if "simulation" in only:
         sizes = [4, 10, 50] if quick else [4, 10, 100, 300, 1_000, 10_000]

@@ -62,9 +62,9 @@ def _numbers(obj: Any, path: str = "") -> list[tuple[str, Any]]:
 def test_every_section_is_there(quick: tuple[dict[str, Any], str, Path]) -> None:
     results, _, _ = quick
     assert {"meta", "targets", "report", "certification", "simulation", "campaign"} <= set(results)
-    assert len(results["targets"]) == 8 and all(t["met"] in (True, False, None) for t in results["targets"])
+    assert len(results["targets"]) == 9 and all(t["met"] in (True, False, None) for t in results["targets"])
     assert results["meta"]["quick"] is True
-    assert set(results["certification"]) == {"families", "certify_all", "vs_monolithic"}
+    assert set(results["certification"]) == {"families", "certify_all", "vs_monolithic", "scale"}
     assert set(results["simulation"]) == {"vs_plain", "scale", "vs_dlsim"}
     assert set(results["campaign"]) == {"campaign", "sweep"}
 
@@ -111,6 +111,28 @@ def test_certification_rows_cover_the_families_and_agree_with_floats(quick: tupl
     every = results["certification"]["certify_all"]
     assert [c["id"] for c in every["checks"]] == ["dare", "consensus", "sync-region", "compensator", "theorem-5-conditions", "hinf"]
     assert all(c["status"] in {"proved", "refuted", "inconclusive", "vacuous"} for c in every["checks"])
+
+
+def test_certify_at_scale_rows_time_every_check_and_agree_with_the_float_loop(quick: tuple[dict[str, Any], str, Path],
+                                                                            bench: Any) -> None:
+    """Past the dense limits (200 agents under --quick) no check but hinf is 'too large'; each
+    check has its seconds (hinf apart), they add up to at most the whole call; the compensator's
+    rigorous status is the side of 1 that the dense float loop is on."""
+    results, markdown, _ = quick
+    rows = results["certification"]["scale"]
+    assert {(r["graph"], r["model"], r["leader"]) for r in rows} == {
+        (f"{f}:200", m, lead) for f in bench.SCALE_FAMILIES for m in ("oscillator", "auv-diving") for lead in (False, True)}
+    for r in rows:
+        checks = {c["id"]: c for c in r["checks"]}
+        assert list(checks) == ["dare", "consensus", "sync-region", "compensator", "theorem-5-conditions", "hinf"]
+        assert bench._decided_at_scale(r) and checks["hinf"]["too_large"], r
+        timed = [c["seconds"] for c in r["checks"] if c["id"] != "hinf"]
+        assert all(t is not None and t >= 0 for t in timed) and sum(timed) <= r["seconds"] * (1 + 1e-9)
+        status, rho = checks["compensator"]["status"], r["float_loop_rho"]
+        assert status in {"proved", "refuted"}, r
+        assert rho < 1 if status == "proved" else rho > 1 - 1e-9, r  # an exact root on the circle reads 1 in floats
+    assert any(c["status"] == "proved" for r in rows for c in r["checks"] if c["id"] == "compensator")
+    assert "`certify` at scale" in markdown and "| certify / float loop |" in markdown
 
 
 def test_report_and_campaign_rows(quick: tuple[dict[str, Any], str, Path], bench: Any) -> None:
@@ -160,7 +182,7 @@ def test_markdown_has_every_section_ratio_column_and_the_plot(quick: tuple[dict[
     sim_lines = [line for line in markdown.splitlines() if re.match(r"\| (standard|resilient) \| \d", line)]
     assert len(sim_lines) == len(results["simulation"]["vs_plain"])
     cert_lines = [line for line in markdown.splitlines() if re.match(r"\| `[a-z]+:[0-9:]+` \| (oscillator|auv-diving) \|", line)]
-    assert len(cert_lines) == len(results["certification"]["families"])
+    assert len(cert_lines) == len(results["certification"]["families"]) + len(results["certification"]["scale"])
 
 
 def test_table_escapes_pipes_and_aligns(bench: Any) -> None:
