@@ -74,8 +74,9 @@ from sim import Case, augmented_graph
 from .enclosure import circle_box
 from .exact import block, eye, fraction
 from .kernel import schur_certificate, to_fmpq_mat
-from .longrun import Location, _polynomial_modes
+from .longrun import Location
 from .modes import _ball, _schur_cohn
+from .parametric import critical_factors, locate
 from .spectrum import laplacian_modes
 from .systems import DesignValues, design_values, loop_laplacian
 from .verdict import Status
@@ -88,8 +89,6 @@ CRITICAL_WIDTH = Fraction(1, 10**12)
 MAX_REGION_AGENTS = 40
 #: Largest ``deg q * deg_s F`` of a resultant eliminating an irrational eigenvalue.
 MAX_RESULTANT_DEGREE = 24
-#: Precisions (bits) at which the roots at a rational ``c`` are located, in turn.
-LOCATE_PRECISIONS = (200, 800)
 #: Default undecided share of a two-parameter window, and the most boxes decided.
 DEFAULT_TOLERANCE = Fraction(1, 100)
 MAX_BOXES = 40_000
@@ -212,18 +211,6 @@ def _fmpq(x: Any) -> fmpq:
     return fmpq(int(x.p), int(x.q))
 
 
-def locate(p: fmpq_poly) -> set[Location]:
-    """Where the roots of an exact polynomial lie (rigorous balls, exact on the circle), at rising precision."""
-    if p.degree() < 1:
-        return set()
-    where: set[Location] = {Location.UNDECIDED}
-    for prec in LOCATE_PRECISIONS:
-        where = {m.root.location for m in _polynomial_modes(p, prec)}
-        if Location.UNDECIDED not in where:
-            break
-    return where
-
-
 def _status(where: set[Location]) -> Status:
     if Location.OUTSIDE in where or Location.ON in where:
         return Status.REFUTED
@@ -279,29 +266,6 @@ def _simplest_between(low: Fraction, high: Fraction) -> Fraction:
 class _Critical:
     point: Point
     kinds: frozenset[str]
-
-
-def _critical_factors(g: sp.Poly) -> list[tuple[sp.Poly, str]] | None:
-    """The irreducible polynomials in ``c`` whose roots hold every ``c`` where a root of ``g`` meets the circle
-    (``s = 1``, ``s = -1``, ``circle``: the resultant with the reciprocal) or escapes (``lead``).
-    None when the resultant vanishes identically."""
-    d = g.degree(S)
-    gs = sp.Poly(g.as_expr(), S, C, domain=sp.QQ)
-    reciprocal = sp.Poly(sp.expand(S**d * g.as_expr().subs(S, 1 / S)), S, C, domain=sp.QQ)
-    parts = [(sp.Poly(sp.Poly(g.as_expr(), S).coeffs()[0], C, domain=sp.QQ), "lead"),
-             (sp.Poly(g.as_expr().subs(S, 1), C, domain=sp.QQ), "s = 1"),
-             (sp.Poly(g.as_expr().subs(S, -1), C, domain=sp.QQ), "s = -1"),
-             (sp.Poly(gs.resultant(reciprocal).as_expr(), C, domain=sp.QQ), "circle")]
-    out = []
-    for p, kind in parts:
-        if p.is_zero:
-            if kind == "circle":
-                return None
-            continue
-        for f, _ in p.factor_list()[1]:
-            if f.degree() > 0:
-                out.append((f.monic(), kind))
-    return out
 
 
 def _fraction_of(x: sp.Rational) -> Fraction:
@@ -512,7 +476,7 @@ def c_region(case: Case, low: Fraction, high: Fraction, resilient: bool, zero_mo
     for f in factors:
         if f.fixed is not None:
             continue
-        crit = _critical_factors(f.g)
+        crit = critical_factors(f.g, C, S)
         if crit is None:
             detail = f"the factor {f.g.as_expr()} pairs its roots z, 1/z for every c: not Schur for any c"
             return CRegion(check, modes, window, theta, (Piece(ends[0], ends[1], Status.REFUTED, detail),), "exact", detail)

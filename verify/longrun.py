@@ -462,10 +462,10 @@ def _decide_modes(Ma: fmpq_mat, Z0: fmpq_mat, Ca: fmpq_mat, prec: int, keys: tup
     if O.ncols() == 0:
         return (), 0
     part, kpart = (Mr, kMr) if O.ncols() == Mr.nrows() else (Mo, _matrix_key(Mo))
-    return _remember(_ROOTS_CACHE, (kpart, prec), lambda: _polynomial_modes(part.minpoly(), prec)), O.ncols()
+    return _remember(_ROOTS_CACHE, (kpart, prec), lambda: polynomial_modes(part.minpoly(), prec)), O.ncols()
 
 
-def _polynomial_modes(mu: fmpq_poly, prec: int) -> tuple[Mode, ...]:
+def polynomial_modes(mu: fmpq_poly, prec: int) -> tuple[Mode, ...]:
     """:func:`_located_modes` of ``mu``, remembered by its exact coefficients (:data:`_POLY_CACHE`)."""
     key = (tuple(int(c) for c in mu.numer().coeffs()), int(mu.denom()), prec)
     return _remember(_POLY_CACHE, key, lambda: _located_modes(mu, prec), MODES_CACHE_SIZE)
