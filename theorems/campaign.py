@@ -143,6 +143,16 @@ class SearchReport:
     counterexamples: tuple[Outcome, ...]
 
 
+#: The health checks a claim's search turns off, each for its reason; any other still fails loudly.
+SEARCH_HEALTH_CHECKS = (
+    HealthCheck.too_slow,  # one example is an exact decision on a whole case: seconds, not microseconds
+    HealthCheck.data_too_large,  # a whole case (graph, design, attack tables) is a large draw by design
+    HealthCheck.large_base_example,  # even the smallest case is a full design
+    HealthCheck.filter_too_much,  # the strategies' filters (a spanning tree, a Schur design) reject many draws
+    HealthCheck.nested_given,  # the engine's own property tests run searches inside a given
+)
+
+
 def search(claim: Claim[Any], examples: int, rng_seed: int) -> SearchReport:
     """Run the hypothesis search of a claim (see the module docstring): each drawn case dict typed once."""
     if claim.strategy is None or claim.check is None or examples <= 0:
@@ -156,7 +166,7 @@ def search(claim: Claim[Any], examples: int, rng_seed: int) -> SearchReport:
         deadline=None,
         derandomize=False,
         phases=(Phase.generate, Phase.target, Phase.shrink),
-        suppress_health_check=list(HealthCheck),
+        suppress_health_check=SEARCH_HEALTH_CHECKS,
         print_blob=False,
         report_multiple_bugs=True,
     )

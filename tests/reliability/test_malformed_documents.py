@@ -21,6 +21,10 @@ from case_files import CASE_FILES
 from reports.cli import main
 
 EXAMPLES = CASE_FILES
+#: Each example runs the whole CLI (too slow); capsys is function-scoped but read afresh per example
+#: (readouterr() empties it); the mutated documents are large draws.
+DOCUMENT_HEALTH_CHECKS = (HealthCheck.too_slow, HealthCheck.function_scoped_fixture, HealthCheck.data_too_large,
+                          HealthCheck.large_base_example)
 TEXTS = [p.read_text() for p in EXAMPLES]
 
 
@@ -92,7 +96,7 @@ def _check(tmp_path: Path, raw: bytes, fmt: str, command: str, capsys: pytest.Ca
 
 
 @pytest.mark.parametrize("part", range(4))
-@settings(max_examples=500, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=500, derandomize=True, deadline=None, suppress_health_check=DOCUMENT_HEALTH_CHECKS)
 @given(data=st.data())
 def test_simulate_gives_one_line_errors_on_malformed_documents(part: int, data: st.DataObject, tmp_path_factory: pytest.TempPathFactory,
                                                               capsys: pytest.CaptureFixture[str]) -> None:
@@ -100,7 +104,7 @@ def test_simulate_gives_one_line_errors_on_malformed_documents(part: int, data: 
     _check(tmp_path_factory.mktemp("doc"), raw, fmt, "simulate", capsys)
 
 
-@settings(max_examples=150, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=150, derandomize=True, deadline=None, suppress_health_check=DOCUMENT_HEALTH_CHECKS)
 @given(data=st.data())
 def test_certify_gives_one_line_errors_on_malformed_documents(data: st.DataObject, tmp_path_factory: pytest.TempPathFactory,
                                                              capsys: pytest.CaptureFixture[str]) -> None:

@@ -13,6 +13,10 @@ from theorems.linear import cross_check
 from theorems.symbolic import GraphShape, spanning_tree_shapes
 
 RNG_SEED = 20240611
+#: The cross-checks draw whole cases and decide each exactly (too slow, large draws), from the claims'
+#: own strategies, whose filters reject many draws; test_theorem_5's cross-checks also assume().
+CROSS_CHECK_HEALTH_CHECKS = (HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.large_base_example,
+                             HealthCheck.filter_too_much)
 DRAWS = 25
 SHAPES = spanning_tree_shapes(3)
 
@@ -42,7 +46,7 @@ def assert_decisions_agree_with_simulator(claim_id: str, examples: int = 6) -> N
     claim = get_claim(claim_id)
     seen = {"decisions": 0, "untold": 0}
 
-    @settings(max_examples=examples, suppress_health_check=list(HealthCheck), deadline=None)
+    @settings(max_examples=examples, suppress_health_check=CROSS_CHECK_HEALTH_CHECKS, deadline=None)
     @given(claim.strategy())
     def run(spec: dict) -> None:
         inst = claim.prepare(spec)

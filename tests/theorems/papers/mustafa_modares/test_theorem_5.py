@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 import pytest
 import sympy as sp
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import assume, given, settings
 
-from paper_helpers import DRAWS, RNG_SEED, case_lhat, random_weights
+from paper_helpers import CROSS_CHECK_HEALTH_CHECKS, DRAWS, RNG_SEED, case_lhat, random_weights
 from sim import Case, Digraph, simulate
 from theorems import get_claim, run_claim
 from theorems.campaign import canonical
@@ -149,7 +149,7 @@ def test_exact_decision_agrees_with_the_simulator_on_the_claims_draws() -> None:
     """
     tally: Counter[str] = Counter()
 
-    @settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
+    @settings(max_examples=25, deadline=None, suppress_health_check=CROSS_CHECK_HEALTH_CHECKS)
     @given(in_range_designs())
     def run(spec: dict[str, Any]) -> None:
         assume(sum(t["signal"] == "random" for t in spec["attack"]) <= 1)
@@ -182,7 +182,7 @@ def test_every_exact_decision_of_the_claim_agrees_with_the_simulator() -> None:
     :func:`theorems.linear.cross_check`; at most one random table (see above)."""
     seen: Counter[str] = Counter()
 
-    @settings(max_examples=8, deadline=None, suppress_health_check=list(HealthCheck))
+    @settings(max_examples=8, deadline=None, suppress_health_check=CROSS_CHECK_HEALTH_CHECKS)
     @given(THEOREM_5.strategy())
     def run(spec: dict[str, Any]) -> None:
         assume(sum(t["signal"] == "random" for t in spec["attack"]) <= 1)
