@@ -386,7 +386,8 @@ def certification_vs_monolithic(sizes: Sequence[int]) -> list[dict[str, Any]]:
 #: call, and the check (or the shared spectrum) each one's seconds count for.
 CERTIFY_PARTS = {"design_riccati": "dare", "dare_verdict": "dare", "laplacian_modes": "spectrum",
                  "check_modes": "consensus", "consensus_verdict_from": "consensus", "sync_region_verdict": "sync-region",
-                 "compensator_verdict": "compensator", "theorem5_verdict": "theorem-5-conditions"}
+                 "compensator_verdict": "compensator", "theorem5_verdict": "theorem-5-conditions",
+                 "hinf_verdict": "hinf"}
 #: The graph families of :func:`certify_scale`.
 SCALE_FAMILIES = ("cycle", "random", "path")
 #: Largest N of :func:`certify_scale`'s rows with a leader (``sim.augmented_graph`` builds a dense N x N matrix).

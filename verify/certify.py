@@ -30,10 +30,8 @@ from .systems import Loop, attack_inputs, loop_laplacian, resilient_loop, resili
 from .theorem5 import theorem5_verdict
 from .verdict import Status, Verdict
 
-#: Most agents (leader included) for the checks whose cost grows as a dense N x N problem
-#: (``hinf``: a frequency sweep or LMI over the whole loop, which ends ``inconclusive`` past
-#: it; ``theorem-5-conditions`` reads the dense eigenvalues of ``Lhat`` up to it and the
-#: rigorous mode boxes past it).
+#: Most agents (leader included) for which ``theorem-5-conditions`` reads the dense
+#: eigenvalues of ``Lhat``; past it, the rigorous mode boxes.
 MAX_DENSE_CHECK_AGENTS = 100
 #: Most agents for the spectrum enclosure that ``consensus`` and ``sync-region`` need
 #: (a few seconds at 10,000 agents, 10 to 30 s at 100,000 on two cores for the named
@@ -255,8 +253,9 @@ def too_large(check: str, agents: int, limit: str = "MAX_DENSE_CHECK_AGENTS") ->
 def certify(case: Case) -> list[Verdict]:
     """Run every check that applies to the case's design.
 
-    On a network of more than :data:`MAX_DENSE_CHECK_AGENTS` agents ``hinf`` is
-    ``inconclusive`` without running, and ``theorem-5-conditions`` reads its ``lambda_m``
+    ``hinf`` keeps its own limits (:data:`verify.hinf.MAX_BRL_STATES` for the whole loop,
+    per Laplacian mode up to :data:`verify.hinf.MAX_HINF_AGENTS` agents). On a network of
+    more than :data:`MAX_DENSE_CHECK_AGENTS` agents ``theorem-5-conditions`` reads its ``lambda_m``
     from the rigorous boxes of :func:`verify.spectrum.laplacian_modes` (their centres for
     its floats) instead of the dense eigenvalues; past :data:`MAX_SPECTRUM_AGENTS`,
     ``consensus``, ``sync-region``, ``theorem-5-conditions`` and a ``compensator`` loop too
@@ -299,5 +298,5 @@ def certify(case: Case) -> list[Verdict]:
             verdicts.append(Verdict(Status.VACUOUS, "theorem-5-conditions", "check",
                                     "Theorem 5 assumes K from (d7)-(d8); this design gives K directly, so its ranges say nothing here.",
                                     {}, cases=0))
-    verdicts.append(hinf_verdict(case) if graph.n <= MAX_DENSE_CHECK_AGENTS else too_large("hinf", graph.n))
+    verdicts.append(hinf_verdict(case))  # whole loop, per mode, or too large: its own limits (verify.hinf)
     return verdicts

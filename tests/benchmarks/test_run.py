@@ -115,8 +115,8 @@ def test_certification_rows_cover_the_families_and_agree_with_floats(quick: tupl
 
 def test_certify_at_scale_rows_time_every_check_and_agree_with_the_float_loop(quick: tuple[dict[str, Any], str, Path],
                                                                             bench: Any) -> None:
-    """Past the dense limits (200 agents under --quick) no check but hinf is 'too large'; each
-    check has its seconds (hinf apart), they add up to at most the whole call; the compensator's
+    """Past the dense limits (200 agents under --quick) no check is 'too large' (hinf runs per mode up to
+    verify.hinf.MAX_HINF_AGENTS); each check has its seconds, they add up to at most the whole call; the compensator's
     rigorous status is the side of 1 that the dense float loop is on."""
     results, markdown, _ = quick
     rows = results["certification"]["scale"]
@@ -125,8 +125,8 @@ def test_certify_at_scale_rows_time_every_check_and_agree_with_the_float_loop(qu
     for r in rows:
         checks = {c["id"]: c for c in r["checks"]}
         assert list(checks) == ["dare", "consensus", "sync-region", "compensator", "theorem-5-conditions", "hinf"]
-        assert bench._decided_at_scale(r) and checks["hinf"]["too_large"], r
-        timed = [c["seconds"] for c in r["checks"] if c["id"] != "hinf"]
+        assert bench._decided_at_scale(r) and not checks["hinf"]["too_large"], r
+        timed = [c["seconds"] for c in r["checks"]]
         assert all(t is not None and t >= 0 for t in timed) and sum(timed) <= r["seconds"] * (1 + 1e-9)
         status, rho = checks["compensator"]["status"], r["float_loop_rho"]
         assert status in {"proved", "refuted"}, r

@@ -222,7 +222,8 @@ def test_large_networks_get_the_checks_that_scale_and_inconclusive_for_the_other
                            "gain": {"Q": [[1.0]], "R": [[1.0]], "c": 0.5}, "compensator": {"theta": 0.5},
                            "run": {"record": ["Gamma"]}})
     checks = {v.id: v for v in certify(case)}
-    for cid, limit in (("hinf", "MAX_DENSE_CHECK_AGENTS"), ("theorem-5-conditions", "MAX_SPECTRUM_AGENTS"),
+    assert not checks["hinf"].summary.startswith("too large")  # per mode up to verify.hinf.MAX_HINF_AGENTS
+    for cid, limit in (("theorem-5-conditions", "MAX_SPECTRUM_AGENTS"),
                        ("consensus", "MAX_SPECTRUM_AGENTS"), ("sync-region", "MAX_SPECTRUM_AGENTS"),
                        ("compensator", "MAX_SPECTRUM_AGENTS")):
         assert checks[cid].status is Status.INCONCLUSIVE
