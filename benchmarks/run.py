@@ -390,8 +390,8 @@ CERTIFY_PARTS = {"design_riccati": "dare", "dare_verdict": "dare", "laplacian_mo
                  "hinf_verdict": "hinf"}
 #: The graph families of :func:`certify_scale`.
 SCALE_FAMILIES = ("cycle", "random", "path")
-#: Largest N of :func:`certify_scale`'s rows with a leader (``sim.augmented_graph`` builds a dense N x N matrix).
-LEADER_SCALE_AGENTS = 3_000
+#: Largest N of :func:`certify_scale`'s rows with a leader (every size: ``sim.augmented_graph`` is sparse).
+LEADER_SCALE_AGENTS = 100_000
 #: The leader's gain for the oscillators (the AUV model carries the paper's K0).
 OSCILLATOR_K0 = [[0.1, 0.2]]
 #: Most states of the resilient loop for :func:`certify_scale`'s float baseline (numpy's eigenvalues of the dense

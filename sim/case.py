@@ -254,14 +254,16 @@ def augmented_graph(graph: Digraph, leader: Leader) -> Digraph:
     import scipy.sparse as sp
 
     n = graph.n
-    adj = sp.lil_matrix((n + 1, n + 1))
-    adj[1:, 1:] = graph.adjacency
+    followers = sp.coo_matrix(graph.adjacency)  # sparse throughout: O(edges) memory at any N
+    listeners = np.asarray(leader.listeners, dtype=np.int64)
+    rows = np.concatenate([followers.row + 1, listeners + 1])
+    cols = np.concatenate([followers.col + 1, np.zeros(len(listeners), dtype=np.int64)])
+    data = np.concatenate([followers.data, np.asarray(leader.weights, dtype=float)])
+    adj = sp.csr_matrix((data, (rows, cols)), shape=(n + 1, n + 1))
     exact = {(i + 1, j + 1): q for (i, j), q in (graph.exact_weights or {}).items()}
-    for k, (i, w) in enumerate(zip(leader.listeners, leader.weights)):
-        adj[i + 1, 0] = w
-        if leader.exact_weights is not None:
-            exact[(i + 1, 0)] = leader.exact_weights[k]
-    return Digraph(sp.csr_matrix(adj), exact_weights=_exact_entries(exact.items()))
+    if leader.exact_weights is not None:
+        exact.update({(i + 1, 0): q for i, q in zip(leader.listeners, leader.exact_weights)})
+    return Digraph(adj, exact_weights=_exact_entries(exact.items()))
 
 
 def _run(spec: dict[str, Any], n_agents: int, n: int, seed: int) -> RunSettings:

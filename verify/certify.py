@@ -270,8 +270,8 @@ def certify(case: Case) -> list[Verdict]:
     if design.dare is not None:
         sol = design_riccati(design)
         verdicts.append(dare_verdict(sol))
-    if graph.n > MAX_SPECTRUM_AGENTS:
-        verdicts += [too_large(c, graph.n, "MAX_SPECTRUM_AGENTS") for c in ("consensus", "sync-region")]
+    if case.graph.n > MAX_SPECTRUM_AGENTS:  # the agents: a leader's node comes on top
+        verdicts += [too_large(c, case.graph.n, "MAX_SPECTRUM_AGENTS") for c in ("consensus", "sync-region")]
     else:
         spectrum, checks = check_modes(design, laplacian_modes(graph))
         verdicts.append(consensus_verdict_from(design, spectrum, checks, leader=case.leader is not None))
@@ -279,9 +279,9 @@ def certify(case: Case) -> list[Verdict]:
     if design.compensator is not None:
         exact_loop = loop_states(design, case.graph.n) <= MAX_EXACT_LOOP_STATES
         verdicts.append(compensator_verdict(case, spectrum) if spectrum is not None or exact_loop
-                        else too_large("compensator", graph.n, "MAX_SPECTRUM_AGENTS"))
+                        else too_large("compensator", case.graph.n, "MAX_SPECTRUM_AGENTS"))
         if design.dare is not None and spectrum is None and graph.n > MAX_DENSE_CHECK_AGENTS:
-            verdicts.append(too_large("theorem-5-conditions", graph.n, "MAX_SPECTRUM_AGENTS"))
+            verdicts.append(too_large("theorem-5-conditions", case.graph.n, "MAX_SPECTRUM_AGENTS"))
         elif design.dare is not None and (problem := float_range_problem(design)) is not None:
             verdicts.append(Verdict(Status.INCONCLUSIVE, "theorem-5-conditions", "check",
                                     f"not decided: {problem}.", {"float_range": problem}, cases=0,

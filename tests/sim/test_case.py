@@ -260,3 +260,27 @@ def test_the_leader_graph_keeps_every_weight_exact() -> None:
     full = augmented_graph(case.graph, case.leader)
     assert full.exact_weights == {(2, 1): Fraction(3, 10), (1, 0): Fraction(1, 10)}
     assert full.adjacency[2, 1] == 0.3 and full.adjacency[1, 0] == 0.1
+
+
+def test_the_augmented_graph_is_sparse_at_any_size_and_keeps_every_weight() -> None:
+    """Leader -> listeners beside the followers' edges, weights (and exact weights) kept; at 100,000 agents
+    it allocates O(edges), not an N x N matrix (which would be 80 GB)."""
+    import tracemalloc
+
+    from sim import augmented_graph
+
+    small = Case.from_dict({"agents": {"model": "single-integrator"}, "graph": {"edges": [[1, 2, 0.5], [2, 3]]},
+                            "gain": {"K": [[1.0]], "c": 1.0},
+                            "leader": {"listeners": [1, 3], "weights": [2.0, 0.25], "K0": [[0.5]]}})
+    g = augmented_graph(small.graph, small.leader)
+    dense = g.adjacency.toarray()
+    assert g.n == 4 and dense[2, 1] == 0.5 and dense[3, 2] == 1.0  # followers' edges shifted by one
+    assert dense[1, 0] == 2.0 and dense[3, 0] == 0.25 and dense[2, 0] == 0 and dense[0].sum() == 0
+    tracemalloc.start()
+    big = Case.from_dict({"agents": {"model": "oscillator"}, "graph": {"name": "path:100000"},
+                          "gain": {"K": [[0.1, 0.2]], "c": 1.0}, "leader": {"listeners": [1], "K0": [[0.1, 0.2]]}})
+    tracemalloc.reset_peak()
+    assert augmented_graph(big.graph, big.leader).n == 100_001
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 100e6
