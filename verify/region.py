@@ -43,12 +43,15 @@ from .kernel import (
     is_positive_semidefinite_exact,
     to_fmpq_mat,
 )
+from .enclosure import CircleArc
 from .spectrum import LaplacianModes, Mode
 from .systems import design_values
 from .verdict import Status, Verdict
 
 #: Largest relative widening of a rigorous bracket around a float estimate before giving up.
 MAX_BRACKET_WIDTH = 1e3
+#: Most pieces an arc of known eigenvalues (a cycle's) is cut into against the disk's boundary.
+MAX_ARC_PIECES = 4096
 
 
 def _sqrt_up(x: Fraction) -> Fraction:
@@ -240,6 +243,39 @@ def _box_distance_bounds(mode: Mode, c: Fraction) -> tuple[Fraction, Fraction]:
     return (1 - c * near_re) ** 2 + (c * near_im) ** 2, max(corners)
 
 
+def _disk_side(mode: Mode, c: Fraction, disk: Disk) -> bool | Mode | None:
+    """True: every ``c z`` of the mode's box inside both proved disks; the mode itself: every one outside
+    the exact DARE solution's disk; None: neither is shown (exact comparisons)."""
+    near, far = _box_distance_bounds(mode, c)
+    if (disk.mu_upper is not None and disk.design_mu_upper is not None
+            and far * disk.mu_upper < 1 and far * disk.design_mu_upper < 1):
+        return True
+    if disk.mu_lower is not None and disk.mu_upper is not None and near * disk.mu_lower > 1:
+        return mode
+    return None
+
+
+def _arc_side(mode: Mode, arc: CircleArc, c: Fraction, disk: Disk) -> bool | Mode | None:
+    """A straddling arc of known eigenvalues cut into sub-arcs (conjugates once: ``|1 - c conj z| = |1 - c z|``)
+    until each is inside, or one, which holds eigenvalues, is outside (returned as the witness); None when
+    some piece stays undecided (one eigenvalue on the boundary within the disk's bounds, or
+    :data:`MAX_ARC_PIECES` pieces spent) and none is outside."""
+    work, pieces, undecided = list(arc.canonical()), 0, False
+    while work and pieces < MAX_ARC_PIECES:
+        piece = work.pop()
+        pieces += 1
+        box = piece.box()
+        sub = Mode(box.re_lo, box.re_hi, box.im_lo, box.im_hi, piece.count, None, mode.agents, piece)
+        side = _disk_side(sub, c, disk)
+        if isinstance(side, Mode):
+            return side
+        if side is None and piece.count < 2:
+            undecided = True
+        elif side is None:
+            work += piece.halves()
+    return None if undecided or work else True
+
+
 def spectral_radius_grid(A: np.ndarray, BK: np.ndarray, s: np.ndarray) -> np.ndarray:
     """``rho(A - s BK)`` for every complex ``s`` in an array (vectorized, floats)."""
     mats = A[None, :, :] - s.reshape(-1, 1, 1) * BK[None, :, :]
@@ -352,12 +388,13 @@ def sync_region_verdict(design: Design, spectrum: LaplacianModes, sol: RiccatiSo
     disk = guaranteed_disk(sol, values.Q, values.R, values.B, values.A, K=design.K, s_max=s_max)
     inside, outside = [], []
     for mode in spectrum.modes:
-        near, far = _box_distance_bounds(mode, c)
-        if (disk.mu_upper is not None and disk.design_mu_upper is not None
-                and far * disk.mu_upper < 1 and far * disk.design_mu_upper < 1):
+        side = _disk_side(mode, c, disk)
+        if side is None and isinstance(mode.shape, CircleArc):
+            side = _arc_side(mode, mode.shape, c, disk)
+        if side is True:
             inside.append(mode)
-        elif disk.mu_lower is not None and disk.mu_upper is not None and near * disk.mu_lower > 1:
-            outside.append(mode)
+        elif isinstance(side, Mode):
+            outside.append(side)
     bounds = disk.radius_bounds
     evidence.update(
         disk_radius=disk.radius,

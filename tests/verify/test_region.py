@@ -154,3 +154,30 @@ def test_sync_region_is_vacuous_without_a_dare_gain() -> None:
     v = sync_region_verdict(case.design, laplacian_modes(case.graph), None)
     assert v.status is Status.VACUOUS
     assert v.evidence.get("disk_radius") is None
+
+
+def _cycle_verdict(model: dict, c: float, monkeypatch: pytest.MonkeyPatch | None = None, pieces: int | None = None):
+    import verify.region as region
+
+    if pieces is not None:
+        monkeypatch.setattr(region, "MAX_ARC_PIECES", pieces)
+    case = Case.from_dict({"agents": model, "graph": {"name": "cycle:1000"}, "gain": {"Q": [[1.0]] if "A" in model
+                           else "identity", "R": [[1.0]] if "A" in model else "identity", "c": c}})
+    d = case.design
+    return sync_region_verdict(d, laplacian_modes(d.graph), design_riccati(d))
+
+
+def test_a_cycles_arc_across_the_disk_boundary_is_cut_until_a_piece_is_outside(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The directed cycle's eigenvalues lie on |lambda - 1/2| = 1/2: near 0, |1 - lambda| ~ 1 > 0.707, outside the
+    oscillator's disk; the whole arc's box straddles it (undecided without cutting)."""
+    v = _cycle_verdict({"model": "oscillator"}, 1.0)
+    assert v.status is Status.REFUTED and "lies outside the guaranteed disk" in v.summary
+    assert _cycle_verdict({"model": "oscillator"}, 1.0, monkeypatch, pieces=0).status is Status.INCONCLUSIVE
+
+
+def test_a_cycles_arc_inside_the_disk_whose_box_is_not_is_proved_by_cutting(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A = 1/2: disk radius 2.578; with c = 3.2 every c lambda has |1 - c lambda| <= 2.2, while the whole arc's
+    box has a corner at |1 - s|^2 = 7.4 > 2.578^2."""
+    model = {"A": [[0.5]], "B": [[1.0]]}
+    assert _cycle_verdict(model, 3.2).status is Status.PROVED
+    assert _cycle_verdict(model, 3.2, monkeypatch, pieces=0).status is Status.INCONCLUSIVE
