@@ -49,7 +49,8 @@ from sim import CaseError, Design
 
 from .exact import block_diagonal, eye, kron, submatrix, symmetric_part, to_float, to_fmpq, zeros
 from .kernel import is_positive_definite_exact, is_positive_semidefinite_exact, to_fmpq_mat
-from .longrun import Location, minimal_roots
+from .longrun import Location
+from .parametric import critical_factors, locate
 from .region import Interval
 from .spectrum import LaplacianModes, exact_normalized_laplacian, laplacian_modes
 from .systems import design_values, resilient_loop
@@ -215,7 +216,6 @@ def theta_in_range(theta: Fraction, term: Bounds | None) -> bool | None:
         return None
     limit = 1 / (theta * theta) - 2
     return True if term[1] < limit else False if term[0] >= limit else None
-
 
 
 def theorem5_readings(design: Design, lhat_eigenvalues: np.ndarray | None, admissible: tuple[Interval, ...],
@@ -549,26 +549,6 @@ def _in_s(phi: fmpq_poly) -> Any:
     return sum((_element(c) * _S**j for j, c in enumerate(phi.coeffs())), _RING.zero)
 
 
-def _companion(phi: fmpq_poly) -> fmpq_mat:
-    c = [x / phi.coeffs()[-1] for x in phi.coeffs()]
-    d = len(c) - 1
-    C = fmpq_mat(d, d)
-    for i in range(1, d):
-        C[i, i - 1] = 1
-    for i in range(d):
-        C[i, d - 1] = -c[i]
-    return C
-
-
-def _locations(phi: fmpq_poly) -> set[Location]:
-    """Where the roots of ``phi`` lie (rigorous balls, :func:`verify.longrun.minimal_roots` of its companion)."""
-    if phi.degree() < 1:
-        return set()
-    C = _companion(phi)
-    roots, _ = minimal_roots(C, eye(C.nrows()), eye(C.nrows()))
-    return {r.location for r in roots}
-
-
 def _limit_schur(f: Any) -> bool | None:
     """Every root in ``s`` of ``f(theta, s)`` inside the unit circle for every small theta > 0.
 
@@ -581,7 +561,7 @@ def _limit_schur(f: Any) -> bool | None:
     degree = max(p.degree() for p in c.values())
     if c0 is None or c0.degree() < degree:
         return None
-    where = _locations(c0)
+    where = locate(c0)
     return True if where <= {Location.INSIDE} else False if Location.OUTSIDE in where else None
 
 
@@ -680,7 +660,7 @@ def exosystem_limit(loop: AffineLoop, C: fmpq_mat, tables: Sequence[Exosystem], 
     schur = _limit_schur(rest)
     out = []
     for phi, _ in factors:
-        where = _locations(phi)
+        where = locate(phi)
         if where <= {Location.INSIDE}:
             continue
         D2, k = _divide(den, phi)
@@ -798,26 +778,6 @@ def _in_theta(f: Any) -> sp.Poly:
     return sp.Poly(f.as_expr(), THETA, domain=sp.QQ)
 
 
-def _critical(g: Any) -> list[Any] | None:
-    """Polynomials in theta whose real roots contain every theta at which a root in ``s`` of ``g`` meets the unit
-    circle or escapes to infinity: the leading coefficient in ``s``, ``g(theta, 1)``, ``g(theta, -1)`` and the
-    resultant in ``s`` of ``g`` and its reciprocal ``s^d g(theta, 1/s)`` (zero at ``z`` and ``1 / conj z`` roots,
-    so at a root on the circle). None when one of them vanishes identically."""
-    d = g.degree(1)
-    swapped = sp.QQ[S, THETA]
-    f = swapped.ring.from_dict({(j, i): c for (i, j), c in g.terms()})
-    reciprocal = swapped.ring.from_dict({(d - j, i): c for (i, j), c in g.terms()})
-    lead = _RING.ring.from_dict({(i, 0): c for (i, j), c in g.terms() if j == d})
-    polys = [lead, g.evaluate(1, 1), g.evaluate(1, -1), f.resultant(reciprocal)]
-    out = []
-    for p in polys:
-        expr = p.as_expr()
-        if expr == 0:
-            return None
-        out.append(sp.Poly(expr, THETA, domain=sp.QQ))
-    return out
-
-
 #: Width to which the critical thetas' isolating intervals are refined.
 CRITICAL_WIDTH = Fraction(1, 10**9)
 
@@ -862,7 +822,7 @@ def bounded_for_every_theta(poles: Sequence[tuple[Any, bool]], high_squared: Fra
     Each denominator is factored over Q. A factor free of theta has fixed roots, located
     once; a factor free of ``s`` vanishes at finitely many theta (critical); for the
     others the roots in ``s`` move continuously with theta and can meet the circle only
-    at the real roots of :func:`_critical`'s polynomials, isolated exactly. Between
+    at the real roots of :func:`verify.parametric.critical_factors`' polynomials, isolated exactly. Between
     consecutive critical thetas where a root lies does not change, so one rational theta
     per interval (:attr:`ThetaRange.samples`) decides the interval exactly (rigorous
     balls on the exact polynomial in ``s`` there).
@@ -877,18 +837,18 @@ def bounded_for_every_theta(poles: Sequence[tuple[Any, bool]], high_squared: Fra
                 critical += _roots(_in_theta(g))
                 continue
             if g.degree(0) == 0:
-                where = _locations(_at_theta(g, Fraction(0)))
+                where = locate(_at_theta(g, Fraction(0)))
                 if Location.UNDECIDED in where:
                     return ThetaRange(high_squared, None, None, (), (), "where a fixed pole lies is undecided")
                 if Location.OUTSIDE in where or (Location.ON in where and (e > 1 or not marginal_ok)):
                     fixed_outside = f"the fixed poles at the roots of {_text(_at_theta(g, Fraction(0)))}"
                 continue
-            polys = _critical(g)
+            polys = critical_factors(sp.Poly(g.as_expr(), THETA, S, domain=sp.QQ), THETA, S)
             if polys is None:
                 return ThetaRange(high_squared, None, None, (), (), "a moving factor is self-reciprocal: its roots "
                                   "pair z with 1 / conj z for every theta")
             moving.append(g)
-            for p in polys:
+            for p, _ in polys:
                 critical += _roots(p)
     inside = sorted((a, b) for a, b in critical if b > 0 and (a <= 0 or a * a < high_squared))
     merged: list[tuple[Fraction, Fraction]] = []
@@ -909,7 +869,7 @@ def bounded_for_every_theta(poles: Sequence[tuple[Any, bool]], high_squared: Fra
     for theta in samples:
         for g in moving:
             p = _at_theta(g, theta)
-            where = _locations(p) if p.degree() == g.degree(1) else {Location.UNDECIDED}
+            where = locate(p) if p.degree() == g.degree(1) else {Location.UNDECIDED}
             if Location.OUTSIDE in where:
                 return ThetaRange(high_squared, False, theta, tuple(merged), tuple(samples),
                                   f"at theta = {theta} a pole lies outside the unit circle (and so on an open interval)")

@@ -20,7 +20,6 @@ Lyapunov function (d16) (``step-lyapunov-d16``).
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 from collections.abc import Iterable, Sequence
 from dataclasses import replace
