@@ -43,6 +43,8 @@ from .exact import block, eye, to_float, to_fmpq, zeros
 from .hinf_norm import (AffineFamily, BoxBound, HinfResult, box_centre, box_hinf_upper, family_sweep, hinf_norm_brl,
                         hinf_norm_sweep, witness_lower)
 from .kernel import _float_down, _float_up, ball_endpoints
+from .longrun import Root
+from .loop import circle_roots, describe_root
 from .spectrum import Mode, exact_rows, laplacian_modes
 from .systems import Loop, attack_inputs, case_loop, design_values, disagreement_loop, loop_laplacian
 from .verdict import Status, Verdict, combine_statuses
@@ -123,6 +125,10 @@ def _evaluate(sys: GainSystem) -> tuple[Status, dict]:
             "system": sys.name, "states": sys.A.shape[0], "gamma_sweep_lower": sweep.gamma_lower,
             "peak_frequency": sweep.peak_frequency, "method": f"sweep only (more than {MAX_BRL_STATES} states)",
         }
+    poles = circle_roots(sys.A_exact, start=sys.B_exact, C=sys.C_exact)
+    if poles:
+        return Status.REFUTED, _infinite(sys.name, sys.A.shape[0], poles, "the exact minimal polynomial of the part "
+                                         "of the loop the attack reaches and the output sees")
     res: HinfResult = hinf_norm_brl(sys.A, sys.B, sys.C, D, exact=(sys.A_exact, sys.B_exact, sys.C_exact, D))
     return res.status, {
         "system": sys.name,
@@ -138,9 +144,19 @@ def _evaluate(sys: GainSystem) -> tuple[Status, dict]:
     }
 
 
+def _infinite(system: str, states: int, poles: tuple[Root, ...], how: str) -> dict[str, Any]:
+    """The evidence of a gain that is infinite: a pole of its transfer function on or outside the unit circle."""
+    return {"system": system, "states": states, "status": Status.REFUTED.value, "gamma_upper": None,
+            "gamma": "infinite", "bound": "infinite", "pole": describe_root(poles[0]),
+            "method": f"exact: a pole of the transfer function on or outside the unit circle, from {how}",
+            "detail": "the impulse response does not decay, so no finite l2 gain exists"}
+
+
 def hinf_verdict(case: Case) -> Verdict:
-    """``proved`` when every gain has a kernel-checked bounded-real-lemma bound, else
-    ``inconclusive`` (a loop with unit-circle eigenvalues has no finite certified gain).
+    """``proved`` when every gain has a kernel-checked bounded-real-lemma bound; ``refuted`` when
+    some gain is infinite, decided exactly (a pole of its transfer function on or outside the
+    unit circle: the minimal part the attack reaches and the output sees, or, per mode, the
+    consensus mode's block); else ``inconclusive``.
 
     A loop of at most :data:`MAX_BRL_STATES` states is decided whole (:func:`gain_systems`),
     a larger one of at most :data:`MAX_HINF_AGENTS` agents per mode (:func:`network_gains`);
@@ -159,7 +175,12 @@ def hinf_verdict(case: Case) -> Verdict:
     status = combine_statuses([s for s, _ in results], single_instance=True)
     gains = [r for _, r in results]
     proved = [g for g in gains if g.get("status") == "proved"]
-    if status is Status.PROVED:
+    infinite = [g for g in gains if g.get("gamma") == "infinite"]
+    if infinite:
+        summary = (f"The l2 gain {infinite[0]['system']} is infinite: its transfer function has the pole "
+                   f"{infinite[0]['pole']}, decided exactly" + (f" ({len(infinite)} of {len(gains)} gains infinite)."
+                                                                 if len(infinite) > 1 else "."))
+    elif status is Status.PROVED:
         summary = "Certified l2 gains: " + "; ".join(f"{g['system']} <= {g['gamma_upper']:.4g}" for g in gains) + "."
     else:
         summary = (
@@ -429,7 +450,7 @@ class NetworkGain:
     system : str
         The input-output pair (as :func:`gain_systems` names it).
     status : Status
-        ``PROVED`` when `gamma_upper` is certified, else ``INCONCLUSIVE``.
+        ``PROVED`` when `gamma_upper` is certified, ``REFUTED`` when the gain is infinite, else ``INCONCLUSIVE``.
     gamma_upper : float or None
         The proved upper bound (rounded up to a float).
     gamma_lower : float or None
@@ -443,6 +464,8 @@ class NetworkGain:
         Boxes decided.
     detail : str
         How, or why not.
+    pole : str or None
+        For an infinite gain (``REFUTED``): the pole on or outside the unit circle, in words.
     """
 
     system: str
@@ -454,10 +477,15 @@ class NetworkGain:
     bound: str
     pieces: int
     detail: str
+    pole: str | None = None
 
     def evidence(self) -> dict[str, Any]:
         """The gain as a verdict's evidence entry."""
         mode = self.witness_mode
+        if self.pole is not None:
+            return {"system": self.system, "status": self.status.value, "gamma_upper": None, "gamma": "infinite",
+                    "bound": self.bound, "pole": self.pole, "method": "exact minimal polynomial of the consensus mode's block",
+                    "detail": self.detail}
         return {"system": self.system, "status": self.status.value, "gamma_upper": self.gamma_upper,
                 "gamma_lower": self.gamma_lower, "witness_frequency": self.witness_frequency,
                 "witness_mode": None if mode is None else {"re": mode.real, "im": mode.imag},
@@ -574,6 +602,15 @@ def network_gains(case: Case) -> list[NetworkGain]:
             witness = _witness(family, pieces) if len(set(attacked)) == N else None
             lower = None if witness is None else _float_down(witness[0])
             wf, ws = (None, None) if witness is None else (witness[1], witness[2])
+            consensus = case.leader is None and len(set(attacked)) == N and not (_is_zero(family.E0)
+                                                                               or _is_zero(family.C0))
+            poles = circle_roots(agents.M0, start=family.E0, C=family.C0) if consensus else ()
+            if poles:  # G (1 kron u) = 1 kron G_0 u exactly (Lhat 1 = 0): G_0's pole is G's
+                gains.append(NetworkGain(name, Status.REFUTED, None, None, None, 0j, "infinite", 0,
+                                         "the consensus mode's block has a pole on or outside the unit circle that "
+                                         "the attack on every agent reaches and the output sees (exact; "
+                                         "G (1 kron u) = 1 kron G_0 u since Lhat 1 = 0)", describe_root(poles[0])))
+                continue
             if spectrum.count != expected:
                 gains.append(NetworkGain(name, Status.INCONCLUSIVE, None, lower, wf, ws, "none", 0,
                                          f"the mode boxes hold {spectrum.count} eigenvalues, not {expected}"))

@@ -117,7 +117,8 @@ def test_reproduction_is_refuted_on_its_exact_unit_circle_root(tmp_path: Path) -
     checks = {w.id: w for w in certify(case)}
     assert checks["compensator"].status is Status.REFUTED
     assert checks["consensus"].status is Status.PROVED  # A - c (1/2) BK = I/2 exactly
-    assert checks["hinf"].status is Status.INCONCLUSIVE  # the loop to x - xhat has an eigenvalue 1
+    assert checks["hinf"].status is Status.REFUTED  # the loop to x - xhat has an eigenvalue 1 the attack reaches
+    assert "is infinite" in checks["hinf"].summary
 
 
 VARIANTS = [

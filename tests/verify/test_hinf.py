@@ -83,12 +83,14 @@ def test_systems_are_the_exact_loop_of_the_decimals(tmp_path: Path) -> None:
                        for i in range(X.shape[0]) for j in range(X.shape[1]))
 
 
-def test_reproduction_has_no_certified_gain_to_the_error(tmp_path: Path) -> None:
+def test_reproduction_has_an_infinite_gain_to_the_error_decided_exactly(tmp_path: Path) -> None:
+    """The loop keeps a unit-circle eigenvalue that the attack reaches and x - xhat sees: no finite l2 gain,
+    refuted with the pole, not left inconclusive."""
     v = hinf_verdict(_load(tmp_path, REPRO))
-    assert v.status is Status.INCONCLUSIVE
+    assert v.status is Status.REFUTED and "is infinite" in v.summary
     to_error = [g for g in v.evidence["gains"] if g["system"].endswith("x - xhat")]
-    assert to_error and all(g["status"] == "inconclusive" and g["gamma_upper"] is None for g in to_error)
-    assert all(g["loop_radius_upper"] >= 1 for g in to_error)
+    assert to_error and all(g["status"] == "refuted" and g["gamma"] == "infinite" for g in to_error)
+    assert all("on the unit circle" in g["pole"] or "outside" in g["pole"] for g in to_error)
 
 
 @pytest.mark.parametrize("channel", ["actuator", "sensor"])
@@ -220,12 +222,12 @@ def test_sensor_attack_misses_the_consensus_mode() -> None:
 
 def test_large_cycle_is_bounded_on_both_sides() -> None:
     """cycle:300: eps's gain proved within 5 % of a rigorous lower bound; x - xhat has A's unit-circle
-    eigenvalues in the consensus mode, so it is not certified, and says where."""
+    eigenvalues in the consensus mode, which the attack on every agent reaches: infinite, refuted exactly."""
     x, eps = network_gains(_case({"name": "cycle:300"}))
     assert eps.status is Status.PROVED and eps.gamma_lower is not None
     assert eps.gamma_lower <= eps.gamma_upper <= 1.05 * eps.gamma_lower
-    assert x.status is Status.INCONCLUSIVE and x.gamma_upper is None
-    assert "near 0+0j" in x.detail and "spectral radius 1" in x.detail
+    assert x.status is Status.REFUTED and x.gamma_upper is None
+    assert x.pole is not None and "on the unit circle" in x.pole and x.evidence()["gamma"] == "infinite"
 
 
 def test_verdict_takes_the_per_mode_route_and_has_a_size_limit(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -246,7 +248,22 @@ def test_an_unstable_mode_ends_the_cutting_at_once() -> None:
     per-mode bound stops within a few boxes (not MAX_GAIN_PIECES) and says where the float loop is not Schur."""
     case = Case.from_dict({"agents": {"model": "auv-diving"}, "graph": {"name": "cycle:60"},
                            "gain": {"Q": "identity", "R": "identity", "c": 0.8}})
-    for gain in network_gains(case):
-        assert gain.status is Status.INCONCLUSIVE and gain.pieces <= 8
-        radius = float(gain.detail.split("float spectral radius ")[1].split(" ")[0])
-        assert radius > 1
+    x, eps = network_gains(case)
+    assert x.status is Status.REFUTED and x.pole is not None  # A's own modes (z = 1 first) in the consensus direction
+    assert eps.status is Status.INCONCLUSIVE and eps.pieces <= 8
+    radius = float(eps.detail.split("float spectral radius ")[1].split(" ")[0])
+    assert radius > 1
+
+
+@pytest.mark.parametrize("graph", ["cycle:10", "path:12", "random:15"])
+def test_an_infinite_gain_is_refuted_alike_on_the_whole_loop_and_per_mode(graph: str) -> None:
+    """Leaderless oscillators: the consensus direction carries A's rotation, which an actuator attack on
+    every agent reaches and x - xhat sees; the exact whole loop (<= 40 states) and the consensus mode's block
+    refute the same gain, and eps (blind to that direction) is not refuted by either."""
+    case = _case({"name": graph})
+    whole = {g["system"]: g for g in (_evaluate(s)[1] for s in gain_systems(case))}
+    modal = {g.system: g for g in network_gains(case)}
+    assert set(whole) == set(modal)
+    for name, g in whole.items():
+        refuted = g.get("gamma") == "infinite"
+        assert refuted == (modal[name].status is Status.REFUTED) == name.endswith("x - xhat")
