@@ -107,14 +107,18 @@ def gain_systems(case: Case) -> list[GainSystem]:
     core: Loop = loop if case.leader is not None else disagreement_loop(case.design, loop_laplacian(case), resilient)
     systems = []
     for channel, agents in attack_inputs(case):
-        label = _label(channel, agents)
+        label = _label(channel, agents, case.graph.n)
         systems.append(_gain_system(f"{label} -> x - xhat", loop.M, loop.attack_input(channel, agents), loop.C_state))
         systems.append(_gain_system(f"{label} -> eps", core.M, core.attack_input(channel, agents), core.C_eps))
     return systems
 
 
-def _label(channel: str, agents: tuple[int, ...]) -> str:
-    return f"{channel} attack on agent{'s' if len(agents) > 1 else ''} {', '.join(str(a + 1) for a in agents)}"
+def _label(channel: str, agents: tuple[int, ...], n: int) -> str:
+    """``actuator attack on agents 1, 2`` (at most six numbers), or ``on every agent``."""
+    if len(set(agents)) == n > 1:
+        return f"{channel} attack on every agent"
+    shown = ", ".join(str(a + 1) for a in agents[:6]) + (f", ... ({len(agents)} agents)" if len(agents) > 6 else "")
+    return f"{channel} attack on agent{'s' if len(agents) > 1 else ''} {shown}"
 
 
 def _evaluate(sys: GainSystem) -> tuple[Status, dict]:
@@ -594,7 +598,7 @@ def network_gains(case: Case) -> list[NetworkGain]:
     gains = []
     for channel, attacked in attack_inputs(case):
         for output in ("x - xhat", "eps"):
-            name = f"{_label(channel, attacked)} -> {output}"
+            name = f"{_label(channel, attacked, case.graph.n)} -> {output}"
             family = agents.family(channel, output)
             pieces = _pieces(modes, structure.real_spectrum)
             if case.leader is None and not (_is_zero(family.E0) or _is_zero(family.C0)):
