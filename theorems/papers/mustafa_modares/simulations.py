@@ -108,7 +108,9 @@ def _c_for(graph: Digraph) -> float | None:
     eig = nonzero_eigenvalues(graph)
     intervals = admissible_c(model.A, model.B @ K, list(eig), samples=400)
     first = sorted(intervals, key=lambda i: not i.low < 1 < i.high)  # the one containing 1 first
-    return _proved_midpoint(first, lambda c: _leaderless_spec(graph, c, 2, False))
+    return _proved_midpoint(first, lambda c: {"agents": {"model": "oscillator"},  # the design alone, on this graph
+                                              "graph": {"edges": graph.edges(), "agents": graph.n},
+                                              "gain": {"Q": "identity", "R": "identity", "c": c}})
 
 
 def _leaderless_spec(graph: Digraph, c: float, agent: int, compensator: bool) -> dict[str, Any]:
