@@ -42,6 +42,7 @@ import time
 import tracemalloc
 from collections import Counter
 from collections.abc import Callable, Sequence
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -60,7 +61,9 @@ from sim.graph import MAX_NAMED_EDGES  # noqa: E402
 import verify.certify as certify_module  # noqa: E402
 from verify.certify import case_graph, certify  # noqa: E402
 from verify.consensus import consensus_verdict  # noqa: E402
+from verify.interval_region import box_region, c_region  # noqa: E402
 from verify.kernel import schur_certificate  # noqa: E402
+from verify.verdict import Status  # noqa: E402
 
 try:  # optional baseline
     import control
@@ -488,6 +491,41 @@ def certify_scale(sizes: Sequence[int], models: Sequence[str] = ("oscillator", "
                              "checks": [{"id": v.id, "status": v.status.value, "seconds": spent.get(v.id),
                                          "too_large": v.summary.startswith("too large for this check")} for v in verdicts]})
     return rows
+
+
+#: The design of :func:`certified_regions`: the paper's compensated oscillators.
+REGION_DESIGN = ROOT / "theorems/papers/mustafa_modares/scenarios/oscillator-attack-3-compensated.toml"
+
+
+def certified_regions(box_counts: Sequence[int], c_high: int = 10) -> dict[str, Any]:
+    """``certify --region`` on :data:`REGION_DESIGN`: the exact c intervals (standard and resilient loops) and,
+    for each of ``box_counts``, the (c, theta) boxes in ``[0, c_high] x [0, 1]`` decided within that many boxes.
+
+    Returns
+    -------
+    dict
+        ``c``: per loop the interval text, its pieces and seconds; ``boxes``: per count the boxes
+        decided, the undecided, proved and refuted shares of the window, and seconds.
+    """
+    from sim import load_case
+
+    case = load_case(REGION_DESIGN)
+    window = (Fraction(0), Fraction(c_high))
+    intervals = []
+    for resilient in (False, True):
+        t0 = time.perf_counter()
+        region = c_region(case, *window, resilient=resilient, zero_mode=False)
+        intervals.append({"check": region.check, "region": region.describe(), "pieces": len(region.pieces),
+                          "seconds": time.perf_counter() - t0})
+    boxes = []
+    for count in box_counts:
+        t0 = time.perf_counter()
+        found = box_region(case, window, (Fraction(0), Fraction(1)), tolerance=Fraction(1, 10**6), zero_mode=False,
+                           max_boxes=count)
+        boxes.append({"max_boxes": count, "boxes": found.decided_boxes, "seconds": time.perf_counter() - t0,
+                      **{f"{s.value}_share": float(found.share(s)) for s in (Status.INCONCLUSIVE, Status.PROVED,
+                                                                           Status.REFUTED)}})
+    return {"design": REGION_DESIGN.name, "c_window": [0, c_high], "c": intervals, "boxes": boxes}
 
 
 # ---------------------------------------------------------------------------------------
@@ -944,6 +982,18 @@ def _render_certification(r: dict[str, Any]) -> list[str]:
                          _fmt(x["ratio_certify_over_float"], ".3g"), _fmt(x["float_loop_rho"], ".6f"))
                         + tuple(f"{c['status']} ({_fmt(c['seconds'], '.2f')})" if c["seconds"] is not None else c["status"]
                                 for c in x["checks"]) for x in r["scale"]])
+    if "regions" in r:
+        g = r["regions"]
+        lines += ["", f"Certified regions (`certify --region`) on `{g['design']}`: the exact intervals of c in "
+                  f"[{g['c_window'][0]}, {g['c_window'][1]}] (endpoints isolated algebraic numbers), then the (c, theta) "
+                  "boxes of [0, 10] x [0, 1] decided within a budget of boxes: the undecided share of the window "
+                  "against the boxes.", ""]
+        lines += table([("loop", "<"), ("region", "<"), ("pieces", ">"), ("seconds", ">")],
+                       [(x["check"], x["region"], x["pieces"], f"{x['seconds']:.2f}") for x in g["c"]])
+        lines += [""]
+        lines += table([("boxes", ">"), ("undecided", ">"), ("proved", ">"), ("refuted", ">"), ("seconds", ">")],
+                       [(x["boxes"], f"{100 * x['inconclusive_share']:.2f} %", f"{100 * x['proved_share']:.1f} %",
+                         f"{100 * x['refuted_share']:.1f} %", f"{x['seconds']:.2f}") for x in g["boxes"]])
     return lines + [""]
 
 
@@ -1151,6 +1201,7 @@ def measure(quick: bool, only: Sequence[str] = SECTIONS) -> dict[str, Any]:
             "certify_all": certify_all("path:1000"),
             "vs_monolithic": certification_vs_monolithic([8, 16] if quick else [8, 16, 32, 48]),
             "scale": certify_scale([200] if quick else [1_000, 10_000, 100_000]),
+            "regions": certified_regions([200, 800] if quick else [1_000, 4_000, 16_000]),
         }
     if "simulation" in only:
         sizes = [4, 10, 50] if quick else [4, 10, 100, 300, 1_000, 10_000]

@@ -64,7 +64,7 @@ def test_every_section_is_there(quick: tuple[dict[str, Any], str, Path]) -> None
     assert {"meta", "targets", "report", "certification", "simulation", "campaign"} <= set(results)
     assert len(results["targets"]) == 9 and all(t["met"] in (True, False, None) for t in results["targets"])
     assert results["meta"]["quick"] is True
-    assert set(results["certification"]) == {"families", "certify_all", "vs_monolithic", "scale"}
+    assert set(results["certification"]) == {"families", "certify_all", "vs_monolithic", "scale", "regions"}
     assert set(results["simulation"]) == {"vs_plain", "scale", "vs_dlsim"}
     assert set(results["campaign"]) == {"campaign", "sweep"}
 
@@ -222,3 +222,14 @@ def test_the_report_wall_time_is_the_best_of_interleaved_runs(bench: Any, monkey
     assert [(r["workers"], r["seconds"], r["runs_s"], r["exit_status"]) for r in rows] == [
         (1, 45.0, [50.0, 45.0], 3), (2, 40.0, [40.0, 44.0], 0)]
     assert rows[1]["target_s"] == bench.TARGETS["report_wall_2_workers_s"] and rows[0]["target_s"] is None
+
+
+def test_region_rows_shrink_the_undecided_share_with_more_boxes(quick: tuple[dict[str, Any], str, Path]) -> None:
+    results, markdown, _ = quick
+    regions = results["certification"]["regions"]
+    assert [x["check"] for x in regions["c"]][0] == "consensus" and all(x["pieces"] >= 1 for x in regions["c"])
+    shares = [x["inconclusive_share"] for x in regions["boxes"]]
+    assert shares == sorted(shares, reverse=True) and shares[-1] < 1
+    for x in regions["boxes"]:
+        assert abs(x["inconclusive_share"] + x["proved_share"] + x["refuted_share"] - 1) < 1e-9
+    assert "Certified regions (`certify --region`)" in markdown
