@@ -290,7 +290,7 @@ def render_report(verdicts: list[Verdict], provenance: dict[str, Any], figures: 
 
 
 def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: tuple[str, ...] | None = None,
-                 stderr: TextIO = sys.stderr, paper: str = DEFAULT_PAPER, workers: int = 1,
+                 stderr: TextIO | None = None, paper: str = DEFAULT_PAPER, workers: int = 1,
                  scheduler: str | None = None) -> list[Verdict]:
     """Decide every claim of a paper and write the report folder atomically (see the module docstring).
 
@@ -304,8 +304,8 @@ def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: 
         No progress lines on ``stderr``.
     ids : tuple of str, optional
         The claims to decide (default the paper's whole catalogue).
-    stderr : text stream
-        Where progress goes (when it is a terminal).
+    stderr : text stream, optional
+        Where progress goes (default ``sys.stderr`` at the call).
     paper : str
         The paper as :func:`theorems.load_paper` takes it (default :data:`theorems.DEFAULT_PAPER`);
         a ``.py`` path is made absolute for the workers.
@@ -313,6 +313,7 @@ def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: 
         Where the claims run (:func:`reports.workers.executor`): ``workers`` local processes
         (1: this process), or the Dask cluster at ``scheduler``. The verdicts are the same.
     """
+    stderr = sys.stderr if stderr is None else stderr  # the stream at call time, not at import
     if paper.endswith(".py") or Path(paper).is_file():
         paper = str(Path(paper).resolve())
     record = load_paper(paper)

@@ -18,6 +18,14 @@ from tqdm import tqdm
 REFRESH_S = 1.0
 
 
+def _is_terminal(stream: TextIO) -> bool:
+    """Whether ``stream`` is a terminal (a closed or unusual stream is not)."""
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):
+        return False
+
+
 class Progress:
     """A progress bar on ``stream``, shown only when it is a terminal and not ``quiet``.
 
@@ -37,7 +45,7 @@ class Progress:
 
     def __init__(self, stream: TextIO, quiet: bool, total: int, unit: str, refresh_s: float = REFRESH_S) -> None:
         self.stream, self.quiet = stream, quiet
-        self.terminal = bool(getattr(stream, "isatty", lambda: False)())
+        self.terminal = not quiet and _is_terminal(stream)
         self.bar = tqdm(total=total, unit=unit, file=stream, disable=quiet or not self.terminal,
                         dynamic_ncols=True, leave=False)
         self._stop = threading.Event()

@@ -211,7 +211,8 @@ def test_a_users_claims_file_goes_through_claims_check_and_report(tmp_path: Path
     assert main(["check", "average-consensus", "--paper", str(CLAIMS_FILE), "--case", str(case), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["claims"][0]["status"] == "refuted"
     out = tmp_path / "report"
-    assert main(["report", "--paper", str(CLAIMS_FILE), "--out", str(out), "--examples", "5", "--quiet"]) == 0
+    rc = main(["report", "--paper", str(CLAIMS_FILE), "--out", str(out), "--examples", "5", "--quiet"])
+    assert rc == 0, capsys.readouterr().err
     capsys.readouterr()
     text = (out / "paper-verification.md").read_text()
     assert text.startswith("# Two consensus claims, verified")

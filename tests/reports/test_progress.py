@@ -46,3 +46,13 @@ def test_on_a_terminal_the_clock_is_redrawn_while_nothing_finishes_and_stops_on_
     progress.close()
     assert progress._ticker is not None and not progress._ticker.is_alive()
     assert "theorem-1: holds\n" in stream.getvalue()
+
+
+def test_a_quiet_bar_never_touches_its_stream_even_a_closed_one() -> None:
+    stream = io.StringIO()
+    stream.close()
+    progress = Progress(stream, True, 3, "part")
+    progress.done("x")
+    progress.finished("theorem-1: holds")
+    progress.close()  # no ValueError: I/O operation on closed file
+    assert Progress(stream, False, 1, "part").terminal is False
