@@ -15,7 +15,7 @@ from typing import Any
 from sim import Case
 from verify import Status, Verdict
 from verify.certify import certify
-from verify.interval_region import BoxRegion, CRegion, RegionReport
+from verify.interval_region import BoxRegion, CMargin, CRegion, RegionReport
 from verify.verdict import markdown_cell
 
 ADVICE = {
@@ -62,10 +62,12 @@ def _end(point: dict[str, Any]) -> str:
     return f"{point['value']} (root of {point['polynomial']} in [{point['isolating'][0]}, {point['isolating'][1]}])"
 
 
-def region_line(region: CRegion | BoxRegion) -> str:
-    """One line on a region: the proved set of c, or the shares of a (c, theta) window."""
+def region_line(region: CRegion | BoxRegion, margin: CMargin | None = None) -> str:
+    """One line on a region: the proved set of c (and the design's certified margin), or the shares of a
+    (c, theta) window."""
     if isinstance(region, CRegion):
-        return f"region {region.check}: {region.describe()} (endpoints: {region.endpoints})"
+        where = "" if margin is None else f"; {margin.describe()}"
+        return f"region {region.check}: {region.describe()} (endpoints: {region.endpoints}){where}"
     shares = ", ".join(f"{s.value} {100 * region.share(s):.3g} %" for s in (Status.PROVED, Status.REFUTED, Status.INCONCLUSIVE))
     short = "" if region.reached else f" (the tolerance {100 * float(region.tolerance):g} % undecided not reached)"
     return f"region {region.check}: {shares} of the window in {len(region.boxes)} boxes{short}"
@@ -81,7 +83,7 @@ def render_region(report: RegionReport, figure: str | None) -> list[str]:
              "A, B, K, theta are taken as written (a DARE gain K as its floats' binary values, so its boundaries "
              "are exact rationals of long denominators)."]
     for region in report.regions:
-        lines += ["", f"### `{region.check}`: {region.modes}", "", markdown_cell(region_line(region)), "",
+        lines += ["", f"### `{region.check}`: {region.modes}", "", markdown_cell(region_line(region, report.margin(region))), "",
                   markdown_cell(region.detail)]
         if isinstance(region, CRegion):
             lines += ["", "| status | from | to | how |", "|---|---|---|---|"]

@@ -193,7 +193,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
             from .certificate import region_line
 
             for r in region.regions:
-                print(region_line(r))
+                print(region_line(r, region.margin(r)))
         if out is not None:
             print(f"certificate written to {out}")
     return 0

@@ -329,6 +329,38 @@ class Piece:
 
 
 @dataclass(frozen=True)
+class CMargin:
+    """A design's ``c`` against a one-parameter region (:meth:`CRegion.margin`).
+
+    ``inside``: ``c`` lies in a proved run; then ``below`` and ``above`` are rational lower
+    bounds on its distances to the run's ends, and ``at_window_edge`` says which end is only
+    the window's edge (the region may go on past it).
+    """
+
+    c: Fraction
+    inside: bool
+    below: Fraction | None
+    above: Fraction | None
+    at_window_edge: tuple[bool, bool]
+
+    def describe(self) -> str:
+        """``the design's c = 1 lies in it, at least 1 from its lower end and 4.4641 from its upper end``."""
+        if not self.inside:
+            return f"the design's c = {self.c} is not in it"
+        ends = []
+        for name, d, edge in (("lower", self.below, self.at_window_edge[0]), ("upper", self.above, self.at_window_edge[1])):
+            ends.append(f"{float(d):.6g} from {'the window' if edge else 'its'} {name} end")
+        return f"the design's c = {self.c} lies in it, at least " + " and ".join(ends) + " (certified)"
+
+    def to_json(self) -> dict[str, Any]:
+        """The margin as JSON (distances as exact rationals, as strings)."""
+        return {"c": str(self.c), "inside": self.inside,
+                "below_at_least": None if self.below is None else str(self.below),
+                "above_at_least": None if self.above is None else str(self.above),
+                "at_window_edge": list(self.at_window_edge)}
+
+
+@dataclass(frozen=True)
 class CRegion:
     """The set of ``c`` in a closed window where every mode of a loop is Schur, decided exactly.
 
@@ -356,6 +388,21 @@ class CRegion:
                 runs.append([piece.low, piece.is_point, piece.high, piece.is_point])
             previous = proved
         return [tuple(r) for r in runs]  # type: ignore[misc]
+
+    def margin(self, c: Fraction) -> CMargin:
+        """How far ``c`` (a design's, exact) is from the boundary of the proved set, rigorously.
+
+        Inside a proved run the distances to its ends are bounded below by the ends'
+        isolating intervals (``c - low.high``, ``high.low - c``); a run that includes the
+        window's end point may go on past it (``at_window_edge``): that end is no boundary.
+        """
+        for lo, lo_in, hi, hi_in in self.stable_runs():
+            above_low = c > lo.high or (lo_in and c >= lo.high)
+            below_high = c < hi.low or (hi_in and c <= hi.low)
+            if above_low and below_high:
+                return CMargin(c, True, c - lo.high, hi.low - c,  # an end the run includes at the window's edge
+                               (lo_in and lo.exact == self.window[0], hi_in and hi.exact == self.window[1]))
+        return CMargin(c, False, None, None, (False, False))
 
     def describe(self) -> str:
         """The proved set in words, e.g. ``c in (0.5, 1.25]``."""
@@ -973,13 +1020,22 @@ class RegionReport:
     theta_window: tuple[Fraction, Fraction] | None
     regions: tuple[CRegion | BoxRegion, ...]
     seconds: float
+    design_c: Fraction | None = None
+
+    def margin(self, region: CRegion | BoxRegion) -> CMargin | None:
+        """The design's ``c`` against a one-parameter region (None for a box region or without a design c)."""
+        return region.margin(self.design_c) if isinstance(region, CRegion) and self.design_c is not None else None
 
     def to_json(self) -> dict[str, Any]:
-        """``{"window": ..., "seconds": ..., "regions": [...]}``."""
+        """``{"window": ..., "seconds": ..., "regions": [...]}``, each one-parameter region with the design's margin."""
         window = {"c": [str(x) for x in self.c_window]}
         if self.theta_window is not None:
             window["theta"] = [str(x) for x in self.theta_window]
-        return {"window": window, "seconds": self.seconds, "regions": [r.to_json() for r in self.regions]}
+        regions = []
+        for r in self.regions:
+            margin = self.margin(r)
+            regions.append({**r.to_json(), **({"design_margin": margin.to_json()} if margin is not None else {})})
+        return {"window": window, "seconds": self.seconds, "regions": regions}
 
 
 def certify_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window: tuple[Fraction, Fraction] | None = None,
@@ -1011,4 +1067,4 @@ def certify_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window
         for zero in parts:
             regions.append(c_region(case, *c_window, resilient=True, zero_mode=zero) if theta_window is None
                            else box_region(case, c_window, theta_window, tolerance, zero_mode=zero))
-    return RegionReport(c_window, theta_window, tuple(regions), time.perf_counter() - start)
+    return RegionReport(c_window, theta_window, tuple(regions), time.perf_counter() - start, design_values(case.design).c)

@@ -282,3 +282,19 @@ def test_gershgorin_discs_after_the_float_eigenvectors(diagonal: tuple[Fr, Fr], 
     M = T * to_fmpq_mat([[diagonal[0], 0], [0, diagonal[1]]]) * T.inv()  # not diagonal, the same eigenvalues
     with ctx.workprec(64):
         assert _gershgorin(acb_mat(M)) is expected
+
+
+def test_the_designs_margin_is_a_certified_lower_bound_on_its_distance_to_the_boundary() -> None:
+    """A = 1/2, K = 1, lambda = 1/2 (path 1 -> 2): Schur for |1/2 - c/2| < 1, c in (-1, 3); the design's c = 1 is
+    at least 1 - 0 from the window end kept inside, and 2 (exactly 3 - 1) from the upper end."""
+    case = scalar(Fr(1, 2), Fr(1))
+    report = certify_region(case, (Fr(0), Fr(5)))
+    consensus = report.regions[0]
+    margin = report.margin(consensus)
+    assert margin.inside and margin.c == 1
+    assert margin.at_window_edge == (True, False)  # [0, 3): 0 is the window's end, inside the region
+    assert margin.above is not None and margin.above <= 2 and margin.above > 2 - Fr(1, 10**9)
+    assert margin.below == 1
+    assert report.to_json()["regions"][0]["design_margin"]["inside"] is True
+    out = consensus.margin(Fr(4))  # beyond the region
+    assert not out.inside and out.below is None and "not in it" in out.describe()
