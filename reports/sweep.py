@@ -67,8 +67,9 @@ The paper's ranges drawn on the figures, computed for each graph and Q/R by the 
 ``certify`` uses (never typed in):
 
 - Theorem 1 (eq. 6; also Lemma 3's hypothesis): ``A - c lambda_i BK`` Schur for every
-  nonzero eigenvalue ``lambda_i`` of ``Lhat``: the admissible ``c`` of
-  :func:`verify.region.admissible_c` (a numerical scan);
+  nonzero eigenvalue ``lambda_i`` of ``Lhat``: the certified region of ``c`` in ``(0, 2 max c)``
+  (:func:`verify.interval_region.c_region`: exact intervals, endpoints isolated algebraic
+  numbers, drawn at their floats);
 - Theorem 5 (its proof, the condition before (d12bb)): ``2 / lambda_m < c < 1 / (lambda_m
   sqrt(2 lambda_min(T Q1^-1)))`` and ``theta < 1 / sqrt(2 + lambda_min(c Lhat B^T P1 B
   Rbar1^-1))``, under each reading of :mod:`verify.theorem5` (:func:`verify.theorem5.theorem5_readings`);
@@ -102,6 +103,7 @@ from sim.case import TOP_KEYS, check_resources, validate_spec
 from sim.values import choice, describe, exact_scalar, integer, table
 from verify import Status
 from verify.certify import CHECK_IDS, certify
+from verify.interval_region import c_region
 from verify.region import admissible_c
 from verify.spectrum import nonzero_eigenvalues
 from verify.theorem5 import theorem5_readings
@@ -509,7 +511,7 @@ def _measure_names(mode: Mode) -> tuple[str, ...]:
 class StatedRanges:
     """The ranges the paper states for c and theta, computed for one graph and Q/R.
 
-    ``schur_c``: Theorem 1's admissible c (numerical scan); ``theorem5_c`` and
+    ``schur_c``: Theorem 1's admissible c (the certified region's proved runs); ``theorem5_c`` and
     ``theorem5_theta``: Theorem 5's, one per distinct reading; ``note`` says why Theorem 5's
     are missing, if they are.
     """
@@ -533,7 +535,8 @@ class StatedRanges:
 def stated_ranges(sweep: Sweep, graph: int, qr: int) -> StatedRanges:
     """The paper's ranges for the ``graph``-th graph and ``qr``-th Q/R of the sweep (a task of its own).
 
-    Computed as ``certify`` does (on a leader's augmented graph when there is a leader):
+    Computed as ``certify`` does (on a leader's augmented graph when there is a leader): Theorem
+    1's by :func:`verify.interval_region.c_region`, Theorem 5's floats from
     :func:`verify.region.admissible_c` on :func:`verify.spectrum.nonzero_eigenvalues`, and
     :func:`verify.theorem5.theorem5_readings` at :data:`RANGE_CURVE_POINTS` values of c
     across the sweep's c axis for the theta bound.
@@ -545,9 +548,11 @@ def stated_ranges(sweep: Sweep, graph: int, qr: int) -> StatedRanges:
     g = augmented_graph(case.graph, case.leader) if case.leader is not None else case.graph
     design = replace(design, graph=g)
     eig = nonzero_eigenvalues(g)
-    admissible = admissible_c(design.model.A, design.BK, list(eig))
-    schur = tuple(CRange(f"Theorem 1: A - c lambda_i BK Schur, {iv.low:.3g} < c < {iv.high:.3g}", float(iv.low),
-                         float(iv.high)) for iv in admissible)
+    admissible = admissible_c(design.model.A, design.BK, list(eig))  # the floats Theorem 5's readings compare with
+    c_high = 2 * max(Fraction(str(v)) for v in sweep.c)  # past the axis, so that its end is no boundary
+    certified = c_region(case, Fraction(0), c_high, resilient=False)
+    schur = tuple(CRange(f"Theorem 1 (certified): A - c lambda_i BK Schur, {float(lo):.4g} < c < {float(hi):.4g}",
+                         float(lo), float(hi)) for lo, _, hi, _ in certified.stable_runs())
     if design.dare is None or design.compensator is None:
         note = "Theorem 5 is about a DARE gain (d7)-(d8) with the compensator (d9)-(d10); " + (
             "this design gives K directly" if design.dare is None else "this sweep has no compensator")

@@ -264,8 +264,16 @@ def _simplest_between(low: Fraction, high: Fraction) -> Fraction:
 
 @dataclass(frozen=True)
 class _Critical:
+    """A critical point, or (``cluster``) an interval holding several that refinement did not separate."""
+
     point: Point
     kinds: frozenset[str]
+    cluster: bool = False
+
+
+#: Most refinement steps spent separating two neighbouring critical points (roots of huge polynomials
+#: closer than any practical width); past it they are kept together as one undecided cluster.
+MAX_SEPARATION_STEPS = 60
 
 
 def _fraction_of(x: sp.Rational) -> Fraction:
@@ -290,13 +298,21 @@ def _isolate(polys: dict[sp.Expr, tuple[sp.Poly, set[str]]], low: Fraction, high
             if lo < a and b < hi:
                 roots.append([a, b, p, kinds])
     roots.sort(key=lambda r: r[0])
-    for left, right in zip(roots, roots[1:]):  # a gap between neighbours, for a sample between them
-        while left[1] >= right[0]:
+    kept: list[list[Any]] = []  # [a, b, owner or None (a cluster), kinds]
+    for right in roots:  # a gap between neighbours, for a sample between them
+        left = kept[-1] if kept else None
+        steps = 0
+        while left is not None and left[1] >= right[0] and steps < MAX_SEPARATION_STEPS:
             for r in (left, right):
-                if r[0] != r[1]:
+                if r[0] != r[1] and r[2] is not None:
                     r[0], r[1] = r[2].refine_root(r[0], r[1], eps=(r[1] - r[0]) / 4)
-    return [_Critical(Point(_fraction_of(a), _fraction_of(b), str(p.as_expr())), frozenset(kinds))
-            for a, b, p, kinds in sorted(roots, key=lambda r: r[0])]
+            steps += 1
+        if left is not None and left[1] >= right[0]:
+            kept[-1] = [min(left[0], right[0]), max(left[1], right[1]), None, left[3] | right[3]]
+        else:
+            kept.append(right)
+    return [_Critical(Point(_fraction_of(a), _fraction_of(b), "several roots" if p is None else str(p.as_expr())),
+                      frozenset(kinds), p is None) for a, b, p, kinds in kept]
 
 
 # --- one parameter ----------------------------------------------------------------------------
@@ -549,7 +565,11 @@ def c_region(case: Case, low: Fraction, high: Fraction, resilient: bool, zero_mo
         left, right = intervals[k], intervals[k + 1]
         pieces.append(left)
         p = x.point
-        if p.exact is not None:
+        if x.cluster:
+            st, why = ((Status.PROVED, "Schur-Cohn in balls on the whole cluster") if fixed_status is Status.PROVED
+                       and all(_at_ball(g, p) for g in moving) else
+                       (Status.INCONCLUSIVE, "several critical points closer than refinement separates"))
+        elif p.exact is not None:
             st, why = decide(p.exact), "a rational critical point, decided exactly"
         elif x.kinds & {"s = 1", "s = -1"}:
             st, why = Status.REFUTED, "an eigenvalue +1 or -1 exactly here"

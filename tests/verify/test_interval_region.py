@@ -298,3 +298,16 @@ def test_the_designs_margin_is_a_certified_lower_bound_on_its_distance_to_the_bo
     assert report.to_json()["regions"][0]["design_margin"]["inside"] is True
     out = consensus.margin(Fr(4))  # beyond the region
     assert not out.inside and out.below is None and "not in it" in out.describe()
+
+
+def test_critical_points_closer_than_refinement_separates_are_one_undecided_cluster() -> None:
+    """cycle:4 with the DARE oscillator design: its binary-float K splits what would be a double boundary at
+    c = 1 + sqrt(3) into two roots of a 130-digit quadratic, too close to separate; the region ends there
+    (it used to refine forever) and the cluster is not called proved or refuted by continuity."""
+    case = Case.from_dict({**OSCILLATOR, "graph": {"name": "cycle:4"}})
+    region = c_region(case, Fr(0), Fr(3), resilient=False)
+    (lo, _, hi, _), = region.stable_runs()
+    assert abs(float(hi) - (1 + 3 ** 0.5)) < 1e-9
+    clusters = [p for p in region.pieces if p.is_point and p.low.polynomial == "several roots"]
+    assert all(p.status is not Status.REFUTED or "Schur-Cohn" not in p.detail for p in clusters)
+    assert _rho(case, float(hi) * (1 - 1e-6), False) < 1 < _rho(case, float(hi) * (1 + 1e-6), False)
