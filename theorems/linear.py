@@ -372,8 +372,9 @@ def _horizon(loop: np.ndarray, attacks: Sequence[Attack]) -> int | None:
     if gaps:
         gap = min(gaps)
         need = max(need, math.inf if gap == 0 else _FIRST[0] * BEAT_RADIANS / gap)
-    steps = max(SIM_MIN_STEPS, math.ceil(need))
-    return steps if steps <= SIM_MAX_STEPS else None
+    if not need <= SIM_MAX_STEPS:  # beyond the cap, or infinite (a sinusoid at a loop eigenvalue's own angle)
+        return None
+    return max(SIM_MIN_STEPS, math.ceil(need))
 
 
 def _run(case: Case, attacks: Sequence[Attack], x0: np.ndarray, steps: int) -> np.ndarray:

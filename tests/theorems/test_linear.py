@@ -390,3 +390,16 @@ def test_the_bound_counts_the_steps_before_the_latest_start_and_the_resilient_pr
     made = decide_resilient(calm)
     assert made.behaviour == BOUNDED and made.bound is not None
     assert made.bound >= _sup(_run_resilient(calm, calm.attacks, 3000), made.C) * (1 - 1e-9)
+
+
+def test_a_sinusoid_at_a_loop_eigenvalues_own_angle_is_undecided_by_the_simulator_and_decided_exactly() -> None:
+    """A rotation by pi/2 on the root of a path and sin(pi/2 k) on it: no beat separates them (the horizon
+    is infinite: once an OverflowError); the simulator says undecided, the exact decision still decides."""
+    from theorems.linear import resilient_response, simulated_resilient_behaviour
+
+    spec = {"agents": {"A": [[0.0, -1.0], [1.0, 0.0]], "B": [[1.0], [0.0]]}, "graph": {"edges": [[1, 2]]},
+            "gain": {"Q": "identity", "R": "identity", "c": 4.366025}, "compensator": {"theta": 0.05},
+            "attack": [{"agent": 1, "signal": "sin", "frequency": float(np.pi / 2)}]}
+    case = Case.from_dict(spec)
+    assert simulated_resilient_behaviour(case).behaviour == UNDECIDED
+    assert resilient_response(case).behaviour in (BOUNDED, UNBOUNDED, CONVERGES)
