@@ -26,8 +26,6 @@ CONTRACTS = DOCS / "contracts.md"
 
 #: The brief's file name, spelt so that this file does not cite it.
 BRIEF = "DESIGN" + ".md"
-#: The one file that may still cite it (its owner rewrites it).
-CITING_ALLOWED = {"tests/verify/test_consensus.py"}
 
 #: ``docs/contracts.md, "Case schema"`` (with or without backticks around it).
 CITATION = re.compile(r'docs/([\w.-]+\.md), "([^"]+)"')
@@ -75,9 +73,7 @@ def test_the_docs_exist() -> None:
 
 
 def test_no_source_cites_the_brief_outside_the_repository() -> None:
-    citing = [str(p.relative_to(ROOT)) for p in _sources()
-              if BRIEF in p.read_text(encoding="utf-8", errors="replace")
-              and str(p.relative_to(ROOT)) not in CITING_ALLOWED]
+    citing = [str(p.relative_to(ROOT)) for p in _sources() if BRIEF in p.read_text(encoding="utf-8", errors="replace")]
     assert not citing, f"cite docs/contracts.md or docs/architecture.md instead of {BRIEF}: {citing}"
 
 

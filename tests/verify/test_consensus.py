@@ -32,7 +32,7 @@ def test_c_outside_the_region_is_refuted_and_names_the_mode() -> None:
 
 
 def test_design_example_graph_with_a_leader_on_agent_1_has_no_c_for_the_auv() -> None:
-    """1 <-> 2, 2 -> 3, 3 -> 4, 4 -> 5 (the DESIGN.md example), leader -> 1: lambda = 1, 1/6, 1/2."""
+    """1 <-> 2, 2 -> 3, 3 -> 4, 4 -> 5 (a five-agent example with two roots), leader -> 1: lambda = 1, 1/6, 1/2."""
     for c in (0.8, 1.5, 2.0, 3.0, 5.0):
         spec = {
             "agents": {"model": "auv-diving"},
