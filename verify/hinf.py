@@ -43,7 +43,6 @@ from .exact import block, eye, to_float, to_fmpq, zeros
 from .hinf_norm import (AffineFamily, BoxBound, HinfResult, box_centre, box_hinf_upper, family_sweep, hinf_norm_brl,
                         hinf_norm_sweep, witness_lower)
 from .kernel import _float_down, _float_up, ball_endpoints
-from .longrun import Root
 from .loop import circle_roots, describe_root
 from .spectrum import Mode, exact_rows, laplacian_modes
 from .systems import Loop, attack_inputs, case_loop, design_values, disagreement_loop, loop_laplacian
@@ -131,8 +130,12 @@ def _evaluate(sys: GainSystem) -> tuple[Status, dict]:
         }
     poles = circle_roots(sys.A_exact, start=sys.B_exact, C=sys.C_exact)
     if poles:
-        return Status.REFUTED, _infinite(sys.name, sys.A.shape[0], poles, "the exact minimal polynomial of the part "
-                                         "of the loop the attack reaches and the output sees")
+        return Status.REFUTED, _infinite(sys.name, describe_root(poles[0]),
+                                         "exact: a pole of the transfer function on or outside the unit circle, from "
+                                         "the exact minimal polynomial of the part of the loop the attack reaches and "
+                                         "the output sees",
+                                         "the impulse response does not decay, so no finite l2 gain exists",
+                                         sys.A.shape[0])
     res: HinfResult = hinf_norm_brl(sys.A, sys.B, sys.C, D, exact=(sys.A_exact, sys.B_exact, sys.C_exact, D))
     return res.status, {
         "system": sys.name,
@@ -148,12 +151,12 @@ def _evaluate(sys: GainSystem) -> tuple[Status, dict]:
     }
 
 
-def _infinite(system: str, states: int, poles: tuple[Root, ...], how: str) -> dict[str, Any]:
-    """The evidence of a gain that is infinite: a pole of its transfer function on or outside the unit circle."""
-    return {"system": system, "states": states, "status": Status.REFUTED.value, "gamma_upper": None,
-            "gamma": "infinite", "bound": "infinite", "pole": describe_root(poles[0]),
-            "method": f"exact: a pole of the transfer function on or outside the unit circle, from {how}",
-            "detail": "the impulse response does not decay, so no finite l2 gain exists"}
+def _infinite(system: str, pole: str, method: str, detail: str, states: int | None = None) -> dict[str, Any]:
+    """The evidence of a gain that is infinite: a pole of its transfer function on or outside the unit circle
+    (``states``: of the whole loop, when it was built)."""
+    return {"system": system, **({} if states is None else {"states": states}), "status": Status.REFUTED.value,
+            "gamma_upper": None, "gamma": "infinite", "bound": "infinite", "pole": pole, "method": method,
+            "detail": detail}
 
 
 def hinf_verdict(case: Case) -> Verdict:
@@ -487,9 +490,7 @@ class NetworkGain:
         """The gain as a verdict's evidence entry."""
         mode = self.witness_mode
         if self.pole is not None:
-            return {"system": self.system, "status": self.status.value, "gamma_upper": None, "gamma": "infinite",
-                    "bound": self.bound, "pole": self.pole, "method": "exact minimal polynomial of the consensus mode's block",
-                    "detail": self.detail}
+            return _infinite(self.system, self.pole, "exact minimal polynomial of the consensus mode's block", self.detail)
         return {"system": self.system, "status": self.status.value, "gamma_upper": self.gamma_upper,
                 "gamma_lower": self.gamma_lower, "witness_frequency": self.witness_frequency,
                 "witness_mode": None if mode is None else {"re": mode.real, "im": mode.imag},

@@ -24,6 +24,7 @@ from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviou
 from theorems.linear import agent_output, attack_response, error_outputs
 from theorems.predicates import graph_of
 from verify import Status
+from verify.certify import case_graph
 from verify.consensus import consensus_verdict
 from verify.exact import submatrix
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, Behaviour
@@ -86,16 +87,16 @@ def _word(behaviours: Sequence[Behaviour], ok: bool) -> str:
 # --- sim-leaderless ---------------------------------------------------------------------------
 
 
-def _proved_midpoint(intervals: Sequence[Interval], spec_at: Callable[[float], dict[str, Any]],
-                     leader: bool = False) -> float | None:
+def _proved_midpoint(intervals: Sequence[Interval], spec_at: Callable[[float], dict[str, Any]]) -> float | None:
     """The midpoint (6 decimals) of the first of ``intervals`` (a float scan's proposal) at which Theorem 1's
-    condition is proved exactly on the case ``spec_at(c)`` (:func:`verify.consensus.consensus_verdict`)."""
+    condition is proved exactly on the case ``spec_at(c)`` (:func:`verify.consensus.consensus_verdict`, on
+    :func:`verify.certify.case_graph`: with a leader, its augmented graph)."""
     for iv in intervals:
         high = iv.high if np.isfinite(iv.high) else 2 * iv.low + 1
         c = round(float(iv.low + high) / 2, 6)
         case = Case.from_dict(spec_at(c))
-        design = dataclasses.replace(case.design, graph=augmented_graph(case.graph, case.leader)) if leader else case.design
-        if consensus_verdict(design, leader=leader).status is Status.PROVED:
+        design = dataclasses.replace(case.design, graph=case_graph(case))
+        if consensus_verdict(design, leader=case.leader is not None).status is Status.PROVED:
             return c
     return None
 
@@ -251,7 +252,7 @@ def _auv_c(graph: Digraph) -> float | None:
         return None
     eig = nonzero_eigenvalues(aug)  # the pinned Laplacian's: the leader's zero removed exactly
     intervals = admissible_c(base.model.A, base.design.BK, list(eig), samples=400)
-    return _proved_midpoint(intervals, lambda c: _auv_spec(graph, c, None, 1, False), leader=True)
+    return _proved_midpoint(intervals, lambda c: _auv_spec(graph, c, None, 1, False))
 
 
 def leader_follower_choice(spec: dict[str, Any]) -> Choice:
