@@ -40,8 +40,8 @@ from sim import Case, case_to_toml
 from . import corpus
 from .claim import HYPOTHESES, Claim, Outcome
 from .corpus import canonical
+from .crosscheck import cross_check
 from .instances import CaseInstance
-from .linear import cross_check
 from .registry import DEFAULT_PAPER, Paper, get_claim, get_paper, load_paper, paper_spec
 from .reproducible import fixed_constant_pool
 
@@ -84,7 +84,7 @@ def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None) -> Outcome
     The printed case is typed again (:attr:`Claim.prepare`), must satisfy every
     hypothesis and refute the conclusion again, and
     every exact long-run decision the refutation rests on (``Outcome.decisions``) must
-    agree with the reference simulator (:func:`theorems.linear.cross_check`); otherwise
+    agree with the reference simulator (:func:`theorems.crosscheck.cross_check`); otherwise
     the refutation is ``inconclusive`` with both sides in the evidence. Refutations
     decided over symbolic families (no case) are returned as they are. A confirmed
     refutation carries the :attr:`Claim.setting` predicates its printed case misses

@@ -87,7 +87,7 @@ class Basis:
 
 
 #: The basis of an outcome decided by the claim's hypotheses (``vacuous``, or a counterexample
-#: whose printed form breaks one): the predicates of :mod:`theorems.predicates`, exact.
+#: whose printed form breaks one): the predicates of :mod:`verify.attacks`, exact.
 HYPOTHESES = Basis(DecidedBy.EXACT, words="hypotheses")
 
 
@@ -139,7 +139,7 @@ class Outcome:
         ``failure_kinds``; ``"refuted"`` when the claim names none). Shrinking keeps it.
     decisions : tuple
         The exact long-run decisions the conclusion rests on
-        (:class:`theorems.linear.Decision`), which the campaign cross-checks by
+        (:class:`verify.response.Decision`), which the campaign cross-checks by
         simulation before it reports a counterexample; not part of the JSON.
     case : dict or None
         A refutation's counterexample as a case in the schema. The campaign sets it from

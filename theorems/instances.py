@@ -20,13 +20,20 @@ import numpy as np
 from flint import fmpq, fmpq_mat
 
 from sim import Case, Digraph, augmented_graph
+from verify.attacks import (
+    WholeSignal,
+    agent_signals,
+    attack_tables,
+    compromised_agents,
+    exact_left_null_vector,
+    injected_agents,
+    listed_agents,
+)
+from verify.response import standard
 from verify.spectrum import nonzero_eigenvalues
 from verify.systems import DesignValues, Loop, design_values, loop_laplacian
 
-from .linear import standard
-from .predicates import WholeSignal, agent_signals, compromised_agents, exact_left_null_vector, injected_agents
-
-__all__ = ["CaseInstance"]
+__all__ = ["CaseInstance", "every_listed_agent_compromised", "graph_of"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,7 +94,7 @@ class CaseInstance:
 
     @cached_property
     def loop(self) -> Loop:
-        """The standard protocol (3) under attack (:func:`theorems.linear.standard`, the loop every decision on this case uses)."""
+        """The standard protocol (3) under attack (:func:`verify.response.standard`, the loop every decision on this case uses)."""
         return standard(self.case, self.laplacian)
 
     @cached_property
@@ -117,15 +124,26 @@ class CaseInstance:
 
     @cached_property
     def compromised(self) -> tuple[int, ...]:
-        """The agents the attack affects directly (Def. 2), 0-based (:func:`theorems.predicates.compromised_agents`)."""
-        return compromised_agents(self)
+        """The agents the attack affects directly (Def. 2), 0-based (:func:`verify.attacks.compromised_agents`)."""
+        return compromised_agents(attack_tables(self.spec), self.values.B)
 
     @cached_property
     def injected(self) -> tuple[int, ...]:
-        """The agents with a nonzero injection ``B f_i`` (eq. 10), 0-based (:func:`theorems.predicates.injected_agents`)."""
-        return injected_agents(self)
+        """The agents with a nonzero injection ``B f_i`` (eq. 10), 0-based (:func:`verify.attacks.injected_agents`)."""
+        return injected_agents(attack_tables(self.spec), self.values, self.laplacian)
 
     @cached_property
     def signals(self) -> tuple[WholeSignal, ...]:
-        """Each attacked agent's whole signal per channel, where not identically zero (:func:`theorems.predicates.agent_signals`)."""
-        return agent_signals(self)
+        """Each attacked agent's whole signal per channel, where not identically zero (:func:`verify.attacks.agent_signals`)."""
+        return agent_signals(attack_tables(self.spec), self.values.B)
+
+
+def every_listed_agent_compromised(inst: CaseInstance) -> bool:
+    """At least one table, and every agent a table names has a nonzero injection (Def. 2, :attr:`CaseInstance.compromised`)."""
+    listed = listed_agents(inst.spec)
+    return bool(listed) and inst.compromised == listed
+
+
+def graph_of(spec: dict[str, Any]) -> Digraph:
+    """The digraph of a case dict: the prepare step of the claims about graphs alone."""
+    return Case.from_dict(spec).graph

@@ -24,7 +24,7 @@ divides ``det(zI - A)``, exactly.
 :func:`classify_signal` applies Def. 3 to one table's signal from its start on. A whole
 attack on an agent (the sum of several tables, each from its own start) is realized from
 ``k = 0`` by :func:`delayed_realization` (a delay line releases each table's state at its
-start) and decided by :mod:`theorems.predicates`.
+start) and decided by :mod:`verify.attacks`.
 
 The other way round, :func:`imp_generators` builds generators ``W`` that are IMP for a given
 ``A`` (one per irreducible factor of ``det(zI - A)``), and :func:`generators_by_spectrum`

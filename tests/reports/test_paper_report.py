@@ -176,7 +176,7 @@ def _report_lines(verdict: dict, claim) -> list[tuple[str, str, dict | None, str
 def _broken_rules(where: str, text: str, case: dict | None, decided_by: str, claim) -> list[str]:
     """The rules a line breaks on its case (see the test below)."""
     from theorems.instances import CaseInstance
-    from theorems.predicates import listed_agents
+    from verify.attacks import listed_agents
 
     broken = []
     if _RESIDUE.search(text):

@@ -9,7 +9,8 @@ import pytest
 from flint import fmpq_mat
 
 from sim import Case, CaseError
-from theorems.instances import CaseInstance
+from theorems.instances import CaseInstance, every_listed_agent_compromised, graph_of
+from verify.response import standard
 from verify.spectrum import exact_normalized_laplacian, nonzero_eigenvalues
 from verify.systems import design_values, pinned_laplacian, standard_loop
 
@@ -36,9 +37,10 @@ def test_derived_values_are_the_builders_and_computed_once(monkeypatch: pytest.M
     assert [str(x) for x in inst.left_null_vector] == ["1/2", "1/2", "0", "0"]  # Lemma 1: the roots 1 and 2
     assert inst.compromised == inst.injected == (2,)
     calls = []
-    monkeypatch.setattr("theorems.instances.compromised_agents", lambda i: calls.append(i) or (0,))
+    monkeypatch.setattr("theorems.instances.compromised_agents", lambda *args: calls.append(args) or (0,))
     fresh = CaseInstance.parse(EXAMPLE_1)
-    assert fresh.compromised == fresh.compromised == (0,) and calls == [fresh]  # cached on the instance
+    assert fresh.compromised == fresh.compromised == (0,) and len(calls) == 1  # cached on the instance
+    assert calls[0][0] == EXAMPLE_1["attack"] and calls[0][1] == fresh.values.B  # the tables as written, the exact B
     assert inst.compromised == (2,)  # and per instance
 
 
@@ -68,3 +70,20 @@ def test_the_whole_signals_are_kept_per_agent_and_channel_and_agree_with_comprom
     assert inst.signals is inst.signals  # cached
     assert [(w.agent, w.channel) for w in inst.signals] == [(0, "actuator"), (1, "actuator")]  # agent 3's tables cancel
     assert tuple(sorted({w.agent for w in inst.signals})) == inst.compromised == (0, 1)
+
+
+def test_the_instance_shares_the_loop_every_decision_on_its_case_uses() -> None:
+    inst = CaseInstance.parse(EXAMPLE_1)
+    assert inst.loop is standard(inst.case) is standard(inst.case)
+
+
+def test_every_listed_agent_compromised_needs_a_table_and_a_nonzero_injection_on_each() -> None:
+    two_inputs = {"agents": {"A": [[1.0]], "B": [[1.0, 1.0]]}, "graph": {"edges": [[1, 2], [2, 3]], "agents": 3},
+                  "gain": {"K": [[0.3], [0.3]], "c": 1.0}}
+    annihilated = {"agent": 1, "signal": "const", "vector": [1.0, -1.0]}  # B u^a = 0
+    assert not every_listed_agent_compromised(CaseInstance.parse({**two_inputs, "attack": [annihilated]}))
+    assert not every_listed_agent_compromised(CaseInstance.parse({**two_inputs, "attack": []}))
+    felt = {"agent": 2, "signal": "const", "vector": [1.0, 0.0]}
+    assert every_listed_agent_compromised(CaseInstance.parse({**two_inputs, "attack": [felt]}))
+    assert not every_listed_agent_compromised(CaseInstance.parse({**two_inputs, "attack": [felt, annihilated]}))
+    assert graph_of(two_inputs).n == 3

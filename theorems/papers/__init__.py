@@ -1,6 +1,6 @@
 """The papers whose claims the suite checks, one subpackage each, each defining ``PAPER``.
 
 A paper's package uses the engine (:mod:`theorems.claim`, :mod:`theorems.campaign`,
-:mod:`theorems.linear`, ...); the engine reaches a paper only through
+:mod:`verify.response`, ...); the engine reaches a paper only through
 :mod:`theorems.registry`.
 """

@@ -31,9 +31,8 @@ from flint import fmpq_mat
 from sim import Case, Digraph, RunSettings, simulate
 from theorems import strategies
 from theorems.claim import Claim, Hypothesis, Instance, Outcome, behaviour_status
-from theorems.instances import CaseInstance
-from theorems.linear import Decision, agent_output, decide, edge_differences, resilient_response
-from theorems.predicates import graph_of
+from theorems.instances import CaseInstance, graph_of
+from verify.response import Decision, agent_output, decide, edge_differences, resilient_response
 from theorems.symbolic import SymbolicResult
 from verify import Status, schur_certificate
 from verify.exact import eye, submatrix
@@ -88,7 +87,7 @@ def _intact(inst: CaseInstance) -> dict[str, list[int]]:
 
 
 def eps_rows(case: Case, agents: list[int]) -> list[int]:
-    """The rows of ``eps`` (:func:`theorems.linear.error_outputs`) that belong to ``agents`` (0-based)."""
+    """The rows of ``eps`` (:func:`verify.response.error_outputs`) that belong to ``agents`` (0-based)."""
     n = case.model.n
     return [i * n + a for i in agents for a in range(n)]
 
@@ -108,7 +107,7 @@ def exact_outcome(ok: bool, behaviours: Sequence[Behaviour], good: str, bad: str
 def eps_and_gamma(inst: CaseInstance) -> tuple[dict[str, Decision], Decision]:
     """The intact agents' eps (per reading) and the edge differences, every initial state (exact)."""
     case = inst.case
-    eps = inst.loop.C_eps  # the local errors eps_i (eq. 2), :func:`theorems.linear.error_outputs`
+    eps = inst.loop.C_eps  # the local errors eps_i (eq. 2), :func:`verify.response.error_outputs`
     none = Decision("none", None, False, CONVERGES)
     eps_by: dict[str, Decision] = {}
     intact_by = _intact(inst)
@@ -205,7 +204,7 @@ def graph_claim(id: str, where: str, statement: str, check: Callable[[Digraph], 
                 method: str, family: Callable[[], SymbolicResult]) -> Claim[Digraph]:
     """A claim about the digraph alone: Assumption 1, the paper's graphs, drawn digraphs, a symbolic family.
 
-    Its typed instance is the digraph (:func:`theorems.predicates.graph_of` of a case dict), and a
+    Its typed instance is the digraph (:func:`theorems.instances.graph_of` of a case dict), and a
     digraph goes back as single integrators on it (:func:`.fixtures.digraph_case`).
 
     Parameters

@@ -1,7 +1,7 @@
 """Corollary 2: Gamma(k) (eq. d71) and the local errors eps_i(k) without attack and under IMP-based attacks.
 
 Each part is a set of long-run statements about outputs of the exact linear system
-(:mod:`theorems.linear`): ``eps_i`` (eq. 2), the edge differences whose squares make
+(:mod:`verify.response`): ``eps_i`` (eq. 2), the edge differences whose squares make
 ``Gamma``, and the agents' states.
 """
 
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from theorems.claim import Claim, Instance, Outcome
 from theorems.instances import CaseInstance
-from theorems.linear import decide, edge_differences
+from verify.response import decide, edge_differences
 from verify.longrun import CONVERGES, UNBOUNDED
 
 from .checks import distinct_decisions, eps_and_gamma, exact_outcome, outcome_by_reading, state_decisions

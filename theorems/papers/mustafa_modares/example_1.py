@@ -7,7 +7,7 @@ import numpy as np
 from sim import simulate
 from theorems.claim import Claim, Hypothesis, Instance, Outcome
 from theorems.instances import CaseInstance
-from theorems.linear import exact_signal
+from verify.response import exact_signal
 from verify import Status
 from verify.exact import fraction
 from verify.verdict import DecidedBy

@@ -23,8 +23,7 @@ from sim import AgentModel, Digraph
 from sim.attack import CHANNELS, SIGNALS
 from theorems import strategies
 from theorems.claim import Instance
-from theorems.instances import CaseInstance
-from theorems.predicates import every_listed_agent_compromised
+from theorems.instances import CaseInstance, every_listed_agent_compromised
 
 #: The graph of Example 1 (eqs. ex2a-ex2d), by its name in :meth:`sim.Digraph.named`.
 EXAMPLE_1_GRAPH = "example-1"

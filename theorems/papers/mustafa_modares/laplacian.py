@@ -14,7 +14,7 @@ import sympy as sp
 
 from sim import Digraph
 from theorems.claim import Outcome
-from theorems.predicates import exact_left_null_vector
+from verify.attacks import exact_left_null_vector
 from theorems.symbolic import (
     LAMBDA,
     GraphShape,

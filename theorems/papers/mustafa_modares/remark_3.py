@@ -13,7 +13,7 @@ from scipy.sparse.csgraph import shortest_path
 from sim import Case
 from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome
 from theorems.instances import CaseInstance
-from theorems.predicates import model_marginally_stable
+from verify.attacks import model_marginally_stable
 from verify import Status
 from verify.exact import to_float
 from verify.kernel import schur_certificate

@@ -21,8 +21,8 @@ import numpy as np
 
 from sim import AgentModel, Case, Digraph, augmented_graph, dare_gain
 from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
-from theorems.linear import agent_output, attack_response, error_outputs
-from theorems.predicates import graph_of
+from verify.response import agent_output, attack_response, error_outputs
+from theorems.instances import graph_of
 from verify import Status
 from verify.certify import case_graph
 from verify.consensus import consensus_verdict

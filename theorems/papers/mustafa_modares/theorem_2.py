@@ -2,7 +2,7 @@
 
 Part 1 is Theorem 1 without attack (:func:`.checks.check_theorem1`); part 2 (an intact
 agent reachable from a compromised one deviates) and part 3 (the bound of eq. 15b) are
-decided from the exact linear structure (:mod:`theorems.linear`), part 2 under both
+decided from the exact linear structure (:mod:`verify.response`), part 2 under both
 readings of "compromised". The proof's steps: the factorization and binomial expansion of
 ``A_c^k`` (eqs. 16-18, ``step-binomial``), exactly per design and symbolically on the
 paper's oscillator; and the inequality between (15a) and (15b) (``step-sum-bound``), both
@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 from sim import Case
 from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
 from theorems.instances import CaseInstance
-from theorems.linear import agent_output, decide, exact_signal
+from verify.response import agent_output, decide, exact_signal
 from theorems.symbolic import GraphShape, SymbolicResult, matrix_text, normalized_laplacian
 from verify import Status
 from verify.exact import column, eye, fraction, kron, submatrix, to_float, to_fmpq, zeros

@@ -1,7 +1,7 @@
 """Theorem 3: the attacker's internal model principle (Def. 3, eqs. 20-20c, Im_14, Im_15).
 
 Each long-run statement is decided from the exact linear structure
-(:mod:`theorems.linear`, :mod:`verify.longrun`): the attack generator is put into the
+(:mod:`verify.response`, :mod:`verify.longrun`): the attack generator is put into the
 state, and the minimal part that the attack reaches and each agent's state sees decides
 whether that state converges, stays bounded or grows without bound.
 """
@@ -13,7 +13,7 @@ from dataclasses import replace
 from sim import Case
 from theorems.claim import Claim, Hypothesis, Instance, Outcome, behaviour_status
 from theorems.instances import CaseInstance
-from theorems.linear import Decision, agent_output, decide
+from verify.response import Decision, agent_output, decide
 from verify import Status
 from verify.longrun import CONVERGES, UNBOUNDED
 from verify.verdict import DecidedBy

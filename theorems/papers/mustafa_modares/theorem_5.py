@@ -3,8 +3,8 @@
 Theorem 5 (the resilient protocol (d9)-(d11a) under sensor and actuator attacks): the
 error loop ``z = (x - xhat, d)`` of :func:`verify.systems.resilient_loop`, built exactly, with the attack
 generators in the state, decides boundedness for any number of ``[[attack]]`` tables
-(:func:`theorems.linear.resilient_response`: the superposition of
-:func:`theorems.linear.attack_response`, by :func:`verify.longrun.superposed_response`).
+(:func:`verify.response.resilient_response`: the superposition of
+:func:`verify.response.attack_response`, by :func:`verify.longrun.superposed_response`).
 "The bound can be made arbitrarily small" is read as the proof reads it, theta -> 0+ (the
 bound (d12bb) shrinks with theta): every persistent part of ``x - xhat`` is an exact rational
 function of theta on the loop ``M0 + theta M1`` (:func:`theta_limits`, by
@@ -35,9 +35,8 @@ from hypothesis import strategies as st
 from sim import Attack, Case, Digraph, dare_gain
 from theorems import strategies
 from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
-from theorems.instances import CaseInstance
-from theorems.linear import ResilientDecision, exact_signal, resilient_inputs, resilient_response
-from theorems.predicates import every_listed_agent_compromised
+from theorems.instances import CaseInstance, every_listed_agent_compromised
+from verify.response import ResilientDecision, exact_signal, resilient_inputs, resilient_response
 from theorems.symbolic import (
     LAMBDA,
     GraphShape,
@@ -212,7 +211,7 @@ def _undecided(source: str, why: str) -> ThetaLimit:
 def theta_limits(case: Case) -> tuple[ThetaLimit, ...]:
     """Each persistent part of ``x - xhat`` as theta -> 0+, decided exactly (see :data:`THETA_LIMIT_METHOD`).
 
-    The loop and every table's input on ``z`` come from :func:`theorems.linear.resilient_inputs`
+    The loop and every table's input on ``z`` come from :func:`verify.response.resilient_inputs`
     at theta = 0 and 1 (slope), checked affine at theta = 2. The const and imp tables are
     read together (:func:`verify.theorem5.exosystem_limit`, each from its own start), sin
     tables by frequency, random tables together. A table starting before the compensator
@@ -287,7 +286,7 @@ def check_theorem5(inst: CaseInstance) -> Outcome:
     theta -> 0+: :func:`theta_limits`). ``proved`` when bounded for every theta of the
     range and every part vanishes; ``holds`` when that leaves the finitely many critical
     thetas open. The exact decision
-    at the case's theta is returned in ``decisions`` (a :class:`theorems.linear.ResilientDecision`)
+    at the case's theta is returned in ``decisions`` (a :class:`verify.response.ResilientDecision`)
     for the simulator's cross-check.
     """
     case = inst.case

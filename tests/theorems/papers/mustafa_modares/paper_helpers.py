@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 
 from sim import Digraph
 from theorems import get_claim
-from theorems.linear import cross_check
+from theorems.crosscheck import cross_check
 from theorems.symbolic import GraphShape, spanning_tree_shapes
 
 RNG_SEED = 20240611

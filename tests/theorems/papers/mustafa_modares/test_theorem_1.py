@@ -8,7 +8,7 @@ from sim import Case, simulate
 from theorems import get_claim, run_claim
 from theorems.papers.mustafa_modares.fixtures import paper_designs
 from theorems.papers.mustafa_modares.theorem_1 import THEOREM_1
-from theorems.predicates import exact_left_null_vector
+from verify.attacks import exact_left_null_vector
 from theorems.instances import CaseInstance
 from verify import Status
 

@@ -1,4 +1,4 @@
-"""Exact predicates on attacked instances, in one place for every paper's claims and strategies.
+"""The exact injection algebra of the ``[[attack]]`` tables (part of the trusted base).
 
 Definition 2 calls an agent *compromised* when the attacker affects it directly. An
 ``[[attack]]`` table that injects nothing (an actuator attack with ``B u^a`` identically
@@ -21,13 +21,18 @@ spell, floats as their binary values):
   group cancel only among themselves. Frequency 0 is the constant ``sin(phi) a v``.
 * ``random`` tables draw independent uniform values: not identically zero unless the
   amplitude or the output map is zero; no dynamics (Def. 3).
+
+Everything here takes plain values: the ``[[attack]]`` tables as written (dicts, from
+:func:`attack_tables`), exact matrices (``B``, ``Lhat``, :class:`verify.systems.DesignValues`),
+:class:`sim.Digraph` and :class:`sim.Case`. The typed instance of a claim
+(:class:`theorems.instances.CaseInstance`) keeps the answers.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from flint import fmpq, fmpq_mat, fmpq_poly
 
@@ -36,9 +41,7 @@ from sim.values import exact_scalar
 from verify.exact import eye, fraction, submatrix, to_fmpq, to_fmpq_mat, vstack
 from verify.imp import Part, delayed_realization, generator_inside, sequence_minimal_polynomial, tail_realization
 from verify.spectrum import exact_normalized_laplacian
-
-if TYPE_CHECKING:  # the typed instance caches these predicates (theorems.instances imports this module)
-    from .instances import CaseInstance
+from verify.systems import DesignValues
 
 
 def _column(values: list[Fraction]) -> fmpq_mat:
@@ -264,39 +267,45 @@ def table_agents(table: dict[str, Any]) -> tuple[int, ...]:
     return tuple(int(a) - 1 for a in raw)
 
 
+def _listed(tables: list[dict[str, Any]]) -> tuple[int, ...]:
+    return tuple(sorted({a for t in tables for a in table_agents(t)}))
+
+
 def listed_agents(spec: dict[str, Any]) -> tuple[int, ...]:
     """0-based agents named in any ``[[attack]]`` table, sorted."""
-    return tuple(sorted({a for t in attack_tables(spec) for a in table_agents(t)}))
+    return _listed(attack_tables(spec))
 
 
-def agent_terms(inst: CaseInstance, agent: int, channel: str) -> list[Term]:
-    """The exact terms of every table on one agent's channel (actuator through ``B``)."""
-    G = inst.values.B if channel == "actuator" else eye(inst.case.model.n)
-    return [table_term(t, G, field=f"attack[{i + 1}]") for i, t in enumerate(attack_tables(inst.spec))
+def agent_terms(tables: list[dict[str, Any]], B: fmpq_mat, agent: int, channel: str) -> list[Term]:
+    """The exact terms of every table (:func:`attack_tables`) on one agent's channel: actuator through ``B``
+    (``n x m``), sensor through the identity on the agent's ``n`` states."""
+    G = B if channel == "actuator" else eye(B.nrows())
+    return [table_term(t, G, field=f"attack[{i + 1}]") for i, t in enumerate(tables)
             if t.get("channel", "actuator") == channel and agent in table_agents(t)]
 
 
-def agent_signals(inst: CaseInstance) -> tuple[WholeSignal, ...]:
+def agent_signals(tables: list[dict[str, Any]], B: fmpq_mat) -> tuple[WholeSignal, ...]:
     """The :class:`WholeSignal` of every agent a table names, on each channel where it is not identically zero.
 
-    Agents in order, actuator before sensor. :attr:`theorems.instances.CaseInstance.signals`
-    keeps the answer; Def. 2's compromised agents (:func:`compromised_agents`) are exactly the agents that appear.
+    Agents in order, actuator before sensor; ``B`` the agents' exact input matrix.
+    :attr:`theorems.instances.CaseInstance.signals` keeps the answer; Def. 2's compromised
+    agents (:func:`compromised_agents`) are exactly the agents that appear.
     """
-    channels = ((a, ch, agent_terms(inst, a, ch)) for a in listed_agents(inst.spec) for ch in ("actuator", "sensor"))
+    channels = ((a, ch, agent_terms(tables, B, a, ch)) for a in _listed(tables) for ch in ("actuator", "sensor"))
     return tuple(whole_signal(terms, a, ch) for a, ch, terms in channels if not identically_zero(terms))
 
 
-def compromised_agents(inst: CaseInstance) -> tuple[int, ...]:
+def compromised_agents(tables: list[dict[str, Any]], B: fmpq_mat) -> tuple[int, ...]:
     """0-based agents the attack affects directly (Def. 2), decided exactly.
 
     Actuator: ``B u_i^a`` not identically zero; sensor: ``x_i^a`` not identically zero.
     :attr:`theorems.instances.CaseInstance.compromised` keeps the answer.
     """
-    return tuple(a for a in listed_agents(inst.spec)
-                 if any(not identically_zero(agent_terms(inst, a, ch)) for ch in ("actuator", "sensor")))
+    return tuple(a for a in _listed(tables)
+                 if any(not identically_zero(agent_terms(tables, B, a, ch)) for ch in ("actuator", "sensor")))
 
 
-def injected_agents(inst: CaseInstance) -> tuple[int, ...]:
+def injected_agents(tables: list[dict[str, Any]], values: DesignValues, L: fmpq_mat) -> tuple[int, ...]:
     """0-based agents whose overall injection ``B f_i`` of eqs. (10), (14) is not identically zero, exactly.
 
     ``(I kron B) f = (I kron B)(gamma kron I) u^a - c (Lhat kron BK)(delta kron I) x^a``: an
@@ -304,36 +313,25 @@ def injected_agents(inst: CaseInstance) -> tuple[int, ...]:
     with ``Lhat_ij != 0`` (itself, if it has in-neighbours, and its out-neighbours). This is
     the reading of "compromised" that the proofs of Theorems 2 and 4 use (``f_i = 0`` for an
     intact agent); Def. 2's reading is :func:`compromised_agents`. They differ only under
-    sensor attacks. :attr:`theorems.instances.CaseInstance.injected` keeps the answer.
+    sensor attacks. ``values``: the design's exact ``B``, ``BK`` and ``c``; ``L``: the loop's
+    exact ``Lhat`` (:func:`verify.systems.loop_laplacian`, one row per agent).
+    :attr:`theorems.instances.CaseInstance.injected` keeps the answer.
     """
-    case, v, L = inst.case, inst.values, inst.laplacian
-    tables = attack_tables(inst.spec)
     out = []
-    for i in range(case.graph.n):
+    for i in range(L.nrows()):
         terms = []
         for t_i, t in enumerate(tables):
             field = f"attack[{t_i + 1}]"
             if t.get("channel", "actuator") == "actuator":
                 if i in table_agents(t):
-                    terms.append(table_term(t, v.B, field=field))
+                    terms.append(table_term(t, values.B, field=field))
                 continue
             for j in table_agents(t):
                 if L[i, j] != 0:
-                    terms.append(table_term(t, v.BK * (-to_fmpq(v.c) * L[i, j]), field=field))
+                    terms.append(table_term(t, values.BK * (-to_fmpq(values.c) * L[i, j]), field=field))
         if not identically_zero(terms):
             out.append(i)
     return tuple(out)
-
-
-def every_listed_agent_compromised(inst: CaseInstance) -> bool:
-    """At least one table, and every agent a table names has a nonzero injection (Def. 2)."""
-    listed = listed_agents(inst.spec)
-    return bool(listed) and inst.compromised == listed
-
-
-def graph_of(spec: dict[str, Any]) -> Digraph:
-    """The digraph of a case dict: the prepare step of the claims about graphs alone."""
-    return Case.from_dict(spec).graph
 
 
 def exact_left_null_vector(g: Digraph) -> list[fmpq]:
