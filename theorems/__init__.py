@@ -1,7 +1,7 @@
 """Papers' claims as executable hypotheses and conclusions, with campaigns.
 
-The engine (:class:`Claim`, campaigns, the corpus, strategies, the symbolic and linear
-engines) and, per paper, a package of claims (:mod:`theorems.papers`) that the registry
+The engine (:class:`Claim`, campaigns, the corpus, strategies, the symbolic families, the
+simulator's cross-check) and, per paper, a package of claims (:mod:`theorems.papers`) that the registry
 (:mod:`theorems.registry`) holds. ``executable_claims()`` lists a paper's claims (default
 this suite's first subject, Mustafa & Modares); ``run_claim(claim, examples, seed)``
 decides one; ``check_case(claim, case, source)`` decides one on a user's case. An

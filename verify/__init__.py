@@ -3,30 +3,45 @@
 The trusted base
 ----------------
 A ``proved`` (and a ``refuted``) rests only on exact rational arithmetic (flint
-``fmpq_mat``, Python ``Fraction``) and on ball arithmetic whose balls enclose every rounding
-error (flint ``arb``, ``acb``), in these modules:
+``fmpq_mat``, Python ``Fraction``), on exact symbolic algebra (sympy over rationals and
+positive symbols) and on ball arithmetic whose balls enclose every rounding error (flint
+``arb``, ``acb``), in exactly the modules of :data:`TRUSTED_MODULES`; :data:`RESTS_ON` says
+which of them each rigorous :class:`verify.verdict.DecidedBy` rests on. A trusted module
+imports only the standard library, flint, numpy, scipy, sympy, mpmath, :mod:`sim` and other
+trusted modules (never the solver, the claim engine or the reports: a test reads every
+import). The modules:
 
 * :mod:`verify.kernel`: the exact conversion of every input (:func:`to_fmpq_mat`), exact
   definiteness, the exact check of a Lyapunov certificate, rigorous eigenvalue enclosures
   and Schur certificates. It imports no solver.
 * :mod:`verify.exact`: exact matrix assembly (Kronecker products, blocks, stacks) on the
-  kernel's conversion.
+  kernel's conversion; :mod:`verify.verdict`: the statuses and the bases they rest on;
+  :mod:`verify.memo`: the caches of exact results.
 * :mod:`verify.systems`: the paper's loops, Laplacians, attack injections and outputs, each
-  built once, exactly, from the design's values as written.
+  built once, exactly, from the design's values as written; :mod:`verify.loop` the loops'
+  exact forms for the long-run decisions.
 * :mod:`verify.spectrum` (exact Laplacian rows, exact deflation, ball enclosures of the
-  modes), :mod:`verify.modes` (ball arithmetic on ``A - [s] BK``, kernel-checked vertex
-  certificates) and :mod:`verify.longrun` (exact minimal polynomials, roots located by balls).
+  modes), :mod:`verify.enclosure` (the balls), :mod:`verify.modes` (ball arithmetic on
+  ``A - [s] BK``, kernel-checked vertex certificates) and :mod:`verify.longrun` (exact
+  minimal polynomials, roots located by balls).
+* :mod:`verify.response`: the attacked loops' exact responses (each ``[[attack]]`` table's
+  generator in the state) and their long-run decisions; :mod:`verify.attacks` and
+  :mod:`verify.imp`: the exact injection algebra (which agents an attack affects, each
+  agent's whole signal and its minimal generator, marginal stability, Lemma 1's vector).
+* :mod:`verify.symbolic`: digraph shapes with positive symbolic weights, their exact
+  Laplacians and the sign of a rational function of positive weights (sympy);
+  :mod:`verify.parametric`: rational functions of one parameter.
+* The checks that decide through those modules without a solver: :mod:`verify.consensus`,
+  :mod:`verify.dare` (scipy proposes the DARE solution, the kernel's enclosure decides) and
+  :mod:`verify.region`.
 
-The checks (:mod:`verify.consensus`, :mod:`verify.dare`, :mod:`verify.region`,
-:mod:`verify.theorem5`, :mod:`verify.hinf`, :mod:`verify.certify`) decide through those
-modules; where one assembles a matrix of its own for the kernel to decide (the bounded real
-lemma's in :func:`verify.hinf_norm.is_brl_certificate`, the DARE bracket's in
-:mod:`verify.region`, the form V of (d16) in :mod:`verify.theorem5`), it does so in exact
-arithmetic with :mod:`verify.exact`. Everything else only proposes: cvxpy with Clarabel
-(:mod:`verify.solver`, driven by :mod:`verify.lyapunov` and :mod:`verify.hinf_norm`)
-proposes certificates that the kernel re-checks exactly, and numpy/scipy floats propose
-candidates (a DARE solution, a Lyapunov matrix, a bracket) or give estimates reported as
-such (sweeps, DC gains, scans). The solver proposes, the kernel decides.
+Everything else only proposes or reports: cvxpy with Clarabel (:mod:`verify.solver`,
+driven by :mod:`verify.lyapunov` and :mod:`verify.hinf_norm`) proposes certificates that
+the kernel re-checks exactly (:attr:`~verify.verdict.DecidedBy.SOLVER_CERTIFICATE`), and
+numpy/scipy floats propose candidates (a DARE solution, a Lyapunov matrix, a bracket) or
+give estimates reported as such (sweeps, DC gains, scans). The simulator's cross-check of
+the long-run decisions is a second route outside the base (:mod:`theorems.crosscheck`).
+The solver proposes, the kernel decides.
 """
 
 from verify.kernel import (
@@ -42,10 +57,49 @@ from verify.kernel import (
     schur_certificate,
     to_fmpq_mat,
 )
-from verify.verdict import Status, Tolerance, Verdict, combine_statuses, to_jsonable
+from verify.verdict import DecidedBy, Status, Tolerance, Verdict, combine_statuses, to_jsonable
+
+#: Every module a ``proved`` or ``refuted`` rests on: the trusted base, as importable names.
+TRUSTED_MODULES: tuple[str, ...] = (
+    "verify.kernel",
+    "verify.exact",
+    "verify.verdict",
+    "verify.memo",
+    "verify.systems",
+    "verify.loop",
+    "verify.enclosure",
+    "verify.spectrum",
+    "verify.modes",
+    "verify.longrun",
+    "verify.response",
+    "verify.imp",
+    "verify.attacks",
+    "verify.symbolic",
+    "verify.parametric",
+    "verify.consensus",
+    "verify.dare",
+    "verify.region",
+)
+
+_CORE = ("verify.kernel", "verify.exact", "verify.verdict")
+_LOOPS = (*_CORE, "verify.memo", "verify.systems", "verify.loop", "verify.enclosure", "verify.spectrum", "verify.modes",
+          "verify.longrun")
+
+#: The modules each rigorous base (:attr:`DecidedBy.rigorous`) rests on: within :data:`TRUSTED_MODULES`, and with
+#: every module they import (a test reads the imports).
+RESTS_ON: dict[DecidedBy, tuple[str, ...]] = {
+    DecidedBy.EXACT: (*_CORE, "verify.memo", "verify.systems", "verify.enclosure", "verify.spectrum", "verify.modes",
+                      "verify.imp", "verify.attacks"),
+    DecidedBy.SYMBOLIC: (*_CORE, "verify.longrun", "verify.symbolic", "verify.parametric"),
+    DecidedBy.BALL_ARITHMETIC: (*_LOOPS, "verify.consensus", "verify.dare", "verify.region"),
+    DecidedBy.SOLVER_CERTIFICATE: _CORE,
+    DecidedBy.LINEAR_STRUCTURE: (*_LOOPS, "verify.response", "verify.imp", "verify.attacks"),
+}
 
 __all__ = [
+    "RESTS_ON",
     "SCHUR_MARGIN",
+    "TRUSTED_MODULES",
     "EigenvalueEnclosure",
     "KernelError",
     "SchurCertificate",

@@ -38,10 +38,11 @@ from flint import fmpq, fmpq_mat, fmpq_poly
 
 from sim import Case, Digraph
 from sim.values import exact_scalar
-from verify.exact import eye, fraction, submatrix, to_fmpq, to_fmpq_mat, vstack
-from verify.imp import Part, delayed_realization, generator_inside, sequence_minimal_polynomial, tail_realization
-from verify.spectrum import exact_normalized_laplacian
-from verify.systems import DesignValues
+
+from .exact import eye, fraction, submatrix, to_fmpq, to_fmpq_mat, vstack
+from .imp import Part, delayed_realization, generator_inside, sequence_minimal_polynomial, tail_realization
+from .spectrum import exact_normalized_laplacian
+from .systems import DesignValues
 
 
 def _column(values: list[Fraction]) -> fmpq_mat:

@@ -25,10 +25,11 @@ import numpy as np
 from flint import fmpq_mat
 
 from sim import Attack, Case, Signal
-from verify.exact import block_diagonal, eye, hstack, kron, submatrix, to_fmpq, vstack, zeros
-from verify.kernel import to_fmpq_mat
-from verify.longrun import CONVERGES, UNDECIDED, Behaviour, LongRun, Sinusoid, superposed_response
-from verify.systems import Loop, design_values, loop_laplacian, resilient_loop, standard_loop
+
+from .exact import block_diagonal, eye, hstack, kron, submatrix, to_fmpq, vstack, zeros
+from .kernel import to_fmpq_mat
+from .longrun import CONVERGES, UNDECIDED, Behaviour, LongRun, Sinusoid, superposed_response
+from .systems import Loop, design_values, loop_laplacian, resilient_loop, standard_loop
 
 
 #: The standard loop of each live Case object (:func:`standard`): a check decides several outputs of one case.

@@ -33,7 +33,7 @@ from theorems import strategies
 from theorems.claim import Claim, Hypothesis, Instance, Outcome, behaviour_status
 from theorems.instances import CaseInstance, graph_of
 from verify.response import Decision, agent_output, decide, edge_differences, resilient_response
-from theorems.symbolic import SymbolicResult
+from theorems.families import SymbolicResult
 from verify import Status, schur_certificate
 from verify.exact import eye, submatrix
 from verify.longrun import CONVERGES, Behaviour
@@ -216,7 +216,7 @@ def graph_claim(id: str, where: str, statement: str, check: Callable[[Digraph], 
     max_agents : int
         The largest digraph the search draws.
     family : callable
-        The decision over every small digraph (:mod:`theorems.symbolic`), reported as a family.
+        The decision over every small digraph (:mod:`verify.symbolic`), reported as a family.
     """
     return Claim(id=id, where=where, statement=statement, hypotheses=(SPANNING_TREE,), check=check,
                  paper_instances=lambda: [Instance(label, digraph_case(g)) for label, g in paper_graphs()],

@@ -2,7 +2,7 @@
 
 Each is decided exactly on the paper's graphs and on drawn digraphs, and symbolically over
 every 2- and 3-node digraph at all positive weights (the symbolic engine,
-:mod:`theorems.symbolic`).
+:mod:`verify.symbolic`).
 """
 
 from __future__ import annotations
@@ -15,14 +15,13 @@ import sympy as sp
 from sim import Digraph
 from theorems.claim import Outcome
 from verify.attacks import exact_left_null_vector
-from theorems.symbolic import (
+from theorems.families import SymbolicResult, spanning_tree_family
+from verify.symbolic import (
     LAMBDA,
     GraphShape,
-    SymbolicResult,
     laplacian_factors,
     normalized_laplacian,
     sign_for_positive,
-    spanning_tree_family,
     spanning_tree_shapes,
 )
 from verify import Status

@@ -18,18 +18,8 @@ from flint import fmpq, fmpq_mat, fmpq_poly
 
 from sim import Digraph
 from theorems.claim import Outcome
-from theorems.symbolic import (
-    GraphShape,
-    SymbolicResult,
-    exact_lhat,
-    matrix_text,
-    plain_number,
-    spanning_tree_family,
-    spanning_tree_shapes,
-    sympy_matrix,
-    sympy_rational,
-    weight_grid,
-)
+from theorems.families import SymbolicResult, matrix_text, spanning_tree_family, weight_grid
+from verify.symbolic import GraphShape, exact_lhat, plain_number, spanning_tree_shapes, sympy_matrix, sympy_rational
 from verify import Status, is_positive_semidefinite_exact
 from verify.exact import fraction, symmetric_part, to_float, to_fmpq
 from verify.spectrum import exact_normalized_laplacian
@@ -120,7 +110,7 @@ def lemma2_small(max_nodes: int = 3) -> SymbolicResult:
 
     Notes
     -----
-    Every shape is searched over weights in :data:`theorems.symbolic.GRID_WEIGHTS`; a counterexample is
+    Every shape is searched over weights in :data:`theorems.families.GRID_WEIGHTS`; a counterexample is
     decided exactly (the kernel's charpoly test of the symmetric part) and carries a
     rational x with ``x^T M x > 0``. Why it fails: the symmetric part is
     ``P^T P - I`` with ``P = I - Lhat`` row-stochastic, so it is <= 0 iff

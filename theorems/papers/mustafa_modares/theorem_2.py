@@ -23,7 +23,8 @@ from sim import Case
 from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
 from theorems.instances import CaseInstance
 from verify.response import agent_output, decide, exact_signal
-from theorems.symbolic import GraphShape, SymbolicResult, matrix_text, normalized_laplacian
+from theorems.families import SymbolicResult, matrix_text
+from verify.symbolic import GraphShape, normalized_laplacian
 from verify import Status
 from verify.exact import column, eye, fraction, kron, submatrix, to_float, to_fmpq, zeros
 from verify.kernel import eigenvalue_enclosures

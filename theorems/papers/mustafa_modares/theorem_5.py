@@ -37,22 +37,19 @@ from theorems import strategies
 from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
 from theorems.instances import CaseInstance, every_listed_agent_compromised
 from verify.response import ResilientDecision, exact_signal, resilient_inputs, resilient_response
-from theorems.symbolic import (
+from theorems.families import SymbolicResult, matrix_text, spanning_tree_family, weight_grid
+from verify.symbolic import (
     LAMBDA,
     GraphShape,
-    SymbolicResult,
     exact_lhat,
     laplacian_factors,
-    matrix_text,
     normalized_laplacian,
     pinned_shapes,
     plain_number,
     sign_for_positive,
-    spanning_tree_family,
     spanning_tree_shapes,
     sympy_matrix,
     sympy_rational,
-    weight_grid,
 )
 from verify import Status
 from verify.dare import design_riccati, solve_riccati
@@ -572,7 +569,7 @@ def pinned_counterexample(shape: GraphShape) -> dict[str, Any] | None:
 
     Notes
     -----
-    Tries every point of :data:`theorems.symbolic.GRID_WEIGHTS`, each followed by the points that
+    Tries every point of :data:`theorems.families.GRID_WEIGHTS`, each followed by the points that
     :func:`_matched_points` derives from it.
     """
     for grid_point in weight_grid(len(shape.edges)):
@@ -612,7 +609,7 @@ def step_q2_positive_check(max_nodes: int = 3) -> SymbolicResult:
     -----
     Pinned reading: R2 exists iff the pinned Lhat is diagonalizable with real positive
     eigenvalues. A shape is proved when a diagonal R2 is built and verified symbolically
-    (:func:`diagonal_certificate`); refuted when weights in :data:`theorems.symbolic.GRID_WEIGHTS`, or
+    (:func:`diagonal_certificate`); refuted when weights in :data:`theorems.families.GRID_WEIGHTS`, or
     weights matched to give a repeated eigenvalue (:func:`_matched_points`), give
     non-real eigenvalues or a defective eigenvalue, decided exactly
     (:func:`_no_r2_reason`). The reported counterexample is the first with non-real

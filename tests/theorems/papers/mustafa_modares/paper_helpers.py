@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from sim import Digraph
 from theorems import get_claim
 from theorems.crosscheck import cross_check
-from theorems.symbolic import GraphShape, spanning_tree_shapes
+from verify.symbolic import GraphShape, spanning_tree_shapes
 
 RNG_SEED = 20240611
 #: The cross-checks draw whole cases and decide each exactly (too slow, large draws), from the claims'

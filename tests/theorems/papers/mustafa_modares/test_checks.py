@@ -19,7 +19,7 @@ from theorems.papers.mustafa_modares.checks import (
     symbolic_outcome,
 )
 from theorems.papers.mustafa_modares.fixtures import example_1_case, paper_designs
-from theorems.symbolic import SymbolicResult
+from theorems.families import SymbolicResult
 from verify import Status
 from verify.longrun import BOUNDED, CONVERGES, UNDECIDED
 from verify.verdict import DecidedBy

@@ -12,7 +12,7 @@ from paper_helpers import DRAWS, RNG_SEED, SHAPES, digraph, random_weights
 from sim import Digraph
 from theorems import get_claim, run_claim
 from theorems.papers.mustafa_modares.laplacian import check_lemma1, check_spectrum, laplacian_spectrum_small, lemma1_small
-from theorems.symbolic import SymbolicResult
+from theorems.families import SymbolicResult
 from verify import Status
 
 

@@ -12,7 +12,8 @@ from paper_helpers import case_lhat, digraph
 from sim import Digraph
 from theorems import get_claim, run_claim
 from theorems.papers.mustafa_modares.lemma_2 import check_lemma2, lemma2_small
-from theorems.symbolic import GraphShape, SymbolicResult
+from theorems.families import SymbolicResult
+from verify.symbolic import GraphShape
 from verify import Status
 
 

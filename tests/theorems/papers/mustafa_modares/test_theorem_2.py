@@ -19,7 +19,7 @@ from theorems.papers.mustafa_modares.theorem_2 import (
     step_binomial_check,
     sum_bound_case,
 )
-from theorems.symbolic import SymbolicResult
+from theorems.families import SymbolicResult
 from theorems.instances import CaseInstance
 from verify import Status
 

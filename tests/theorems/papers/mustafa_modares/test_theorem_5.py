@@ -19,14 +19,8 @@ from paper_helpers import CROSS_CHECK_HEALTH_CHECKS, DRAWS, RNG_SEED, case_lhat,
 from sim import Case, Digraph, simulate
 from theorems import get_claim, run_claim
 from theorems.campaign import canonical
-from theorems.linear import (
-    ResilientDecision,
-    agrees,
-    cross_check,
-    resilient_inputs,
-    resilient_response,
-    simulated_resilient_behaviour,
-)
+from theorems.crosscheck import agrees, cross_check, simulated_resilient_behaviour
+from verify.response import ResilientDecision, resilient_inputs, resilient_response
 from theorems.papers.mustafa_modares import theorem_5
 from theorems.papers.mustafa_modares.fixtures import compensated_oscillator_case
 from theorems.papers.mustafa_modares.theorem_5 import (
@@ -40,7 +34,8 @@ from theorems.papers.mustafa_modares.theorem_5 import (
     step_q2_positive_check,
     theta_limits,
 )
-from theorems.symbolic import GraphShape, SymbolicResult
+from theorems.families import SymbolicResult
+from verify.symbolic import GraphShape
 from theorems.instances import CaseInstance
 from verify import Status
 from verify.exact import to_float
@@ -179,7 +174,7 @@ def test_paper_instances_keep_their_behaviour() -> None:
 
 def test_every_exact_decision_of_the_claim_agrees_with_the_simulator() -> None:
     """As for the standard-protocol claims (paper_helpers.assert_decisions_agree_with_simulator), through the outcome's decisions and
-    :func:`theorems.linear.cross_check`; at most one random table (see above)."""
+    :func:`theorems.crosscheck.cross_check`; at most one random table (see above)."""
     seen: Counter[str] = Counter()
 
     @settings(max_examples=8, deadline=None, suppress_health_check=CROSS_CHECK_HEALTH_CHECKS)

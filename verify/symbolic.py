@@ -1,29 +1,25 @@
-"""The symbolic engine: graph shapes with symbolic weights, decided for all positive weights at once.
+"""Symbolic decisions over graph shapes, for all positive weights at once (sympy, exact; part of the trusted base).
 
-A paper's claims over parametric families take every digraph shape on a few nodes (an
-edge set, up to isomorphism: :func:`spanning_tree_shapes`, :func:`pinned_shapes`), give
-each edge a symbolic weight (a sympy symbol with ``positive=True``) and decide a
-statement for all positive weights at once. A :class:`SymbolicResult` says
-
-- ``holds=True`` only when sympy established the statement for every positive weight of
-  every shape of the family;
-- ``holds=False`` with a counterexample: explicit rational weights (or matrices) at
-  which the statement fails, re-checked in exact arithmetic;
-- ``holds=None`` when neither was reached.
+A family of statements over digraphs takes every digraph shape on a few nodes (an edge
+set, up to isomorphism: :func:`spanning_tree_shapes`, :func:`pinned_shapes`), gives each
+edge a symbolic weight (a sympy symbol with ``positive=True``) and decides the statement
+for all positive weights at once, on the shape's exact Laplacian (:func:`laplacian_factors`,
+:func:`normalized_laplacian`; at rational weights :func:`exact_lhat`, flint).
 
 The sign of a rational function of positive weights is decided by :func:`sign_for_positive`:
-``p / q`` with polynomials p and q whose coefficients each have one sign keeps that
-sign at every positive point. Searches for counterexamples only propose weights
-(:func:`weight_grid`); every refutation is decided exactly (flint / sympy rationals,
-:func:`exact_lhat`, :func:`sympy_matrix`), never by floating point. The statements
-themselves live in the papers' claim modules (:mod:`theorems.papers`).
+``p / q`` with polynomials p and q whose coefficients each have one sign keeps that sign
+at every positive point. Rationals cross between flint and sympy exactly
+(:func:`sympy_rational`, :func:`sympy_matrix`); nothing here is a float. What a decision
+over a family returns (:class:`theorems.families.SymbolicResult`) and where a search for
+counterexamples proposes weights (:func:`theorems.families.weight_grid`) are the claim
+engine's; a family decided here reports :attr:`verify.verdict.DecidedBy.SYMBOLIC`.
 """
 
 from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
@@ -31,76 +27,28 @@ import sympy as sp
 from flint import fmpq, fmpq_mat
 
 from sim import Digraph
-from verify.exact import to_fmpq
-from verify.verdict import to_jsonable
+
+from .exact import to_fmpq
 
 __all__ = [
-    "GRID_WEIGHTS",
     "LAMBDA",
     "GraphShape",
-    "SymbolicResult",
     "exact_lhat",
     "laplacian_factors",
-    "matrix_text",
     "normalized_laplacian",
     "pinned_shapes",
     "plain_number",
     "sign_for_positive",
-    "spanning_tree_family",
     "spanning_tree_shapes",
     "sympy_matrix",
     "sympy_rational",
-    "weight_grid",
 ]
 
 #: The eigenvalue variable of characteristic polynomials.
 LAMBDA = sp.Symbol("lambda")
 
-#: Weights tried, in every combination, when searching a shape for a counterexample.
-GRID_WEIGHTS = (1, 2, Fraction(1, 2))
 
-
-# --- results and shapes ---------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class SymbolicResult:
-    """The exact decision of one statement over a parametric family.
-
-    Attributes
-    ----------
-    statement : str
-        What was decided.
-    holds : bool or None
-        True: proved by sympy for every parameter value of the family; False: refuted by
-        the exactly verified `counterexample`; None: undecided.
-    family : str
-        The family: graph shapes and the range of their parameters.
-    instances : int
-        Number of graph shapes covered (up to isomorphism).
-    counterexample : dict or None
-        Explicit parameter values where the statement fails: the graph as
-        ``{"edges": [[from, to, weight], ...], "agents": N}`` (1-based; node 0 is the
-        leader in pinned graphs), weights as ``int`` or ``Fraction``, and the witness.
-    detail : str
-        Which proof or which exact check decided, in a few sentences.
-    parts : tuple of SymbolicResult
-        Sub-statements decided alongside (a proof step, another reading), each with its
-        own decision.
-    """
-
-    statement: str
-    holds: bool | None
-    family: str
-    instances: int
-    counterexample: dict[str, Any] | None
-    detail: str
-    parts: tuple[SymbolicResult, ...] = ()
-
-    def to_dict(self) -> dict[str, Any]:
-        """Return the fields as plain JSON data (rationals as ``"p/q"`` strings)."""
-        return to_jsonable(asdict(self))
-
+# --- shapes -----------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class GraphShape:
@@ -310,21 +258,3 @@ def sympy_rational(x: fmpq) -> sp.Rational:
 def sympy_matrix(Q: fmpq_mat) -> sp.Matrix:
     """A flint rational matrix as a sympy one."""
     return sp.Matrix(Q.nrows(), Q.ncols(), lambda i, j: sympy_rational(Q[i, j]))
-
-
-def weight_grid(count: int) -> Iterable[tuple[int | Fraction, ...]]:
-    """Every assignment of :data:`GRID_WEIGHTS` to `count` edges, all ones first."""
-    return itertools.product(GRID_WEIGHTS, repeat=count)
-
-
-def matrix_text(M: sp.Matrix) -> list[list[str]]:
-    """A matrix as rows of strings (for evidence)."""
-    return [[str(x) for x in M.row(i)] for i in range(M.rows)]
-
-
-def spanning_tree_family(max_nodes: int, shapes: Sequence[GraphShape]) -> str:
-    """The family of :func:`spanning_tree_shapes` in words, for a :class:`SymbolicResult`."""
-    return (
-        f"all {len(shapes)} digraphs on 2..{max_nodes} nodes with a spanning tree (up to isomorphism), "
-        "every edge weight a_ij a positive symbol"
-    )

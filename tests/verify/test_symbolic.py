@@ -1,34 +1,28 @@
-"""The symbolic engine: shapes against a brute force, exact Laplacians against Digraph, signs, results.
+"""The symbolic decisions' base (verify.symbolic): shapes against a brute force, exact Laplacians against Digraph, signs.
 
 The paper's families (decided by its claim modules) are re-derived in the paper's tests
-(``tests/theorems/papers/``); these tests check the engine they rest on.
+(``tests/theorems/papers/``); these tests check the exact ground they rest on.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
-import json
 from fractions import Fraction
 
 import numpy as np
-import pytest
 import sympy as sp
 from flint import fmpq_mat
 
 from sim import Digraph
-from theorems.symbolic import (
+from verify.symbolic import (
     GraphShape,
-    SymbolicResult,
     exact_lhat,
-    matrix_text,
     normalized_laplacian,
     pinned_shapes,
     plain_number,
     sign_for_positive,
     spanning_tree_shapes,
     sympy_matrix,
-    weight_grid,
 )
 
 RNG_SEED = 20240611
@@ -99,24 +93,7 @@ def test_exact_lhat_is_the_sympy_laplacian_and_converts_back() -> None:
     values = [1, Fraction(1, 2), 2]
     Q = exact_lhat(shape, values)
     assert isinstance(Q, fmpq_mat) and sympy_matrix(Q) == normalized_laplacian(shape, values)
-    assert matrix_text(sympy_matrix(Q))[0] == ["2/3", "0", "-2/3"]  # node 1 receives from node 3 with weight 2
+    assert [str(x) for x in sympy_matrix(Q).row(0)] == ["2/3", "0", "-2/3"]  # node 1 receives from node 3 with weight 2
     assert plain_number(sp.Rational(4, 2)) == 2 and plain_number(Fraction(2, 6)) == Fraction(1, 3)
     pinned = GraphShape(3, ((0, 1), (1, 2)), leader=True)
     assert exact_lhat(pinned, [1, 1]).nrows() == 2  # the followers' block
-
-
-def test_weight_grid_tries_all_ones_first() -> None:
-    grid = list(weight_grid(2))
-    assert grid[0] == (1, 1) and len(grid) == 9 and len(set(grid)) == 9
-
-
-def test_results_are_frozen_and_serialize() -> None:
-    part = SymbolicResult("a step", None, "a family", 1, None, "undecided")
-    r = SymbolicResult("a statement", False, "a family", 2, {"graph": {"edges": [[1, 2, Fraction(1, 2)]], "agents": 2}},
-                       "refuted", parts=(part,))
-    assert dataclasses.is_dataclass(r)
-    with pytest.raises(dataclasses.FrozenInstanceError):
-        r.holds = None  # type: ignore[misc]
-    doc = r.to_dict()
-    json.dumps(doc, allow_nan=False)
-    assert doc["counterexample"]["graph"]["edges"] == [[1, 2, "1/2"]] and doc["parts"][0]["holds"] is None
