@@ -32,12 +32,15 @@ import). The modules:
   Laplacians and the sign of a rational function of positive weights (sympy);
   :mod:`verify.parametric`: rational functions of one parameter.
 * The checks that decide through those modules without a solver: :mod:`verify.consensus`,
-  :mod:`verify.dare` (scipy proposes the DARE solution, the kernel's enclosure decides) and
-  :mod:`verify.region`.
+  :mod:`verify.dare` (scipy proposes the DARE solution, the kernel's enclosure decides),
+  :mod:`verify.region` and :mod:`verify.interval_region` (certified coupling regions).
 
 Everything else only proposes or reports: cvxpy with Clarabel (:mod:`verify.solver`,
 driven by :mod:`verify.lyapunov` and :mod:`verify.hinf_norm`) proposes certificates that
-the kernel re-checks exactly (:attr:`~verify.verdict.DecidedBy.SOLVER_CERTIFICATE`), and
+the kernel re-checks exactly (:attr:`~verify.verdict.DecidedBy.SOLVER_CERTIFICATE`; the
+exact assembly of the bounded real lemma's matrices, :func:`verify.hinf_norm.is_brl_certificate`
+and :func:`verify.hinf_norm.is_box_brl_certificate`, still sits beside the solver driver, so
+:mod:`verify.hinf` is not listed), and
 numpy/scipy floats propose candidates (a DARE solution, a Lyapunov matrix, a bracket) or
 give estimates reported as such (sweeps, DC gains, scans). The simulator's cross-check of
 the long-run decisions is a second route outside the base (:mod:`theorems.crosscheck`).
@@ -79,6 +82,7 @@ TRUSTED_MODULES: tuple[str, ...] = (
     "verify.consensus",
     "verify.dare",
     "verify.region",
+    "verify.interval_region",
 )
 
 _CORE = ("verify.kernel", "verify.exact", "verify.verdict")
@@ -91,7 +95,8 @@ RESTS_ON: dict[DecidedBy, tuple[str, ...]] = {
     DecidedBy.EXACT: (*_CORE, "verify.memo", "verify.systems", "verify.enclosure", "verify.spectrum", "verify.modes",
                       "verify.imp", "verify.attacks"),
     DecidedBy.SYMBOLIC: (*_CORE, "verify.longrun", "verify.symbolic", "verify.parametric"),
-    DecidedBy.BALL_ARITHMETIC: (*_LOOPS, "verify.consensus", "verify.dare", "verify.region"),
+    DecidedBy.BALL_ARITHMETIC: (*_LOOPS, "verify.consensus", "verify.dare", "verify.region", "verify.interval_region",
+                                "verify.parametric"),
     DecidedBy.SOLVER_CERTIFICATE: _CORE,
     DecidedBy.LINEAR_STRUCTURE: (*_LOOPS, "verify.response", "verify.imp", "verify.attacks"),
 }

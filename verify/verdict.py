@@ -85,7 +85,8 @@ class DecidedBy(enum.StrEnum):
     EXACT = "exact"
     """Exact rational arithmetic (flint ``fmpq_mat``, Python ``Fraction``)."""
     SYMBOLIC = "symbolic (sympy, exact)"
-    """Exact symbolic algebra over a family of instances (sympy)."""
+    """Exact symbolic algebra over a family of instances (sympy): a statement decided for every positive
+    weight of every digraph shape of a family at once (:mod:`verify.symbolic`)."""
     BALL_ARITHMETIC = "ball arithmetic"
     """Interval/ball arithmetic whose balls enclose every rounding error (flint ``arb``, ``acb``)."""
     SOLVER_CERTIFICATE = "kernel-checked solver certificate"
