@@ -7,12 +7,14 @@ the verdicts of :func:`verify.certify.certify` with the name they are rendered u
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
 from sim import Case
+from theorems import DEFAULT_PAPER, Paper, load_paper
 from verify import Status, Verdict
 from verify.certify import certify
 from verify.interval_region import BoxRegion, CMargin, CRegion, RegionReport
@@ -23,18 +25,20 @@ ADVICE = {
     "consensus": "Choose c inside the admissible interval of the sync-region check, or redesign K (e.g. another Q1, R1) so that every c lambda_i lies in the Schur region of A - sBK.",
     "sync-region": "The guaranteed disk is only sufficient: if consensus is proved, the design is fine; otherwise move c so that every c lambda_i lies within |1 - s| < r of the DARE disk.",
     "compensator": "The loop on (x - xhat, d) must be Schur: without a leader, a marginally stable A keeps its eigenvalues on the consensus direction, which the compensator cannot act on; pin the network to a leader or accept a bounded drift.",
-    "theorem-5-conditions": "Theorem 5's ranges are sufficient conditions; if they cannot hold together with the Schur condition, the theorem gives no guarantee for this model and graph, whatever theta is.",
     "hinf": "A gain without a certificate usually comes from a loop that is not certified Schur; the frequency-sweep lower bound in the evidence still shows the size of the gain.",
 }
 
 
 def render_certificate(source: str, checks: list[Verdict], figure: str | None, region: RegionReport | None = None,
-                       region_figure: str | None = None) -> str:
+                       region_figure: str | None = None, advice: Mapping[str, str] | None = None) -> str:
     """Markdown for the checks of one design; ``figure`` is the region figure's relative path.
 
     ``region`` (``certify --region``) adds a section on the certified regions, with the figure at
-    ``region_figure``; without it the text is unchanged.
+    ``region_figure``; without it the text is unchanged. ``advice``: what to change for a
+    paper's design checks, by check id (:attr:`theorems.registry.Paper.check_advice`), beside
+    :data:`ADVICE` for the paper-free ones.
     """
+    advice = {**ADVICE, **(advice or {})}
     lines = [f"# Certificate: `{source}`", "", "| check | status | summary |", "|---|---|---|"]
     for v in checks:
         lines.append(f"| `{v.id}` | **{v.status.value}** | {markdown_cell(v.summary)} |")
@@ -46,8 +50,8 @@ def render_certificate(source: str, checks: list[Verdict], figure: str | None, r
         lines += ["", v.to_markdown()]
         if v.id == "sync-region" and figure:
             lines += ["", f"![synchronization region]({figure})"]
-        if v.status in (Status.REFUTED, Status.INCONCLUSIVE, Status.VACUOUS) and v.id in ADVICE:
-            lines += ["", f"*What to change:* {ADVICE[v.id]}"]
+        if v.status in (Status.REFUTED, Status.INCONCLUSIVE, Status.VACUOUS) and v.id in advice:
+            lines += ["", f"*What to change:* {advice[v.id]}"]
     if region is not None:
         lines += ["", *render_region(region, region_figure)]
     return "\n".join(lines) + "\n"
@@ -117,16 +121,19 @@ class Certificate:
         file's name).
     checks : tuple of Verdict
         The verdicts of :func:`verify.certify.certify`, in its order (a list is taken as a tuple).
+    advice : mapping
+        What to change for the paper's design checks, by check id (:attr:`theorems.registry.Paper.check_advice`).
     """
 
     source: str
     checks: tuple[Verdict, ...]
+    advice: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "checks", tuple(self.checks))
 
     @classmethod
-    def from_case(cls, case: Case, source: str = "case") -> Certificate:
+    def from_case(cls, case: Case, source: str = "case", paper: Paper | str | None = None) -> Certificate:
         """Run every check of ``dmas-verify certify`` on ``case`` (:func:`verify.certify.certify`).
 
         Parameters
@@ -135,9 +142,14 @@ class Certificate:
             E.g. from :func:`sim.load_case` or :func:`sim.case_from_statespace`.
         source : str
             The certificate's title.
+        paper : theorems.Paper or str, optional
+            The paper whose design checks join the paper-free ones (a record or a spec for
+            :func:`theorems.load_paper`); default :data:`theorems.DEFAULT_PAPER`.
         """
-        return cls(source, tuple(certify(case)))
+        if not isinstance(paper, Paper):
+            paper = load_paper(DEFAULT_PAPER if paper is None else paper)
+        return cls(source, tuple(certify(case, paper.design_checks)), paper.check_advice)
 
     def _repr_markdown_(self) -> str:
         """The text of ``certify --out`` (:func:`render_certificate`), without the region figure."""
-        return render_certificate(self.source, list(self.checks), None)
+        return render_certificate(self.source, list(self.checks), None, advice=self.advice)

@@ -19,7 +19,6 @@ any work (not a folder, in a writable folder); an existing file there is replace
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import os
 import re
@@ -168,7 +167,8 @@ def _cmd_certify(args: argparse.Namespace) -> int:
                          f"{args.design!r}")
     from verify.certify import certify
 
-    checks = certify(case)
+    paper = _paper(args)
+    checks = certify(case, paper.design_checks)
     region = None
     if windows is not None:
         from verify.interval_region import RegionError, certify_region
@@ -178,7 +178,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         except RegionError as exc:
             raise UsageError(f"--region: {exc}") from None
     if out is not None:
-        _write_certificate(case, checks, Path(args.design).name, out, region)
+        _write_certificate(case, checks, Path(args.design).name, out, paper, region)
     if args.json:
         doc = {"design": case.spec, "checks": [v.to_json() for v in checks]}
         if region is not None:
@@ -199,7 +199,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     return 0
 
 
-def _write_certificate(case: Any, checks: list[Any], source: str, out: Path, region: Any = None) -> None:
+def _write_certificate(case: Any, checks: list[Any], source: str, out: Path, paper: Any, region: Any = None) -> None:
     from .certificate import figure_path, parameter_figure_path, render_certificate
     from .figures import figure_writer, parameter_region_figure, region_figure
     from .files import publish_together
@@ -214,57 +214,15 @@ def _write_certificate(case: Any, checks: list[Any], source: str, out: Path, reg
     if region is not None:
         region_path = parameter_figure_path(out)
         region_name = region_path.name
-        fig = parameter_region_figure(region, *paper_ranges(case, region.c_window), f"{source}: certified regions")
+        ranges = paper.stated_ranges(case, region.c_window) if paper.stated_ranges is not None else None
+        fig = parameter_region_figure(region, ranges.c_ranges if ranges else (), ranges.theta_bounds if ranges else (),
+                                      f"{source}: certified regions")
         files.append((region_path, figure_writer(fig)))
-    markdown = render_certificate(source, checks, fig_path.name, region, region_name).encode("utf-8")
+    markdown = render_certificate(source, checks, fig_path.name, region, region_name,
+                                  paper.check_advice).encode("utf-8")
     fig = region_figure(design.model.A, design.BK, points, sync.evidence.get("disk_radius"), title)
     # the figures and the Markdown are published together or not at all
     publish_together([(fig_path, figure_writer(fig)), *files, (out, lambda handle: handle.write(markdown))])
-
-
-#: Values of c at which Theorem 5's theta bounds are evaluated for the region figure.
-BOUND_POINTS = 24
-
-
-def paper_ranges(case: Any, c_window: tuple[Fraction, Fraction]) -> tuple[list[Any], list[Any]]:
-    """The paper's stated ranges the region figure draws, in floats (read, never decided here): Theorem 1's
-    ``c`` for which every ``A - c lambda_i BK`` is Schur (:func:`verify.region.admissible_c`) and, for a DARE
-    design with a compensator, Theorem 5's ``c`` range and theta bound under each reading
-    (:func:`verify.theorem5.theorem5_readings`, at :data:`BOUND_POINTS` values of c across the window)."""
-    from sim import augmented_graph
-    from verify.certify import MAX_DENSE_CHECK_AGENTS
-    from verify.region import admissible_c
-    from verify.spectrum import nonzero_eigenvalues
-    from verify.theorem5 import theorem5_readings
-
-    from .figures import CRange, ThetaBound
-
-    design = case.design
-    graph = augmented_graph(case.graph, case.leader) if case.leader is not None else case.graph
-    if graph.n > MAX_DENSE_CHECK_AGENTS:
-        return [], []
-    design = dataclasses.replace(design, graph=graph)
-    eig = nonzero_eigenvalues(graph)
-    admissible = admissible_c(design.model.A, design.BK, list(eig))
-    c_ranges = [CRange(f"Theorem 1 (floats): {iv.low:.4g} < c < {iv.high:.4g}", float(iv.low), float(iv.high), ":")
-                for iv in admissible]
-    if design.dare is None or design.compensator is None:
-        return c_ranges, []
-    grid = np.linspace(float(c_window[0]), float(c_window[1]), BOUND_POINTS)
-    curves: dict[str, list[float]] = {}
-    for c in grid:
-        for r in theorem5_readings(dataclasses.replace(design, c=float(c), c_exact=None), eig, admissible):
-            lm = r.name.split("; ")[0]
-            label = f"Theorem 5 ({lm}): {r.c_range.low:.4g} < c < {r.c_range.high:.4g}"
-            if all(x.label != label for x in c_ranges):
-                c_ranges.append(CRange(label, float(r.c_range.low), float(r.c_range.high), "--", "#6a3d9a"))
-            curves.setdefault(r.name, []).append(float(r.theta_bound))
-    bounds = []
-    for k, (name, values) in enumerate(curves.items()):
-        if all(b.theta != tuple(values) for b in bounds):
-            bounds.append(ThetaBound(f"Theorem 5 theta bound ({name})", tuple(map(float, grid)), tuple(values),
-                                     ("-.", ":")[k % 2]))
-    return c_ranges, bounds
 
 
 def _paper(args: argparse.Namespace) -> Any:
@@ -397,7 +355,10 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from .sweep import load_sweep, run_sweep
+    from theorems import paper_spec
+
+    from .sweep import run_sweep
+    from .sweep_file import load_sweep
     from .workers import WorkersError, check_workers, usable_cores
 
     out = Path(args.out if args.out is not None else f"sweep-{Path(args.sweep).stem}")
@@ -409,7 +370,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     try:
         check_workers(workers, args.scheduler)
         sweep = load_sweep(args.sweep)
-        run = run_sweep(sweep, out, workers, args.scheduler, quiet=args.quiet)
+        run = run_sweep(sweep, out, workers, args.scheduler, quiet=args.quiet, paper=paper_spec(_paper(args)))
     except WorkersError as exc:
         raise UsageError(str(exc)) from None
     if args.json:
@@ -430,7 +391,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``dmas-verify``."""
-    parser = _Parser(prog=PROG, description="Verify multi-agent control designs and the claims of Mustafa & Modares.")
+    from theorems import DEFAULT_PAPER
+
+    parser = _Parser(prog=PROG, description="Verify multi-agent control designs and the claims of papers about them "
+                     f"(default paper: {DEFAULT_PAPER}).")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sim_p = sub.add_parser("simulate", help="simulate a case (TOML or JSON) and plot or print its trajectories")
     sim_p.add_argument("case", metavar="CASE.toml", help="the case file (TOML or JSON)")
@@ -449,9 +413,10 @@ def build_parser() -> argparse.ArgumentParser:
     cert.add_argument("--region-tolerance", metavar="SHARE", default="0.01",
                       help="with --region c=...,theta=...: refine the boxes until at most this share of the window "
                       "is undecided (default 0.01)")
-    cert.set_defaults(run=_cmd_certify)
     paper_help = ("the paper: a registered id, a module or a .py file that defines PAPER, a theorems.Paper "
-                  "(default: mustafa-modares, bare ids)")
+                  f"(default: {DEFAULT_PAPER}, bare ids)")
+    cert.add_argument("--paper", metavar="P", help=paper_help + "; its design checks and stated ranges join certify's")
+    cert.set_defaults(run=_cmd_certify)
     lst = sub.add_parser("claims", help="list the paper's claims (fixed ids)")
     lst.add_argument("--paper", metavar="P", help=paper_help)
     lst.add_argument("--json", action="store_true", help="print the catalogue as JSON")
@@ -490,6 +455,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="run the points on W local worker processes (a Dask LocalCluster; 1: this process only; "
                      "default: the usable cores); the output does not depend on W")
     swp.add_argument("--scheduler", metavar="ADDRESS", help="run the points on the Dask cluster at ADDRESS (tcp://host:8786)")
+    swp.add_argument("--paper", metavar="P", help=paper_help + "; its design checks and stated ranges join the sweep's")
     swp.add_argument("--json", action="store_true", help="print a JSON summary (counts per graph, points per second)")
     swp.add_argument("--quiet", action="store_true", help="no progress bar on stderr (there is none off a terminal)")
     swp.set_defaults(run=_cmd_sweep)

@@ -6,7 +6,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import matplotlib
 
@@ -21,6 +21,9 @@ import numpy as np  # noqa: E402
 from sim import Trajectory  # noqa: E402
 
 from .files import write_atomic  # noqa: E402
+
+if TYPE_CHECKING:  # the stated ranges a paper returns, drawn as they are
+    from theorems.ranges import CRange, ThetaBound
 
 #: At most this many agents are drawn; beyond it an evenly spaced subset is shown.
 MAX_AGENTS_DRAWN = 50
@@ -183,28 +186,6 @@ def region_figure(A: np.ndarray, BK: np.ndarray, points: list[complex], disk_rad
 #: The colour of each verdict status on a sweep map.
 STATUS_COLOURS = {"proved": "#1a9850", "holds": "#a6d96a", "inconclusive": "#bdbdbd", "vacuous": "#9ecae1",
                   "refuted": "#d73027"}
-
-
-@dataclass(frozen=True)
-class CRange:
-    """An interval ``low < c < high`` that a statement asks for, drawn as vertical lines at its finite ends > 0."""
-
-    label: str
-    low: float
-    high: float
-    style: str = "-"
-    colour: str = "#08306b"
-
-
-@dataclass(frozen=True)
-class ThetaBound:
-    """A bound ``theta < bound(c)`` that a statement asks for, drawn as a curve through ``(c, theta)``."""
-
-    label: str
-    c: tuple[float, ...]
-    theta: tuple[float, ...]
-    style: str = "-."
-    colour: str = "#d95f02"
 
 
 @dataclass(frozen=True)

@@ -16,11 +16,20 @@ import hashlib
 import importlib
 import importlib.util
 import sys
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .claim import Claim
+
+if TYPE_CHECKING:  # annotations only: importing the registry stays cheap
+    from sim import Case
+    from verify.certify import CheckedDesign
+    from verify.verdict import Verdict
+
+    from .ranges import StatedRanges
 
 #: The paper of bare claim ids when none is given.
 DEFAULT_PAPER = "mustafa-modares"
@@ -91,6 +100,17 @@ class Paper:
         The default folder of its report.
     reference : str
         The paper's full title, as its report cites it (empty: "the paper").
+    design_checks : callable or None
+        ``(CheckedDesign) -> Sequence[Verdict]``: the checks the paper adds to ``certify``
+        and ``sweep`` for a design (:func:`verify.certify.certify`), after ``compensator`` and
+        before ``hinf``; none where they do not apply. None: the paper adds no check.
+    check_advice : mapping
+        What to change, by check id, when one of its design checks is refuted, inconclusive
+        or vacuous (the certificate's advice).
+    stated_ranges : callable or None
+        ``(Case, (c_low, c_high)) -> theorems.ranges.StatedRanges``: the ranges of ``c`` and
+        ``theta`` the paper states for a design across a window of ``c``, drawn and printed
+        by ``certify --region`` and ``sweep``. None: the paper states none.
     """
 
     id: str
@@ -102,6 +122,9 @@ class Paper:
     corpus: Path | None = None
     out: str = "reports/paper"
     reference: str = ""
+    design_checks: Callable[[CheckedDesign], Sequence[Verdict]] | None = None
+    check_advice: Mapping[str, str] = field(default_factory=dict)
+    stated_ranges: Callable[[Case, tuple[Fraction, Fraction]], StatedRanges] | None = None
 
 
 def register(paper: Paper) -> Paper:

@@ -1,16 +1,19 @@
-"""``certify``: every check of a design, as Verdicts with fixed ids.
+"""``certify``: every paper-free check of a design, as Verdicts with fixed ids, and a paper's own.
 
-``dare`` (when Q/R are given), ``consensus``, ``sync-region``, ``compensator`` and
-``theorem-5-conditions`` (when ``[compensator]`` is given), ``hinf``. A design with a
-leader is checked on the augmented graph (leader and followers), whose nonzero
-eigenvalues are those of the followers' pinned Laplacian. ``compensator`` decides a loop
-of up to :data:`verify.loop.MAX_EXACT_LOOP_STATES` states whole and exactly, a larger one
-per Laplacian mode (:func:`compensator_mode_verdict`).
+``dare`` (when Q/R are given), ``consensus``, ``sync-region``, ``compensator`` (when
+``[compensator]`` is given), then the checks a paper adds (its ``design_checks`` hook,
+:attr:`theorems.registry.Paper.design_checks`, given a :class:`CheckedDesign`), then ``hinf``.
+A design with a leader is checked on the augmented graph (leader and followers), whose
+nonzero eigenvalues are those of the followers' pinned Laplacian. ``compensator`` decides
+a loop of up to :data:`verify.loop.MAX_EXACT_LOOP_STATES` states whole and exactly, a larger
+one per Laplacian mode (:func:`compensator_mode_verdict`).
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
@@ -24,27 +27,46 @@ from .dare import dare_verdict, design_riccati
 from .hinf import hinf_verdict
 from .kernel import SCHUR_MARGIN, schur_certificate
 from .loop import MAX_EXACT_LOOP_STATES, circle_roots, dc_gain, describe_root, loop_states
-from .region import admissible_c, sync_region_verdict
-from .spectrum import LaplacianModes, Mode, laplacian_modes, nonzero_eigenvalues
+from .region import sync_region_verdict
+from .spectrum import LaplacianModes, Mode, laplacian_modes
 from .systems import Loop, attack_inputs, loop_laplacian, resilient_loop, resilient_pencil
-from .theorem5 import theorem5_verdict
 from .verdict import Status, Verdict
 
-#: Most agents (leader included) for which ``theorem-5-conditions`` reads the dense
-#: eigenvalues of ``Lhat``; past it, the rigorous mode boxes.
-MAX_DENSE_CHECK_AGENTS = 100
 #: Most agents for the spectrum enclosure that ``consensus`` and ``sync-region`` need
 #: (a few seconds at 10,000 agents, 10 to 30 s at 100,000 on two cores for the named
-#: families, linear in the edges but for the arcs of a cycle), and that ``theorem-5-conditions``
-#: and the per-mode ``compensator`` check read past their dense limits; past it they end ``inconclusive``.
+#: families, linear in the edges but for the arcs of a cycle), and that the per-mode
+#: ``compensator`` check (and a paper's design checks) read past their dense limits; past
+#: it they end ``inconclusive``.
 MAX_SPECTRUM_AGENTS = 100_000
 
-#: Largest magnitude of an entry of ``B``, ``K``, ``Q1``, ``R1``, ``P1`` for the float bounds of
-#: ``theorem-5-conditions`` (products of up to five of them, e.g. ``K^T B^T P1 B K``, must stay
-#: finite in floats); past it the check ends ``inconclusive`` at once, naming the entry.
-MAX_FLOAT_MAGNITUDE = 1e50
+#: The paper-free checks, in the order of ``certify``'s output; a paper's design checks
+#: come between ``compensator`` and ``hinf``.
+CHECK_IDS = ("dare", "consensus", "sync-region", "compensator", "hinf")
 
-CHECK_IDS = ("dare", "consensus", "sync-region", "compensator", "theorem-5-conditions", "hinf")
+
+@dataclass(frozen=True)
+class CheckedDesign:
+    """What :func:`certify` gives a paper's design checks (:data:`DesignChecks`) to read.
+
+    Attributes
+    ----------
+    case : Case
+        The case as loaded.
+    design : Design
+        Its design on the graph the checks run on (:func:`case_graph`: with a leader, the
+        augmented graph).
+    spectrum : LaplacianModes or None
+        :func:`verify.spectrum.laplacian_modes` of that graph, which ``consensus`` and
+        ``sync-region`` read; None past :data:`MAX_SPECTRUM_AGENTS` agents.
+    """
+
+    case: Case
+    design: Design
+    spectrum: LaplacianModes | None
+
+
+#: A paper's design checks: the Verdicts it adds to ``certify`` for a design (none where they do not apply).
+DesignChecks = Callable[[CheckedDesign], Sequence[Verdict]]
 
 
 def _excitation(loop: Loop, E: fmpq_mat | None) -> bool:
@@ -226,40 +248,29 @@ def compensator_verdict(case: Case, spectrum: LaplacianModes | None = None) -> V
     return Verdict(status, "compensator", "check", summary, evidence, cases=1, tolerance=tolerance)
 
 
-def float_range_problem(design: Design) -> str | None:
-    """The first entry of ``B``, ``K``, ``Q1``, ``R1`` or scipy's ``P1`` (floats) whose magnitude
-    exceeds :data:`MAX_FLOAT_MAGNITUDE`, in words, or None when all are within it."""
-    dare = design.dare
-    named = [("agents.B", design.model.B), ("gain.K (from the DARE)", design.K)]
-    if dare is not None:
-        named += [("gain.Q", dare.Q), ("gain.R", dare.R), ("P1 (scipy)", dare.P)]
-    for field, X in named:
-        big = np.argwhere(~(np.abs(np.asarray(X, dtype=float)) <= MAX_FLOAT_MAGNITUDE))
-        if big.size:
-            i, j = big[0]
-            return (f"{field}[{i + 1}][{j + 1}] is {float(X[i, j]):.3g}; expected a magnitude at most "
-                    f"{MAX_FLOAT_MAGNITUDE:g}, where the float bounds of this check stay finite")
-    return None
-
-
-def too_large(check: str, agents: int, limit: str = "MAX_DENSE_CHECK_AGENTS") -> Verdict:
-    """The ``inconclusive`` verdict of a check skipped past its agent limit (a constant of this module)."""
-    value = globals()[limit]
+def too_large(check: str, agents: int) -> Verdict:
+    """The ``inconclusive`` verdict of a check skipped past :data:`MAX_SPECTRUM_AGENTS` agents."""
     return Verdict(Status.INCONCLUSIVE, check, "check",
-                   f"too large for this check ({agents} agents; limit {limit} = {value}): not decided.",
-                   {"agents": agents}, cases=0, tolerance={limit.lower(): value})
+                   f"too large for this check ({agents} agents; limit MAX_SPECTRUM_AGENTS = {MAX_SPECTRUM_AGENTS}): "
+                   "not decided.", {"agents": agents}, cases=0, tolerance={"max_spectrum_agents": MAX_SPECTRUM_AGENTS})
 
 
-def certify(case: Case) -> list[Verdict]:
-    """Run every check that applies to the case's design.
+def certify(case: Case, design_checks: DesignChecks | None = None) -> list[Verdict]:
+    """Run every check that applies to the case's design, and a paper's.
 
     ``hinf`` keeps its own limits (:data:`verify.hinf.MAX_BRL_STATES` for the whole loop,
-    per Laplacian mode up to :data:`verify.hinf.MAX_HINF_AGENTS` agents). On a network of
-    more than :data:`MAX_DENSE_CHECK_AGENTS` agents ``theorem-5-conditions`` reads its ``lambda_m``
-    from the rigorous boxes of :func:`verify.spectrum.laplacian_modes` (their centres for
-    its floats) instead of the dense eigenvalues; past :data:`MAX_SPECTRUM_AGENTS`,
-    ``consensus``, ``sync-region``, ``theorem-5-conditions`` and a ``compensator`` loop too
-    large for the exact whole-loop check are ``inconclusive`` too.
+    per Laplacian mode up to :data:`verify.hinf.MAX_HINF_AGENTS` agents). Past
+    :data:`MAX_SPECTRUM_AGENTS` agents ``consensus``, ``sync-region`` and a ``compensator``
+    loop too large for the exact whole-loop check are ``inconclusive``.
+
+    Parameters
+    ----------
+    case : Case
+        The design to check.
+    design_checks : callable, optional
+        A paper's checks (:attr:`theorems.registry.Paper.design_checks`), called once with
+        a :class:`CheckedDesign`; their verdicts come after ``compensator`` and before
+        ``hinf``. None: the paper-free checks only.
     """
     design = case.design
     graph = case_graph(case)
@@ -271,7 +282,7 @@ def certify(case: Case) -> list[Verdict]:
         sol = design_riccati(design)
         verdicts.append(dare_verdict(sol))
     if case.graph.n > MAX_SPECTRUM_AGENTS:  # the agents: a leader's node comes on top
-        verdicts += [too_large(c, case.graph.n, "MAX_SPECTRUM_AGENTS") for c in ("consensus", "sync-region")]
+        verdicts += [too_large(c, case.graph.n) for c in ("consensus", "sync-region")]
     else:
         spectrum, checks = check_modes(design, laplacian_modes(graph))
         verdicts.append(consensus_verdict_from(design, spectrum, checks, leader=case.leader is not None))
@@ -279,24 +290,8 @@ def certify(case: Case) -> list[Verdict]:
     if design.compensator is not None:
         exact_loop = loop_states(design, case.graph.n) <= MAX_EXACT_LOOP_STATES
         verdicts.append(compensator_verdict(case, spectrum) if spectrum is not None or exact_loop
-                        else too_large("compensator", case.graph.n, "MAX_SPECTRUM_AGENTS"))
-        if design.dare is not None and spectrum is None and graph.n > MAX_DENSE_CHECK_AGENTS:
-            verdicts.append(too_large("theorem-5-conditions", case.graph.n, "MAX_SPECTRUM_AGENTS"))
-        elif design.dare is not None and (problem := float_range_problem(design)) is not None:
-            verdicts.append(Verdict(Status.INCONCLUSIVE, "theorem-5-conditions", "check",
-                                    f"not decided: {problem}.", {"float_range": problem}, cases=0,
-                                    tolerance={"max_float_magnitude": MAX_FLOAT_MAGNITUDE}))
-        elif design.dare is not None and graph.n > MAX_DENSE_CHECK_AGENTS:
-            centres = [m.center for m in spectrum.modes]  # the floats sync-region scans
-            verdicts.append(theorem5_verdict(design, None, admissible_c(design.model.A, design.BK, centres),
-                                             spectrum=spectrum))
-        elif design.dare is not None:
-            eig = nonzero_eigenvalues(graph)  # of the pinned Laplacian, with a leader
-            verdicts.append(theorem5_verdict(design, eig, admissible_c(design.model.A, design.BK, list(eig)),
-                                             loop_laplacian(case)))
-        else:
-            verdicts.append(Verdict(Status.VACUOUS, "theorem-5-conditions", "check",
-                                    "Theorem 5 assumes K from (d7)-(d8); this design gives K directly, so its ranges say nothing here.",
-                                    {}, cases=0))
+                        else too_large("compensator", case.graph.n))
+    if design_checks is not None:
+        verdicts += design_checks(CheckedDesign(case, design, spectrum))
     verdicts.append(hinf_verdict(case))  # whole loop, per mode, or too large: its own limits (verify.hinf)
     return verdicts

@@ -40,6 +40,7 @@ from .dare import RiccatiSolution, positive_definite
 from .exact import eye, fraction, symmetric_part, to_float, to_fmpq
 from .memo import Memo, array_key
 from .kernel import (
+    is_positive_definite_exact,
     is_positive_semidefinite_exact,
     to_fmpq_mat,
 )
@@ -114,6 +115,40 @@ def _lower_bound(M: fmpq_mat, W: fmpq_mat, estimate: float, name: str) -> Fracti
             return lo
         width *= 10
     return Fraction(0)
+
+
+def lambda_min_bounds(T: fmpq_mat, W: fmpq_mat, name: str = "T") -> tuple[Fraction, Fraction] | None:
+    """Proved ``lo <= lambda_min(W^-1 T) <= hi`` for symmetric ``T`` and ``W > 0`` (exact).
+
+    ``T - lo W >= 0`` and ``T - hi W`` not positive semidefinite are checked exactly,
+    around a float estimate; an exactly singular ``T >= 0`` gives ``(0, 0)``: then
+    ``lambda_min = 0`` exactly. None if ``W`` is not exactly positive definite or no
+    bracket is found.
+    """
+    if not is_positive_definite_exact(W, f"{name}: W"):
+        return None
+    if T.det() == 0 and is_positive_semidefinite_exact(T, name):
+        return (Fraction(0), Fraction(0))
+    Tf, Wf = to_float(T), to_float(W)
+    try:
+        est = float(np.min(sla.eigh(Tf, Wf, eigvals_only=True)))
+        w_min = float(np.min(np.linalg.eigvalsh(Wf)))
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    scale = max(abs(est), float(np.linalg.norm(Tf)) / max(w_min, 1e-300), 1e-300)
+    lo = hi = None
+    width = 1e-12
+    while width <= MAX_BRACKET_WIDTH and (lo is None or hi is None):
+        if lo is None:
+            cand = Fraction(est - width * scale)
+            if is_positive_semidefinite_exact(T - to_fmpq(cand) * W, f"{name} - t W"):
+                lo = cand
+        if hi is None:
+            cand = Fraction(est + width * scale)
+            if not is_positive_semidefinite_exact(T - to_fmpq(cand) * W, f"{name} - t W"):
+                hi = cand
+        width *= 10
+    return None if lo is None or hi is None else (lo, hi)
 
 
 @dataclass(frozen=True)

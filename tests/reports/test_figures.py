@@ -38,9 +38,7 @@ import verify.region  # noqa: E402
 from reports.figures import (  # noqa: E402
     MAX_AGENTS_DRAWN,
     STATUS_COLOURS,
-    CRange,
     MapRow,
-    ThetaBound,
     figure_writer,
     region_figure,
     save_figure,
@@ -48,6 +46,7 @@ from reports.figures import (  # noqa: E402
     trajectory_figure,
 )
 from sim import Digraph, Event, Trajectory  # noqa: E402
+from theorems.ranges import CRange, ThetaBound  # noqa: E402
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 STEPS = 30

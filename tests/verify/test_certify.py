@@ -29,8 +29,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sim import Case, load_case
-from verify import Status
-from verify.certify import CHECK_IDS, certify, compensator_mode_verdict, compensator_verdict
+from verify import Status, Verdict
+from verify.certify import CHECK_IDS, CheckedDesign, case_graph, certify, compensator_mode_verdict, compensator_verdict
 from verify.loop import MAX_EXACT_LOOP_STATES, loop_states
 
 REPRO = """[agents]
@@ -224,12 +224,30 @@ def test_large_networks_get_the_checks_that_scale_and_inconclusive_for_the_other
                            "run": {"record": ["Gamma"]}})
     checks = {v.id: v for v in certify(case)}
     assert not checks["hinf"].summary.startswith("too large")  # per mode up to verify.hinf.MAX_HINF_AGENTS
-    for cid, limit in (("theorem-5-conditions", "MAX_SPECTRUM_AGENTS"),
-                       ("consensus", "MAX_SPECTRUM_AGENTS"), ("sync-region", "MAX_SPECTRUM_AGENTS"),
-                       ("compensator", "MAX_SPECTRUM_AGENTS")):
+    for cid in ("consensus", "sync-region", "compensator"):
         assert checks[cid].status is Status.INCONCLUSIVE
-        assert checks[cid].summary.startswith(f"too large for this check (200 agents; limit {limit} = ")
+        assert checks[cid].summary.startswith("too large for this check (200 agents; limit MAX_SPECTRUM_AGENTS = 150)")
     assert checks["dare"].status is not Status.INCONCLUSIVE  # a check that scales still runs
+
+
+def test_a_papers_design_checks_come_after_compensator_and_before_hinf_and_see_the_checks_graph() -> None:
+    """The hook is called once, with the case, its design on the augmented graph and the spectrum
+    that consensus read; its verdicts are placed between compensator and hinf, as given."""
+    case = Case.from_dict({"agents": {"model": "auv-diving"}, "graph": {"name": "path:3"},
+                           "leader": {"sign": -1, "listeners": [1]}, "gain": {"Q": "identity", "R": "identity", "c": 2.0},
+                           "compensator": {"theta": 0.3}})
+    seen: list[CheckedDesign] = []
+
+    def planted(checked: CheckedDesign) -> list[Verdict]:
+        seen.append(checked)
+        return [Verdict(Status.HOLDS, "planted-a", "check", "a", {}), Verdict(Status.REFUTED, "planted-b", "check", "b", {})]
+
+    ids = [v.id for v in certify(case, planted)]
+    assert ids == ["dare", "consensus", "sync-region", "compensator", "planted-a", "planted-b", "hinf"]
+    assert [v.id for v in certify(case)] == [i for i in ids if i in CHECK_IDS] == list(CHECK_IDS)
+    (checked,) = seen
+    assert checked.case is case and checked.design.graph.n == 4 == case_graph(case).n  # the leader's node 0 on top
+    assert checked.spectrum is not None and checked.spectrum.count == 3
 
 
 @pytest.mark.parametrize(("model", "graph", "listen", "expected"), [
@@ -237,7 +255,7 @@ def test_large_networks_get_the_checks_that_scale_and_inconclusive_for_the_other
     ("oscillator", "cycle:400", "all", Status.PROVED),  # one Perron disc of 400 eigenvalues
     ("oscillator", "cycle:400", None, Status.REFUTED),  # arcs; lambda = 0 keeps A's rotation
 ])
-def test_past_the_dense_limits_compensator_and_theorem_5_are_decided(
+def test_past_the_dense_limits_compensator_is_decided(
         model: str, graph: str, listen: str | None, expected: Status) -> None:
     spec: dict[str, Any] = {"agents": {"model": model}, "graph": {"name": graph},
                             "gain": {"Q": "identity", "R": "identity", "c": 2.0 if model == "auv-diving" else 1.0},
@@ -248,7 +266,7 @@ def test_past_the_dense_limits_compensator_and_theorem_5_are_decided(
         if model == "oscillator":
             spec["leader"]["K0"] = [[0.1, 0.2]]
     checks = {v.id: v for v in certify(Case.from_dict(spec))}
-    comp, th5 = checks["compensator"], checks["theorem-5-conditions"]
+    comp = checks["compensator"]
     assert comp.status is expected, comp.summary
     assert comp.evidence["eigenvalues_enclosed"] == n
     if expected is Status.REFUTED:  # the exact mode lambda = 0 is checked first and is the witness
@@ -256,8 +274,6 @@ def test_past_the_dense_limits_compensator_and_theorem_5_are_decided(
         assert comp.evidence["mode_boxes_not_checked"] == 2 and "one witness decides" in comp.summary  # the two arcs
     else:
         assert comp.evidence["mode_boxes_not_checked"] == 0 and all(m["certified"] for m in comp.evidence["modes"])
-    assert th5.status is not Status.INCONCLUSIVE and "too large" not in th5.summary, th5.summary
-    assert all(r["lambda_m_bounds"] is not None for r in th5.evidence["readings"])
 
 
 def test_certify_decides_consensus_on_a_large_cycle_and_a_large_random_graph() -> None:
@@ -333,8 +349,6 @@ def test_entries_at_the_edge_of_the_float_range_end_in_a_decision_or_a_refusal(
     for v in checks.values():
         assert v.status in Status and v.summary
     if "Q = [[1e300]]" in gain:
-        assert checks["theorem-5-conditions"].status is Status.INCONCLUSIVE
-        assert "gain.Q[1][1] is 1e+300" in checks["theorem-5-conditions"].summary
         assert checks["dare"].status is Status.PROVED  # P* = 1e300 (A = 1): enclosed exactly
 
 

@@ -16,7 +16,7 @@ from sim import AgentModel, Case
 from verify import Status
 from verify.dare import dare_verdict, design_riccati, riccati_bracket, solve_riccati
 from verify.kernel import to_fmpq_mat
-from verify.region import admissible_c, guaranteed_disk, spectral_radius_grid, sync_region_verdict
+from verify.region import admissible_c, guaranteed_disk, lambda_min_bounds, spectral_radius_grid, sync_region_verdict
 from verify.spectrum import laplacian_modes
 
 
@@ -181,3 +181,24 @@ def test_a_cycles_arc_inside_the_disk_whose_box_is_not_is_proved_by_cutting(monk
     model = {"A": [[0.5]], "B": [[1.0]]}
     assert _cycle_verdict(model, 3.2).status is Status.PROVED
     assert _cycle_verdict(model, 3.2, monkeypatch, pieces=0).status is Status.INCONCLUSIVE
+
+
+def test_lambda_min_of_a_singular_T_is_exactly_zero() -> None:
+    assert lambda_min_bounds(to_fmpq_mat([[0, 0], [0, 1]]), to_fmpq_mat([[3, 0], [0, 1]])) == (0, 0)
+
+
+@given(st.integers(1, 50), st.integers(1, 50), st.integers(-20, 20), st.fractions(Fraction(-3), Fraction(3), max_denominator=7))
+def test_lambda_min_bounds_bracket_the_generalized_eigenvalue(w1: int, w2: int, off: int, shift: Fraction) -> None:
+    """2 x 2: lambda_min(W^-1 T) against the smaller root of det(T - x W) = 0 at 50 digits."""
+    a11, a12, a22 = 1 + shift, Fraction(off, 10), 2 + shift
+    W = to_fmpq_mat([[w1, 0], [0, w2]])
+    T = to_fmpq_mat([[a11, a12], [a12, a22]])
+    b = lambda_min_bounds(T, W, "T")
+    assert b is not None
+    lo, hi = b
+    mpmath.mp.dps = 50
+    mp = lambda x: mpmath.mpf(x.numerator) / x.denominator  # noqa: E731
+    qa, qb, qc = mp(Fraction(w1 * w2)), -mp(a11 * w2 + a22 * w1), mp(a11 * a22 - a12 * a12)
+    root = (-qb - mpmath.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
+    assert mp(lo) <= root <= mp(hi)
+    assert hi - lo <= Fraction(1, 10**6)

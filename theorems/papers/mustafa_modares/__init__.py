@@ -8,7 +8,9 @@ steps of its proof, eqs. 15a-18), :mod:`.theorem_3`, :mod:`.example_1`, :mod:`.l
 :mod:`.theorem_5` (Lemma 3, (d7)-(d8) and the steps of its proof) and
 :mod:`.simulations` (Sec. V). They share the paper's instances (:mod:`.fixtures`), its
 hypotheses (:mod:`.hypotheses`) and a few conclusions (:mod:`.checks`); no claim module
-imports another. ``PAPER`` is the record the registry (:mod:`theorems.registry`) holds;
+imports another. Its hooks into ``certify`` and ``sweep``: :mod:`.theorem5_conditions`
+(the ``theorem-5-conditions`` check and its advice) and :mod:`.ranges` (the ranges
+of Theorems 1 and 5 the figures draw). ``PAPER`` is the record the registry (:mod:`theorems.registry`) holds;
 the claim modules are imported when ``PAPER.claims()`` is first called. The scenario files
 of the paper's figures (``scenarios/``) and the corpus of counterexamples (``corpus/``) are
 package data beside this module, so an installed package has them too.
@@ -20,8 +22,17 @@ import importlib
 from functools import cache
 from pathlib import Path
 
+from fractions import Fraction
+from typing import TYPE_CHECKING
+
 from theorems.claim import Claim
 from theorems.registry import Paper, PaperFigure
+
+if TYPE_CHECKING:
+    from sim import Case
+    from theorems.ranges import StatedRanges
+    from verify.certify import CheckedDesign
+    from verify.verdict import Verdict
 
 #: Every claim id of the catalogue (docs/contracts.md, "Claim ids"), in the paper's order.
 CATALOGUE = (
@@ -73,6 +84,27 @@ def claims() -> dict[str, Claim]:
     return {i: found[i] for i in CATALOGUE if i in found}
 
 
+#: What to change when the paper's design check is refuted, inconclusive or vacuous (the certificate's advice).
+CHECK_ADVICE = {
+    "theorem-5-conditions": "Theorem 5's ranges are sufficient conditions; if they cannot hold together with the Schur "
+                            "condition, the theorem gives no guarantee for this model and graph, whatever theta is.",
+}
+
+
+def design_checks(checked: CheckedDesign) -> list[Verdict]:
+    """The paper's checks in ``certify``: :func:`.theorem5_conditions.design_checks` (imported on the first call)."""
+    from .theorem5_conditions import design_checks as checks
+
+    return checks(checked)
+
+
+def stated_ranges(case: Case, c_window: tuple[Fraction, Fraction]) -> StatedRanges:
+    """The paper's ranges of c and theta: :func:`.ranges.stated_ranges` (imported on the first call)."""
+    from .ranges import stated_ranges as ranges
+
+    return ranges(case, c_window)
+
+
 PAPER = Paper(
     id="mustafa-modares",
     title="Mustafa & Modares, verified",
@@ -83,4 +115,7 @@ PAPER = Paper(
     corpus=Path(__file__).resolve().parent / "corpus",
     out="reports/paper",
     reference="Attack Analysis and Resilient Control Design for Discrete-Time Distributed Multi-Agent Systems",
+    design_checks=design_checks,
+    check_advice=CHECK_ADVICE,
+    stated_ranges=stated_ranges,
 )

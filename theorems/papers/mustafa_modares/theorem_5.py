@@ -8,9 +8,9 @@ generators in the state, decides boundedness for any number of ``[[attack]]`` ta
 "The bound can be made arbitrarily small" is read as the proof reads it, theta -> 0+ (the
 bound (d12bb) shrinks with theta): every persistent part of ``x - xhat`` is an exact rational
 function of theta on the loop ``M0 + theta M1`` (:func:`theta_limits`, by
-:mod:`verify.theorem5`), and its order as theta -> 0+ decides, never a grid of theta.
+:mod:`verify.theta`), and its order as theta -> 0+ decides, never a grid of theta.
 The hypotheses are decided exactly: Theorem 5's ranges by the rigorous fields of
-:func:`verify.theorem5.theorem5_readings`.
+:func:`.theorem5_conditions.theorem5_readings`.
 
 Lemma 3's predictor (d11a) is the attack-free protocol itself (:func:`.checks.check_theorem1`).
 The proof steps: (d8) as printed (``step-eq-d8``), ``Q2 = c R2 Lhat`` positive definite
@@ -61,25 +61,22 @@ from verify.exact import eye, fraction, submatrix
 from verify.longrun import UNBOUNDED
 from verify.region import admissible_c
 from verify.spectrum import exact_rows, nonzero_eigenvalues
-from verify.theorem5 import (
+from verify.theta import (
     AffineLoop,
     Exosystem,
     LimitKind,
-    Theorem5Reading,
     ThetaLimit,
     bounded_for_every_theta,
     exosystem_limit,
-    lyapunov_d16,
     noise_limit,
     sinusoid_limit,
-    theorem5_readings,
-    theta_in_range,
 )
 from verify.verdict import DecidedBy
 
 from .checks import check_theorem1, graph_claim
 from .fixtures import compensated_oscillator_case, design_specs, paper_designs
 from .hypotheses import ASSUMPTION_1, COMPROMISED, PROTOCOL
+from .theorem5_conditions import Theorem5Reading, lyapunov_d16, theorem5_readings, theta_in_range
 
 # --- lemma-3 ----------------------------------------------------------------------------------
 
@@ -214,7 +211,7 @@ def theta_limits(case: Case) -> tuple[ThetaLimit, ...]:
 
     The loop and every table's input on ``z`` come from :func:`theorems.linear.resilient_inputs`
     at theta = 0 and 1 (slope), checked affine at theta = 2. The const and imp tables are
-    read together (:func:`verify.theorem5.exosystem_limit`, each from its own start), sin
+    read together (:func:`verify.theta.exosystem_limit`, each from its own start), sin
     tables by frequency, random tables together. A table starting before the compensator
     leaves the loop a state at its start that this reading does not follow: undecided.
     """
@@ -259,7 +256,7 @@ def theta_limits(case: Case) -> tuple[ThetaLimit, ...]:
 
 
 def loop_readings(inst: CaseInstance) -> list[Theorem5Reading]:
-    """Theorem 5's readings (:func:`verify.theorem5.theorem5_readings`) on the Laplacian of the case's loop.
+    """Theorem 5's readings (:func:`.theorem5_conditions.theorem5_readings`) on the Laplacian of the case's loop.
 
     As the certify check evaluates them: on the graph, or with a leader on its augmented
     graph (the pinned Laplacian, which the resilient loop uses), with the nonzero
@@ -281,7 +278,7 @@ def check_theorem5(inst: CaseInstance) -> Outcome:
     Every ``[[attack]]`` table acts at once (independent signals, channels, agents and
     starts). Failure kinds, strongest first: ``unbounded`` (x - xhat grows without bound at
     the case's theta, or at another theta of the stated range: a rational witness from
-    :func:`verify.theorem5.bounded_for_every_theta`, re-decided exactly and placed in the
+    :func:`verify.theta.bounded_for_every_theta`, re-decided exactly and placed in the
     range of a reading the case meets; or for all but finitely many theta) and
     ``not-small`` (bounded, but some steady part of x - xhat does not tend to 0 as
     theta -> 0+: :func:`theta_limits`). ``proved`` when bounded for every theta of the
