@@ -360,7 +360,7 @@ def certify_all(graph: str) -> dict[str, Any]:
         eigenvalues of Lhat and the float margin) with ``ratio_certify_over_float``.
     """
     case = _consensus_case(graph, "oscillator", 0.8, compensator={"theta": 0.5})
-    t, verdicts = _best_of(1, lambda: certify(case))
+    t, verdicts = _best_of(1, lambda: certify(case, _design_checks()))
     t_float, (rho, margin) = _best_of(1, lambda: float_spectral_margin(
         case, np.linalg.eigvals(case.graph.normalized_laplacian(sparse=False))))
     return {"graph": graph, "agents": case.graph.n, "seconds": t, "target_s": TARGETS["certify_all_s"],
@@ -389,8 +389,16 @@ def certification_vs_monolithic(sizes: Sequence[int]) -> list[dict[str, Any]]:
 #: call, and the check (or the shared spectrum) each one's seconds count for.
 CERTIFY_PARTS = {"design_riccati": "dare", "dare_verdict": "dare", "laplacian_modes": "spectrum",
                  "check_modes": "consensus", "consensus_verdict_from": "consensus", "sync_region_verdict": "sync-region",
-                 "compensator_verdict": "compensator", "theorem5_verdict": "theorem-5-conditions",
-                 "hinf_verdict": "hinf"}
+                 "compensator_verdict": "compensator", "hinf_verdict": "hinf"}
+#: What :func:`certify_scale` counts the default paper's design checks (its hook, timed whole) as.
+DESIGN_CHECKS_PART = "theorem-5-conditions"
+
+
+def _design_checks() -> Any:
+    """The default paper's design checks, which ``dmas-verify certify`` runs (:attr:`theorems.Paper.design_checks`)."""
+    from theorems import DEFAULT_PAPER, get_paper
+
+    return get_paper(DEFAULT_PAPER).design_checks
 #: The graph families of :func:`certify_scale`.
 SCALE_FAMILIES = ("cycle", "random", "path")
 #: Largest N of :func:`certify_scale`'s rows with a leader (every size: ``sim.augmented_graph`` is sparse).
@@ -417,7 +425,8 @@ def float_resilient_radius(case: Case) -> float:
 
 
 def timed_certify(case: Case) -> tuple[float, dict[str, float], list[Any]]:
-    """One ``certify`` call, with the seconds spent in each of :data:`CERTIFY_PARTS`.
+    """One ``certify`` call with the default paper's design checks, with the seconds spent in each of
+    :data:`CERTIFY_PARTS` and in the design checks (:data:`DESIGN_CHECKS_PART`).
 
     The functions are wrapped in the :mod:`verify.certify` namespace for this call only (and
     restored after), so the checks run exactly as ``certify`` runs them.
@@ -439,11 +448,20 @@ def timed_certify(case: Case) -> tuple[float, dict[str, float], list[Any]]:
                 spent[CERTIFY_PARTS[name]] += time.perf_counter() - t0
         return run
 
+    paper_checks = _design_checks()
+
+    def design_checks(checked: Any) -> Any:
+        t0 = time.perf_counter()
+        try:
+            return paper_checks(checked)
+        finally:
+            spent[DESIGN_CHECKS_PART] += time.perf_counter() - t0
+
     try:
         for name, fn in originals.items():
             setattr(certify_module, name, timed(name, fn))
         t0 = time.perf_counter()
-        verdicts = certify(case)
+        verdicts = certify(case, design_checks)
         total = time.perf_counter() - t0
     finally:
         for name, fn in originals.items():

@@ -23,7 +23,7 @@ from sim import Trajectory  # noqa: E402
 from .files import write_atomic  # noqa: E402
 
 if TYPE_CHECKING:  # the stated ranges a paper returns, drawn as they are
-    from theorems.ranges import CRange, ThetaBound
+    from theorems.stated_ranges import CRange, ThetaBound
 
 #: At most this many agents are drawn; beyond it an evenly spaced subset is shown.
 MAX_AGENTS_DRAWN = 50

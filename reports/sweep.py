@@ -44,7 +44,7 @@ import numpy as np
 
 from sim import Case, simulate
 from theorems import DEFAULT_PAPER, load_paper
-from theorems.ranges import StatedRanges
+from theorems.stated_ranges import StatedRanges
 from verify import Status
 from verify.certify import certify
 from verify.verdict import Verdict, markdown_cell, to_jsonable
@@ -160,7 +160,7 @@ def _measure_names(mode: Mode) -> tuple[str, ...]:
 # ---------------------------------------------------------------- the paper's ranges
 @dataclass(frozen=True)
 class SliceRanges:
-    """The paper's stated ranges (:class:`theorems.ranges.StatedRanges`) for one graph and Q/R of a sweep."""
+    """The paper's stated ranges (:class:`theorems.stated_ranges.StatedRanges`) for one graph and Q/R of a sweep."""
 
     graph: str
     qr: str | None

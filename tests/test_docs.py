@@ -122,10 +122,18 @@ def test_contracts_name_every_status() -> None:
 
 
 def test_contracts_name_every_certify_check_id() -> None:
+    from theorems.papers.mustafa_modares.theorem5_conditions import CHECK_ID
     from verify.certify import CHECK_IDS
 
     text = CONTRACTS.read_text(encoding="utf-8")
-    assert [c for c in CHECK_IDS if not _named(text, c)] == []
+    assert [c for c in (*CHECK_IDS, CHECK_ID) if not _named(text, c)] == []
+
+
+def test_contracts_name_every_paper_hook() -> None:
+    """The fields of Paper that reach into certify and sweep are documented for paper authors."""
+    text = CONTRACTS.read_text(encoding="utf-8")
+    assert [h for h in ("design_checks", "check_advice", "stated_ranges", "CheckedDesign", "StatedRanges")
+            if not _named(text, h)] == []
 
 
 def test_contracts_name_every_claim_id_of_the_default_paper() -> None:

@@ -29,7 +29,7 @@ if TYPE_CHECKING:  # annotations only: importing the registry stays cheap
     from verify.certify import CheckedDesign
     from verify.verdict import Verdict
 
-    from .ranges import StatedRanges
+    from .stated_ranges import StatedRanges
 
 #: The paper of bare claim ids when none is given.
 DEFAULT_PAPER = "mustafa-modares"
@@ -108,7 +108,7 @@ class Paper:
         What to change, by check id, when one of its design checks is refuted, inconclusive
         or vacuous (the certificate's advice).
     stated_ranges : callable or None
-        ``(Case, (c_low, c_high)) -> theorems.ranges.StatedRanges``: the ranges of ``c`` and
+        ``(Case, (c_low, c_high)) -> theorems.stated_ranges.StatedRanges``: the ranges of ``c`` and
         ``theta`` the paper states for a design across a window of ``c``, drawn and printed
         by ``certify --region`` and ``sweep``. None: the paper states none.
     """

@@ -18,11 +18,14 @@ error (flint ``arb``, ``acb``), in these modules:
   certificates) and :mod:`verify.longrun` (exact minimal polynomials, roots located by balls).
 
 The checks (:mod:`verify.consensus`, :mod:`verify.dare`, :mod:`verify.region`,
-:mod:`verify.theorem5`, :mod:`verify.hinf`, :mod:`verify.certify`) decide through those
-modules; where one assembles a matrix of its own for the kernel to decide (the bounded real
+:mod:`verify.hinf`, :mod:`verify.certify`) and the exact parametric decisions
+(:mod:`verify.parametric`, :mod:`verify.interval_region`, :mod:`verify.theta`) decide through
+those modules; where one assembles a matrix of its own for the kernel to decide (the bounded real
 lemma's in :func:`verify.hinf_norm.is_brl_certificate`, the DARE bracket's in
-:mod:`verify.region`, the form V of (d16) in :mod:`verify.theorem5`), it does so in exact
-arithmetic with :mod:`verify.exact`. Everything else only proposes: cvxpy with Clarabel
+:mod:`verify.region`), it does so in exact
+arithmetic with :mod:`verify.exact`; so do a paper's own design checks, which live in its
+package (Theorem 5's ranges and the form V of (d16) in
+``theorems/papers/mustafa_modares/theorem5_conditions.py``). Everything else only proposes: cvxpy with Clarabel
 (:mod:`verify.solver`, driven by :mod:`verify.lyapunov` and :mod:`verify.hinf_norm`)
 proposes certificates that the kernel re-checks exactly, and numpy/scipy floats propose
 candidates (a DARE solution, a Lyapunov matrix, a bracket) or give estimates reported as

@@ -271,6 +271,11 @@ def certify(case: Case, design_checks: DesignChecks | None = None) -> list[Verdi
         A paper's checks (:attr:`theorems.registry.Paper.design_checks`), called once with
         a :class:`CheckedDesign`; their verdicts come after ``compensator`` and before
         ``hinf``. None: the paper-free checks only.
+
+    Raises
+    ------
+    ValueError
+        If a design check has the id of a paper-free check (:data:`CHECK_IDS`).
     """
     design = case.design
     graph = case_graph(case)
@@ -292,6 +297,10 @@ def certify(case: Case, design_checks: DesignChecks | None = None) -> list[Verdi
         verdicts.append(compensator_verdict(case, spectrum) if spectrum is not None or exact_loop
                         else too_large("compensator", case.graph.n))
     if design_checks is not None:
-        verdicts += design_checks(CheckedDesign(case, design, spectrum))
+        added = list(design_checks(CheckedDesign(case, design, spectrum)))
+        taken = [v.id for v in added if v.id in CHECK_IDS]
+        if taken:
+            raise ValueError(f"a paper's design check has the id {taken[0]!r} of a paper-free check; expected another id")
+        verdicts += added
     verdicts.append(hinf_verdict(case))  # whole loop, per mode, or too large: its own limits (verify.hinf)
     return verdicts

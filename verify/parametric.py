@@ -1,7 +1,7 @@
 """Polynomial families in one parameter: where their roots can meet the unit circle, and where roots lie.
 
-Both the certified regions of ``c`` (:mod:`verify.interval_region`) and Theorem 5's
-"bounded for every theta in the range" (:func:`verify.theorem5.bounded_for_every_theta`)
+Both the certified regions of ``c`` (:mod:`verify.interval_region`) and "bounded for every
+theta in the range" (:func:`verify.theta.bounded_for_every_theta`)
 decide a family ``g(p, s)`` in ``QQ[p, s]`` over an interval of the parameter ``p``: the
 roots in ``s`` move continuously with ``p``, so where they lie relative to the unit circle
 can change only at the real roots in ``p`` of

@@ -19,7 +19,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from reports.certificate import ADVICE, Certificate, figure_path, render_certificate
-from sim import case_from_statespace
+from sim import Case, case_from_statespace
+from theorems import Paper
+from theorems.papers.mustafa_modares import PAPER
 from verify import Status, Verdict
 from verify.certify import certify
 
@@ -72,7 +74,9 @@ def _sections(markdown: str) -> dict[str, tuple[str, str]]:
 
 @given(checks=verdict_lists(), figure=st.sampled_from([FIGURE, None]))
 def test_every_check_appears_once_with_its_status_in_order(checks: list[Verdict], figure: str | None) -> None:
-    markdown = render_certificate("design.toml", checks, figure)
+    """The paper-free checks' advice and the paper's (``advice``, here this paper's)."""
+    markdown = render_certificate("design.toml", checks, figure, advice=PAPER.check_advice)
+    advice = {**ADVICE, **PAPER.check_advice}
     assert markdown.split("\n")[0] == "# Certificate: `design.toml`"
     rows = _summary_rows(markdown)
     assert [r[:2] for r in rows] == [[f"`{v.id}`", f"**{v.status.value}**"] for v in checks]
@@ -87,10 +91,10 @@ def test_every_check_appears_once_with_its_status_in_order(checks: list[Verdict]
         for key, value in v.evidence.items():
             assert evidence[key] == (f"{value:.6g}" if isinstance(value, float) else str(value).strip()), key
         assert ("\nTolerance: " in text) == bool(v.tolerance)
-        assert (f"*What to change:* {ADVICE.get(v.id)}" in text) == (v.status in NEEDS_ADVICE and v.id in ADVICE)
+        assert (f"*What to change:* {advice.get(v.id)}" in text) == (v.status in NEEDS_ADVICE and v.id in advice)
         assert (f"![synchronization region]({figure})" in text) == (v.id == "sync-region" and figure is not None)
     assert markdown.count("![synchronization region]") == (figure is not None and any(v.id == "sync-region" for v in checks))
-    assert markdown.count("*What to change:*") == sum(v.status in NEEDS_ADVICE and v.id in ADVICE for v in checks)
+    assert markdown.count("*What to change:*") == sum(v.status in NEEDS_ADVICE and v.id in advice for v in checks)
 
 
 def test_evidence_becomes_tables_and_values_are_rendered_compactly() -> None:
@@ -144,11 +148,23 @@ def test_each_section_is_the_markdown_of_its_verdict(checks: list[Verdict]) -> N
 def test_jupyter_shows_the_certificate_of_a_design() -> None:
     case = case_from_statespace(([[1, 1], [0, 1]], [[0], [1]]), graph="cycle:3", c=0.5, Q="identity", R="identity")
     cert = Certificate.from_case(case, "double integrator")
-    expected = certify(case)
+    expected = certify(case, PAPER.design_checks)
     assert cert.checks == tuple(expected) and cert.source == "double integrator"
     assert [v.id for v in cert.checks] == ["dare", "consensus", "sync-region", "hinf"]
     assert cert._repr_markdown_() == render_certificate("double integrator", expected, None)
     assert cert._repr_markdown_().startswith("# Certificate: `double integrator`\n")
+
+
+def test_a_certificate_has_the_default_papers_check_and_advice_and_another_papers_on_request() -> None:
+    """With a compensator and a K given directly, theorem-5-conditions is vacuous: its advice is the paper's."""
+    case = Case.from_dict({"agents": {"A": [[1]], "B": [[1]]}, "graph": {"edges": [[1, 2]]},
+                           "gain": {"K": [[1]], "c": 1}, "compensator": {"theta": 0.5}})
+    cert = Certificate.from_case(case, "integrators")
+    assert [v.id for v in cert.checks] == ["consensus", "sync-region", "compensator", "theorem-5-conditions", "hinf"]
+    assert f"*What to change:* {PAPER.check_advice['theorem-5-conditions']}" in cert._repr_markdown_()
+    bare = Certificate.from_case(case, "integrators", Paper("bare", "bare", (), dict))
+    assert [v.id for v in bare.checks] == ["consensus", "sync-region", "compensator", "hinf"]
+    assert "Theorem 5" not in bare._repr_markdown_()
 
 
 def test_a_certificate_is_frozen_and_keeps_its_checks_as_a_tuple() -> None:

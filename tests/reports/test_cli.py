@@ -123,6 +123,52 @@ def test_certify_json_names_each_check_and_refutes_a_bad_c(tmp_path: Path, capsy
     assert "lambda = 0.5" in checks["consensus"]["summary"]
 
 
+CERTIFY_PAPER = """
+from theorems import Paper
+from theorems.stated_ranges import CRange, StatedRanges
+from verify import Status, Verdict
+
+
+def checks(checked):
+    return [Verdict(Status.REFUTED, "planted-check", "check", f"{checked.design.graph.n} agents", {})]
+
+
+def ranges(case, window):
+    return StatedRanges((CRange("planted range", 1.0, 2.0),))
+
+
+PAPER = Paper("planted-certify", "planted", (), dict, design_checks=checks, check_advice={"planted-check": "planted advice"},
+              stated_ranges=ranges)
+"""
+
+
+def test_certify_takes_another_papers_checks_advice_and_ranges_with_paper(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    paper = tmp_path / "planted_paper.py"
+    paper.write_text(CERTIFY_PAPER)
+    design = SCENARIOS / "oscillator-attack-3-compensated.toml"
+    assert main(["certify", str(design), "--json", "--paper", str(paper)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert [c["check"] for c in doc["checks"]] == ["dare", "consensus", "sync-region", "compensator", "planted-check",
+                                                   "hinf"]  # in place of theorem-5-conditions, before hinf
+    out = tmp_path / "cert.md"
+    assert main(["certify", str(design), "--paper", str(paper), "--region", "c=0.5:3", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "*What to change:* planted advice" in text and "Theorem 5" not in text
+    _png_is_a_real_figure(tmp_path / "cert-parameters.png")
+    assert main(["certify", str(design), "--paper", "no-such-paper"]) == 2
+    assert capsys.readouterr().err.startswith("dmas-verify: error: --paper: ")
+
+
+def test_the_description_names_the_default_paper_from_the_registry(capsys: pytest.CaptureFixture[str]) -> None:
+    from theorems import DEFAULT_PAPER
+
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"(default paper: {DEFAULT_PAPER})" in text and "Mustafa" not in text
+
+
 def test_report_rejects_bad_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["report", "--examples", "-1", "--out", str(tmp_path / "r")]) == 2
     afile = tmp_path / "file"

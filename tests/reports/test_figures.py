@@ -46,7 +46,7 @@ from reports.figures import (  # noqa: E402
     trajectory_figure,
 )
 from sim import Digraph, Event, Trajectory  # noqa: E402
-from theorems.ranges import CRange, ThetaBound  # noqa: E402
+from theorems.stated_ranges import CRange, ThetaBound  # noqa: E402
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 STEPS = 30

@@ -1,14 +1,13 @@
-"""reports/sweep.py: the sweep file's schema, a sweep end to end through the CLI, and its output.
+"""reports/sweep.py: a sweep end to end through the CLI, and its output.
 
-- every bad input is one line ``dmas-verify: error: <file>: <field or point>: ...``, exit 2, and
-  nothing is written (the folder holds only the sweep file afterwards);
 - a small certify sweep: one row per point, in grid order; each point's case is the validated
   base + axis values; the statuses of ``points.csv`` are those of the verdicts in
   ``points.json``; the figures are real PNGs; the same sweep on two workers writes the same
   ``points.csv`` and ``points.json`` byte for byte;
-- the paper's ranges are computed: Theorem 1's admissible c ends where ``rho(A - c lambda BK)``
-  reaches 1 and agree with the consensus statuses of the points, Theorem 5's c range starts
-  at ``2 / lambda_m`` of the graph's eigenvalues, and its theta bounds are Theorem 5's formula.
+- the paper's hooks: the default paper's design check and stated ranges are in the output,
+  and ``--paper`` puts another paper's (its check between compensator and hinf, its ranges'
+  record in ``points.json`` and its columns in ``summary.md``), or none;
+- simulate mode records a summary per point.
 """
 
 from __future__ import annotations
@@ -21,109 +20,8 @@ import numpy as np
 import pytest
 
 from reports.cli import main
-from reports.sweep import MAX_POINTS, load_sweep
-from sim import Case, Digraph
-from verify.region import spectral_radius_grid
-from verify.spectrum import nonzero_eigenvalues
-
-BASE = """
-[base.agents]
-model = "oscillator"
-[base.gain]
-Q = "identity"
-R = "identity"
-[base.compensator]
-start = 0
-[[base.attack]]
-agent = 2
-channel = "actuator"
-signal = "sin"
-amplitude = 1.0
-frequency = 1.0
-"""
-SWEEP = BASE + """
-[sweep]
-graphs = ["path:4", "cycle:4"]
-c = [0.5, 4.5]
-theta = [0.3, 0.8]
-"""
-
-
-def _run(tmp_path: Path, text: str, *options: str, name: str = "s.toml") -> tuple[int, Path]:
-    path = tmp_path / name
-    path.write_text(text)
-    out = tmp_path / "out"
-    return main(["sweep", str(path), "--out", str(out), "--workers", "1", *options]), out
-
-
-@pytest.mark.parametrize(
-    ("text", "expected"),
-    [
-        (SWEEP + "[extra]\n", "extra: unknown key; expected one of: base, sweep"),
-        (BASE, "sweep: missing; a sweep file has a [base] case and a [sweep] table"),
-        (SWEEP + "colour = 1\n", "sweep.colour: unknown key"),
-        (SWEEP.replace("[base.gain]", "[base.graph]\nname = \"path:3\"\n[base.gain]"),
-         "sweep.graphs: expected the values in [sweep] or [base.graph] in [base], not both; found both"),
-        (SWEEP.replace("c = [0.5, 4.5]\n", ""), "sweep.c: missing; expected a list of values or {from, to, points}"),
-        (SWEEP.replace("Q = \"identity\"", "c = 1"), "sweep.c: expected the values in [sweep] or base.gain.c"),
-        (SWEEP + "QR = [{label = \"I\"}]\n", "sweep.QR: expected the values in [sweep] or K, Q or R of [base.gain]"),
-        (SWEEP.replace("c = [0.5, 4.5]", "c = [0.5, 0.50]"), "sweep.c: expected distinct values; found 0.5 at positions 1 and 2"),
-        (SWEEP.replace("c = [0.5, 4.5]", "c = []"), "sweep.c: expected a non-empty list of numbers or {from, to, points}; found []"),
-        (SWEEP.replace("c = [0.5, 4.5]", "c = [0.5, \"x\"]"), "sweep.c[2]: expected a finite real number; found 'x'"),
-        (SWEEP.replace("c = [0.5, 4.5]", "c = {from = 2, to = 1, points = 3}"), "sweep.c: expected from < to; found from = 2, to = 1"),
-        (SWEEP.replace("c = [0.5, 4.5]", "c = {from = 1, to = 2}"), "sweep.c.points: missing"),
-        (SWEEP.replace("c = [0.5, 4.5]", f"c = {{from = 1, to = 2, points = {MAX_POINTS + 1}}}"),
-         f"sweep.c.points: expected at most {MAX_POINTS} (MAX_POINTS); found {MAX_POINTS + 1}"),
-        (SWEEP.replace("c = [0.5, 4.5]", "c = {from = 1, to = 2, points = 400}").replace("theta = [0.3, 0.8]",
-                                                                                          "theta = {from = 0.1, to = 0.9, points = 400}"),
-         f"sweep: expected at most {MAX_POINTS} points (MAX_POINTS); found 2 graphs x 400 c x 400 theta = 320000"),
-        (SWEEP + "sample = {random = 9}\n", "sweep.sample.random: expected at most the 8 points of the grid; found 9"),
-        (SWEEP + "sample = \"all\"\n", "sweep.sample: expected \"grid\" or {random = N, seed = S}; found 'all'"),
-        (SWEEP + "mode = \"prove\"\n", "sweep.mode: expected one of 'certify', 'simulate'; found 'prove'"),
-        (SWEEP.replace("graphs = [\"path:4\", \"cycle:4\"]", "graphs = [\"path:4\", \"path:4\"]"),
-         "sweep.graphs[2]: expected distinct labels; found 'path:4' twice"),
-        (SWEEP.replace("graphs = [\"path:4\", \"cycle:4\"]", "graphs = [{edges = [[1, 2]]}]"),
-         "sweep.graphs[1].label: expected a non-empty string; found None"),
-        (SWEEP + "[[sweep.attacks]]\nlabel = \"none\"\n", "sweep.attacks: expected the values in [sweep] or [[base.attack]]"),
-        (SWEEP.replace("[[base.attack]]", "[[base.nothing]]"), "base.nothing: unknown key"),
-        (SWEEP + "mode = \"simulate\"\n[base.run]\nrecord = [\"x\"]\n", "base.run.record: expected none in a simulate sweep"),
-        # points: validated by the one validator, named by their axis values
-        (SWEEP.replace("c = [0.5, 4.5]", "c = [0, 4.5]"),
-         "point 1 (graph path:4, c = 0, theta = 0.3): gain.c: expected a positive coupling gain; found 0.0"),
-        (SWEEP.replace("graphs = [\"path:4\", \"cycle:4\"]", "graphs = [\"path:4\", \"path:2\"]").replace("agent = 2", "agent = 3"),
-         "point 5 (graph path:2, c = 0.5, theta = 0.3): attack[1].agent: expected"),
-        (SWEEP.replace("theta = [0.3, 0.8]", "theta = [0.3, -0.8]"),
-         "point 2 (graph path:4, c = 0.5, theta = -0.8): compensator.theta: expected a positive number; found -0.8"),
-    ],
-)
-def test_bad_input_is_one_line_exit_2_and_nothing_written(tmp_path: Path, capsys: pytest.CaptureFixture[str],
-                                                          text: str, expected: str) -> None:
-    code, _ = _run(tmp_path, text)
-    err = capsys.readouterr().err
-    assert code == 2
-    assert err.count("\n") == 1 and err.startswith(f"dmas-verify: error: {tmp_path / 's.toml'}: ")
-    assert expected in err, err
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
-
-
-def test_a_file_that_is_not_toml_and_an_out_that_is_a_file_are_one_line(tmp_path: Path,
-                                                                        capsys: pytest.CaptureFixture[str]) -> None:
-    assert _run(tmp_path, "[base\n")[0] == 2
-    assert "is not valid TOML" in capsys.readouterr().err
-    (tmp_path / "out").write_text("a file")
-    assert _run(tmp_path, SWEEP)[0] == 2
-    assert "--out: expected a folder; found" in capsys.readouterr().err
-
-
-def test_grids_and_random_samples(tmp_path: Path) -> None:
-    path = tmp_path / "s.toml"
-    path.write_text(SWEEP.replace("c = [0.5, 4.5]", "c = {from = 1, to = 2, points = 4}") + "sample = {random = 5, seed = 3}\n")
-    sweep = load_sweep(path)
-    assert [str(v) for v in sweep.c] == ["1", "1.33333333333333", "1.66666666666667", "2"]  # DIGITS significant digits
-    drawn = sweep.sampled()
-    assert drawn.size == 5 and np.all(np.diff(drawn) > 0) and np.array_equal(drawn, load_sweep(path).sampled())
-    assert sweep.grid_size == 2 * 4 * 2
-
+from sim import Case
+from sweep_helpers import SWEEP, run_sweep_cli
 
 def _rows(out: Path) -> list[dict[str, str]]:
     with (out / "points.csv").open() as handle:
@@ -158,8 +56,14 @@ def test_a_sweep_writes_one_row_per_point_in_grid_order(swept: tuple[Path, Path]
         assert statuses == {k: row[k] for k in statuses}
         rho = max(m["radius_upper"] for m in next(v for v in point["checks"] if v["check"] == "consensus")["evidence"]["modes"])
         assert float(row["consensus_rho_upper"]) == rho
+    assert [v["check"] for v in doc["points"][0]["checks"]] == [
+        "dare", "consensus", "sync-region", "compensator", "theorem-5-conditions", "hinf"]  # the default paper's check
+    assert list(rows[0])[6:12] == ["dare", "consensus", "sync-region", "compensator", "theorem-5-conditions", "hinf"]
+    (ranges,) = doc["ranges"]  # the default paper's stated ranges, beside the graph and the Q/R
+    assert list(ranges)[:3] == ["graph", "QR", "note"] and ranges["graph"] == "path:4" and ranges["theorem_5_c"]
     summary = (out / "summary.md").read_text()
     assert "| path:4 | `consensus` |" in summary and "![path:4](figures/region-01-path-4.png)" in summary
+    assert "| graph | QR | Theorem 1: admissible c | Theorem 5: c |" in summary
     assert sorted(p.name for p in out.iterdir()) == ["figures", "points.csv", "points.json", "summary.md"]
 
 
@@ -199,37 +103,9 @@ def test_a_running_cluster_that_loses_a_worker_writes_the_same_tables(swept: tup
     assert (one / "points.json").read_bytes() == (out / "points.json").read_bytes()
 
 
-def test_the_paper_ranges_are_computed_for_each_graph(swept: tuple[Path, Path]) -> None:
-    out, _ = swept
-    doc = json.loads((out / "points.json").read_text())
-    rows = _rows(out)
-    case = Case.from_dict(doc["points"][0]["case"])
-    A, BK = case.model.A, case.design.BK
-    assert [r["graph"] for r in doc["ranges"]] == ["path:4"]
-    for ranges in doc["ranges"]:
-        lams = nonzero_eigenvalues(Digraph.named(ranges["graph"]))
-        (low, high), = ranges["theorem_1_admissible_c"]
-        assert low == 0.0
-        # Theorem 1's end: some mode reaches the unit circle there, every mode is inside just below it
-        rho = spectral_radius_grid(A, BK, np.array([high * lams, (1 - 1e-6) * high * lams]))
-        assert abs(rho[0].max() - 1) < 1e-6 and rho[1].max() < 1
-        for row in (r for r in rows if r["graph"] == ranges["graph"]):
-            assert row["consensus"] == ("proved" if float(row["c"]) < high else "refuted")
-        lambda_m = float(np.min(lams.real))  # reading "min-real-part" of lambda_m
-        t5 = next(r for r in ranges["theorem_5_c"] if "min-real-part" in r["reading"])
-        assert t5["low"] == pytest.approx(2 / lambda_m, rel=1e-12)
-        bounds = {b["reading"]: b for b in ranges["theorem_5_theta_bound"]}
-        kron_all = next(b for name, b in bounds.items() if "kron-all" in name)
-        assert np.allclose(kron_all["theta"], 1 / np.sqrt(2), rtol=1e-12)
-        kron = next(b for name, b in bounds.items() if "min-real-part; kron-nonzero" in name)
-        c = np.array(kron["c"])
-        term = 1 / np.array(kron["theta"]) ** 2 - 2  # theta = 1/sqrt(2 + c lambda_m lambda_min(...)): linear in c
-        assert c[0] == 0.5 and c[-1] == 4.5 and np.allclose(term / c, term[0] / c[0], rtol=1e-9) and term[0] > 0
-
-
 def test_simulate_mode_records_a_summary_per_point(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     text = SWEEP.replace("c = [0.5, 4.5]", "c = [0.5, 1.5]") + "mode = \"simulate\"\n[base.run]\nsteps = 60\n"
-    code, out = _run(tmp_path, text, "--json")
+    code, out = run_sweep_cli(tmp_path, text, "--json")
     captured = capsys.readouterr()
     assert code == 0 and captured.err == ""  # no progress bar off a terminal
     assert json.loads(captured.out)["counts"] == {"path:4": {"points": {"run": 4}}, "cycle:4": {"points": {"run": 4}}}
@@ -242,10 +118,59 @@ def test_simulate_mode_records_a_summary_per_point(tmp_path: Path, capsys: pytes
     _real_png(out / "figures" / "region.png")
 
 
-def test_the_example_sweep_files_are_valid_sweeps() -> None:
-    from case_files import SWEEP_FILES
+PLANTED_PAPER = """
+from theorems import Paper
+from theorems.stated_ranges import CRange, StatedRanges
+from verify import Status, Verdict
 
-    assert SWEEP_FILES
-    for path in SWEEP_FILES:
-        sweep = load_sweep(path)
-        assert sweep.grid_size > 1
+
+def checks(checked):
+    return [Verdict(Status.HOLDS, "planted-check", "check", f"{checked.design.graph.n} agents", {})]
+
+
+def ranges(case, window):
+    return StatedRanges((CRange("planted range", float(window[0]), float(window[1])),), (), "",
+                        (("planted column", f"c from {window[0]} to {window[1]}"),),
+                        {"planted": [str(window[0]), str(window[1])]}, "planted about.")
+
+
+PAPER = Paper("planted-sweep", "planted", (), dict, design_checks=checks, stated_ranges=ranges)
+BARE = Paper("planted-bare", "bare", (), dict)
+"""
+
+
+def test_another_papers_checks_and_ranges_join_the_sweep_with_paper(tmp_path: Path) -> None:
+    paper = tmp_path / "planted_paper.py"
+    paper.write_text(PLANTED_PAPER)
+    code, out = run_sweep_cli(tmp_path, SWEEP.replace('graphs = ["path:4", "cycle:4"]', 'graphs = ["path:4"]'),
+                              "--paper", str(paper), "--quiet")
+    assert code == 0
+    doc = json.loads((out / "points.json").read_text())
+    assert [v["check"] for v in doc["points"][0]["checks"]] == [
+        "dare", "consensus", "sync-region", "compensator", "planted-check", "hinf"]  # no theorem-5-conditions
+    assert doc["points"][0]["checks"][4]["summary"] == "4 agents"
+    assert doc["ranges"] == [{"graph": "path:4", "QR": None, "note": "", "planted": ["1/2", "9/2"]}]  # the c axis, exactly
+    assert _rows(out)[0]["planted-check"] == "holds"
+    summary = (out / "summary.md").read_text()
+    assert "planted about." in summary and "| graph | QR | planted column |" in summary
+    assert "| path:4 | - | c from 1/2 to 9/2 |" in summary and "Theorem" not in summary
+
+
+def test_a_paper_without_hooks_gives_the_paper_free_checks_and_no_ranges(tmp_path: Path) -> None:
+    paper = tmp_path / "planted_paper.py"
+    paper.write_text(PLANTED_PAPER.replace("PAPER = Paper(\"planted-sweep\"", "FULL = Paper(\"planted-sweep\"")
+                     .replace("BARE = Paper", "PAPER = Paper"))
+    code, out = run_sweep_cli(tmp_path, SWEEP.replace('graphs = ["path:4", "cycle:4"]', 'graphs = ["path:4"]')
+                              .replace("c = [0.5, 4.5]", "c = [0.5]"), "--paper", str(paper), "--quiet")
+    assert code == 0
+    doc = json.loads((out / "points.json").read_text())
+    assert [v["check"] for v in doc["points"][0]["checks"]] == ["dare", "consensus", "sync-region", "compensator", "hinf"]
+    assert doc["ranges"] == []
+    assert "The paper's ranges" not in (out / "summary.md").read_text()
+
+
+def test_an_unknown_paper_is_one_line_and_nothing_written(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out = run_sweep_cli(tmp_path, SWEEP, "--paper", "no-such-paper")
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("dmas-verify: error: --paper: ") and err.count("\n") == 1
+    assert not out.exists()

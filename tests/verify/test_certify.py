@@ -248,6 +248,8 @@ def test_a_papers_design_checks_come_after_compensator_and_before_hinf_and_see_t
     (checked,) = seen
     assert checked.case is case and checked.design.graph.n == 4 == case_graph(case).n  # the leader's node 0 on top
     assert checked.spectrum is not None and checked.spectrum.count == 3
+    with pytest.raises(ValueError, match="'hinf' of a paper-free check"):
+        certify(case, lambda checked: [Verdict(Status.HOLDS, "hinf", "check", "a second hinf", {})])
 
 
 @pytest.mark.parametrize(("model", "graph", "listen", "expected"), [

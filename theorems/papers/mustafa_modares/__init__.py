@@ -30,7 +30,7 @@ from theorems.registry import Paper, PaperFigure
 
 if TYPE_CHECKING:
     from sim import Case
-    from theorems.ranges import StatedRanges
+    from theorems.stated_ranges import StatedRanges
     from verify.certify import CheckedDesign
     from verify.verdict import Verdict
 

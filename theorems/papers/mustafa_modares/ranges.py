@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from sim import Case
-from theorems.ranges import CRange, StatedRanges, ThetaBound
+from theorems.stated_ranges import CRange, StatedRanges, ThetaBound
 from verify.certify import case_graph
 from verify.interval_region import c_region
 from verify.region import admissible_c
@@ -43,7 +43,7 @@ THEOREM5_STYLES = ("--", ":")
 
 #: What the ranges are, for a summary's text.
 ABOUT = ("Theorem 1 (eq. 6, Lemma 3's hypothesis), `A - c lambda_i BK` Schur for every nonzero eigenvalue of "
-         "Lhat (numerical scan); Theorem 5 (its proof, before (d12bb)), `2/lambda_m < c < 1/(lambda_m sqrt(2 "
+         "Lhat (the certified region of c, exact intervals); Theorem 5 (its proof, before (d12bb)), `2/lambda_m < c < 1/(lambda_m sqrt(2 "
          "lambda_min(T Q1^-1)))` and `theta < 1/sqrt(2 + lambda_min(c Lhat B^T P1 B Rbar1^-1))`, under each reading "
          "(`theorems.papers.mustafa_modares.theorem5_conditions`).")
 

@@ -40,12 +40,13 @@ from theorems.papers.mustafa_modares.theorem_5 import (
     step_q2_positive_check,
     theta_limits,
 )
+from theorems.papers.mustafa_modares.theorem5_conditions import theorem5_readings
 from theorems.symbolic import GraphShape, SymbolicResult
 from theorems.instances import CaseInstance
 from verify import Status
 from verify.exact import to_float
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED
-from verify.theorem5 import LimitKind, theorem5_readings
+from verify.theta import LimitKind
 
 #: Theorem 5's ranges hold here (exactly, some reading); x - xhat is bounded at theta = 0.05, unbounded at 0.4.
 ROTATION = {
