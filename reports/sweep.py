@@ -70,7 +70,7 @@ CERTIFY_MEASURES = ("dare_rho_upper", "consensus_rho_upper", "sync_region_margin
                     "hinf_gamma_upper")
 #: The summary of a simulated point at its last step ``K``: ``Gamma(K)`` (eq. d71) and its
 #: largest value over the run, ``max_i ||eps_i(K)||`` (eq. 2), ``max |x(K)|`` and, with a
-#: compensator, ``max |x(K) - xhat(K)|`` (the error of Theorem 5, eq. d12).
+#: compensator, ``max |x(K) - xhat(K)|`` (the error the compensator acts on).
 SIMULATE_MEASURES = ("Gamma_final", "Gamma_max", "eps_final", "x_final", "x_minus_xhat_final")
 
 
