@@ -48,9 +48,18 @@ class UsageError(Exception):
     """Bad command-line usage; reported in one line with exit status 2."""
 
 
+#: Where the help names the default paper (:data:`theorems.DEFAULT_PAPER`, looked up only when help is shown).
+_DEFAULT_PAPER = "{default_paper}"
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         raise UsageError(message)
+
+    def format_help(self) -> str:
+        from theorems import DEFAULT_PAPER  # not at every start: the registry's package is imported on demand
+
+        return super().format_help().replace(_DEFAULT_PAPER, DEFAULT_PAPER)
 
 
 def _output_path(value: str, option: str) -> Path:
@@ -391,10 +400,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``dmas-verify``."""
-    from theorems import DEFAULT_PAPER
-
     parser = _Parser(prog=PROG, description="Verify multi-agent control designs and the claims of papers about them "
-                     f"(default paper: {DEFAULT_PAPER}).")
+                     f"(default paper: {_DEFAULT_PAPER}).")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sim_p = sub.add_parser("simulate", help="simulate a case (TOML or JSON) and plot or print its trajectories")
     sim_p.add_argument("case", metavar="CASE.toml", help="the case file (TOML or JSON)")
@@ -414,8 +421,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="with --region c=...,theta=...: refine the boxes until at most this share of the window "
                       "is undecided (default 0.01)")
     paper_help = ("the paper: a registered id, a module or a .py file that defines PAPER, a theorems.Paper "
-                  f"(default: {DEFAULT_PAPER}, bare ids)")
-    cert.add_argument("--paper", metavar="P", help=paper_help + "; its design checks and stated ranges join certify's")
+                  f"(default: {_DEFAULT_PAPER}, bare ids)")
+    cert.add_argument("--paper", metavar="P", help=paper_help + "; its design checks join the paper-free ones, "
+                      "its stated ranges the --region figure")
     cert.set_defaults(run=_cmd_certify)
     lst = sub.add_parser("claims", help="list the paper's claims (fixed ids)")
     lst.add_argument("--paper", metavar="P", help=paper_help)
@@ -455,7 +463,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="run the points on W local worker processes (a Dask LocalCluster; 1: this process only; "
                      "default: the usable cores); the output does not depend on W")
     swp.add_argument("--scheduler", metavar="ADDRESS", help="run the points on the Dask cluster at ADDRESS (tcp://host:8786)")
-    swp.add_argument("--paper", metavar="P", help=paper_help + "; its design checks and stated ranges join the sweep's")
+    swp.add_argument("--paper", metavar="P", help=paper_help + "; its design checks join each point's, "
+                     "its stated ranges the figures")
     swp.add_argument("--json", action="store_true", help="print a JSON summary (counts per graph, points per second)")
     swp.add_argument("--quiet", action="store_true", help="no progress bar on stderr (there is none off a terminal)")
     swp.set_defaults(run=_cmd_sweep)
