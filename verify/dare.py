@@ -339,7 +339,7 @@ def solve_riccati(A: Any, B: Any, Q: Any, R: Any) -> RiccatiSolution:
     )
 
 
-#: Most DARE solutions :func:`design_riccati` remembers (certify and Theorem 5 ask for the same one).
+#: Most DARE solutions :func:`design_riccati` remembers (certify and the paper's claims ask for the same one).
 RICCATI_CACHE_SIZE = 64
 _SOLUTIONS = Memo(RICCATI_CACHE_SIZE)
 
