@@ -30,10 +30,17 @@ import). The modules:
   agent's whole signal and its minimal generator, marginal stability, Lemma 1's vector).
 * :mod:`verify.symbolic`: digraph shapes with positive symbolic weights, their exact
   Laplacians and the sign of a rational function of positive weights (sympy);
-  :mod:`verify.parametric`: rational functions of one parameter.
+  :mod:`verify.parametric`: rational functions of one parameter; :mod:`verify.theta`: the
+  resilient loop's response as an exact function of theta (its limit as theta -> 0+, bounded
+  for every theta in a range).
 * The checks that decide through those modules without a solver: :mod:`verify.consensus`,
   :mod:`verify.dare` (scipy proposes the DARE solution, the kernel's enclosure decides),
   :mod:`verify.region` and :mod:`verify.interval_region` (certified coupling regions).
+
+A paper's own design checks live in its package and decide through these modules the same
+way (Theorem 5's ranges and the form V of (d16) in
+``theorems/papers/mustafa_modares/theorem5_conditions.py``, assembled exactly with
+:mod:`verify.exact`, decided by the kernel).
 
 Everything else only proposes or reports: cvxpy with Clarabel (:mod:`verify.solver`,
 driven by :mod:`verify.lyapunov` and :mod:`verify.hinf_norm`) proposes certificates that
@@ -79,6 +86,7 @@ TRUSTED_MODULES: tuple[str, ...] = (
     "verify.attacks",
     "verify.symbolic",
     "verify.parametric",
+    "verify.theta",
     "verify.consensus",
     "verify.dare",
     "verify.region",
@@ -94,11 +102,12 @@ _LOOPS = (*_CORE, "verify.memo", "verify.systems", "verify.loop", "verify.enclos
 RESTS_ON: dict[DecidedBy, tuple[str, ...]] = {
     DecidedBy.EXACT: (*_CORE, "verify.memo", "verify.systems", "verify.enclosure", "verify.spectrum", "verify.modes",
                       "verify.imp", "verify.attacks"),
-    DecidedBy.SYMBOLIC: (*_CORE, "verify.longrun", "verify.symbolic", "verify.parametric"),
+    DecidedBy.SYMBOLIC: (*_CORE, "verify.longrun", "verify.symbolic", "verify.parametric", "verify.theta"),
     DecidedBy.BALL_ARITHMETIC: (*_LOOPS, "verify.consensus", "verify.dare", "verify.region", "verify.interval_region",
                                 "verify.parametric"),
     DecidedBy.SOLVER_CERTIFICATE: _CORE,
-    DecidedBy.LINEAR_STRUCTURE: (*_LOOPS, "verify.response", "verify.imp", "verify.attacks"),
+    DecidedBy.LINEAR_STRUCTURE: (*_LOOPS, "verify.response", "verify.imp", "verify.attacks", "verify.parametric",
+                                 "verify.theta"),
 }
 
 __all__ = [
