@@ -33,7 +33,6 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # small dense matrices: thre
 import numpy as np  # noqa: E402
 
 from sim import CaseError, load_case, read_spec, simulate  # noqa: E402
-from sim.case import validate_spec  # noqa: E402
 
 PROG = "dmas-verify"
 
@@ -314,8 +313,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
         if args.save:
             raise UsageError("--save: stores what a search finds; it does not go with --case")
         spec = read_spec(args.case)
-        validate_spec(spec, args.case)  # the one validator: a bad case file is an error, not a verdict
-        verdicts = [check_case(c, spec, args.case) for c in claims]
+        paper.validate(spec, args.case)  # the paper's schema: a bad case file is an error, not a verdict
+        verdicts = [check_case(c, spec, args.case, paper) for c in claims]
     else:
         from theorems import parts
 

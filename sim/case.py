@@ -124,8 +124,13 @@ class Case:
         return self.design.model
 
     @classmethod
-    def from_dict(cls, spec: Any) -> Case:
-        """Validate a case given as a mapping with the keys of the schema."""
+    def from_dict(cls, spec: Any, *, spanning_tree: bool = True) -> Case:
+        """Validate a case given as a mapping with the keys of the schema.
+
+        ``spanning_tree`` (the schema's default): the graph must have a spanning tree
+        (Assumption 1), with the leader when there is one. ``False`` admits every digraph:
+        for a paper whose claims are about digraphs without one (``theorems.Paper.validate``).
+        """
         table(spec, "", TOP_KEYS)
         check_nesting(spec, "case")
         for key in ("agents", "graph", "gain"):
@@ -139,8 +144,8 @@ class Case:
             table(comp, "compensator", ("theta", "start"))
         run_spec = table(spec.get("run", {}), "run", ("steps", "seed", "x0", "xhat0", "record_every", "record"))
         seed = integer(run_spec.get("seed", 0), "run.seed", minimum=0)
-        leader = _leader(spec["leader"], model, graph, seed) if "leader" in spec else None
-        if leader is None:
+        leader = _leader(spec["leader"], model, graph, seed, spanning_tree) if "leader" in spec else None
+        if leader is None and spanning_tree:
             graph.require_spanning_tree()
         design = Design.build(model, graph, gain, comp)
         attacks_spec = spec.get("attack", [])
@@ -193,7 +198,7 @@ def _graph(spec: Any) -> Digraph:
     return Digraph.from_adjacency(spec["adjacency"])
 
 
-def _leader(spec: Any, model: AgentModel, graph: Digraph, seed: int) -> Leader:
+def _leader(spec: Any, model: AgentModel, graph: Digraph, seed: int, spanning_tree: bool = True) -> Leader:
     table(spec, "leader", ("K0", "sign", "reference", "listeners", "weights", "relay", "x0"))
     if "K0" in spec:
         k0, _ = matrix(spec["K0"], "leader.K0")
@@ -227,7 +232,8 @@ def _leader(spec: Any, model: AgentModel, graph: Digraph, seed: int) -> Leader:
     relay = choice(spec.get("relay", "network"), "leader.relay", ("network", "listeners"))
     x0 = vector(spec["x0"], "leader.x0", model.n) if "x0" in spec else None
     leader = Leader(k0, float(sign), reference, tuple(listeners), weights, relay, x0, tuple(exact))
-    augmented_graph(graph, leader).require_spanning_tree("leader.listeners")
+    if spanning_tree:
+        augmented_graph(graph, leader).require_spanning_tree("leader.listeners")
     return leader
 
 
@@ -453,15 +459,17 @@ def read_spec(path: str | Path) -> dict[str, Any]:
     return parse_spec(read_text(path), str(path), "json" if path.suffix.lower() == ".json" else "toml")
 
 
-def validate_spec(spec: dict[str, Any], source: str) -> Case:
+def validate_spec(spec: dict[str, Any], source: str, *, spanning_tree: bool = True) -> Case:
     """:meth:`Case.from_dict` for input read from ``source``: every failure is a CaseError.
+
+    ``spanning_tree=False`` admits digraphs without a spanning tree (see :meth:`Case.from_dict`).
 
     A numeric or structural failure that the field checks did not name (numpy's or
     scipy's ``ValueError``, ``LinAlgError``, an ``ArithmeticError``, a ``TypeError`` on an
     unexpected value, a ``RecursionError``) is still bad input, reported against ``source``.
     """
     try:
-        return Case.from_dict(spec)
+        return Case.from_dict(spec, spanning_tree=spanning_tree)
     except CaseError:
         raise
     except (ArithmeticError, ValueError, TypeError, RecursionError) as exc:

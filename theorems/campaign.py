@@ -35,7 +35,7 @@ from hypothesis.errors import HypothesisDeprecationWarning
 
 from verify import Status, Verdict, combine_statuses
 
-from sim import Case, case_to_toml
+from sim import CaseError, case_to_toml
 
 from . import corpus
 from .claim import HYPOTHESES, Claim, Outcome
@@ -78,7 +78,7 @@ def _checked(claim: Claim[Any], data: Any) -> Outcome:
     return replace(outcome, case=claim.to_case(data)) if outcome.status is Status.REFUTED else outcome
 
 
-def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None) -> Outcome:
+def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None, paper: Paper | None = None) -> Outcome:
     """Re-check a refutation on the case as it is printed (decimals as written).
 
     The printed case is typed again (:attr:`Claim.prepare`), must satisfy every
@@ -94,6 +94,11 @@ def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None) -> Outcome
     types to the same instance (equal :attr:`Claim.identity`), ``outcome`` is the check of
     the printed case too (the check is a function of the instance), and only the
     hypotheses and the simulator's cross-check run again.
+
+    The simulator runs the printed case as the claim's typed instance holds it (a
+    :class:`~theorems.instances.CaseInstance`) or as ``paper``'s :attr:`Paper.validate`
+    (default the default paper's) reads it; when that gives no simulator case, the
+    refutation is not cross-checked and the evidence says so.
     """
     if outcome.status is not Status.REFUTED or outcome.case is None or claim.check is None:
         return outcome
@@ -112,8 +117,11 @@ def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None) -> Outcome
     if not again.decisions:
         return replace(again, case=printed, outside=outside)
     # the second route: the reference simulator on every exact decision the refutation rests on
-    case = data.case if isinstance(data, CaseInstance) else Case.from_dict(printed)
+    case = data.case if isinstance(data, CaseInstance) else (paper or get_paper(DEFAULT_PAPER)).validate(
+        printed, "the printed counterexample")
     try:
+        if case is None:
+            raise ValueError("the paper's schema gives no simulator case")
         check = cross_check(case, again.decisions)
     except ValueError as exc:  # a protocol the cross-check does not simulate
         return replace(again, case=printed, outside=outside,
@@ -153,12 +161,24 @@ SEARCH_HEALTH_CHECKS = (
 )
 
 
-def search(claim: Claim[Any], examples: int, rng_seed: int) -> SearchReport:
-    """Run the hypothesis search of a claim (see the module docstring): each drawn case dict typed once."""
+def search(claim: Claim[Any], examples: int, rng_seed: int, paper: Paper | None = None) -> SearchReport:
+    """Run the hypothesis search of a claim (see the module docstring): each drawn case dict typed once.
+
+    ``paper`` (default the default paper) is the claim's: its :attr:`Paper.validate` says what is wrong
+    with a draw the claim's :attr:`Claim.prepare` rejects, and cross-checks counterexamples (:func:`confirm`).
+
+    Raises
+    ------
+    sim.CaseError
+        When the strategy draws something that is not an instance (prepare raises ``CaseError``): one line
+        naming the claim, its strategy and what the paper's schema found wrong.
+    """
     if claim.strategy is None or claim.check is None or examples <= 0:
         return SearchReport(0, 0, (), ())
+    paper = paper or get_paper(DEFAULT_PAPER)
     tried = vacuous = 0
     kept: dict[Status, Outcome] = {}
+    rejected: list[tuple[Any, CaseError]] = []
 
     @settings(
         max_examples=examples,
@@ -175,7 +195,11 @@ def search(claim: Claim[Any], examples: int, rng_seed: int) -> SearchReport:
     def run(spec: dict[str, Any]) -> None:
         nonlocal tried, vacuous
         tried += 1
-        data = claim.prepare(spec)
+        try:
+            data = claim.prepare(spec)
+        except CaseError as exc:  # the strategy's error, not the claim's: said once the search is over
+            rejected.append((spec, exc))
+            return
         if claim.failed_hypotheses(data):
             vacuous += 1
             return
@@ -201,9 +225,11 @@ def search(claim: Claim[Any], examples: int, rng_seed: int) -> SearchReport:
         found = _raised(exc)
         if not found:
             raise
+    if rejected:
+        raise _not_an_instance(claim, paper, *rejected[0])
     confirmed = []
     for c in found:
-        outcome = confirm(claim, c.outcome, c.data)
+        outcome = confirm(claim, c.outcome, c.data, paper)
         if outcome.status is Status.REFUTED:
             confirmed.append(outcome)
         else:
@@ -212,14 +238,29 @@ def search(claim: Claim[Any], examples: int, rng_seed: int) -> SearchReport:
     return SearchReport(tried, vacuous, tuple(kept.values()), tuple(confirmed))
 
 
-def _decide(claim: Claim[Any], data: Any, failed: list[str] | None = None) -> Outcome:
+def _not_an_instance(claim: Claim[Any], paper: Paper, drawn: Any, exc: CaseError) -> CaseError:
+    """The one-line error of a strategy that drew a non-instance: the paper's schema's words on the draw
+    (:attr:`Paper.validate`), else the claim's prepare's."""
+    why = str(exc)
+    if isinstance(drawn, dict):
+        try:
+            paper.validate(drawn, "draw")
+        except CaseError as schema:
+            why = str(schema)
+    else:
+        why = f"a {type(drawn).__name__}, not a case dict"
+    return CaseError(f"claim {claim.id!r}, its strategy", f"expected instances of paper {paper.id!r} (case dicts its "
+                     f"schema and the claim's prepare accept); found a draw they reject ({' '.join(why.split())[:200]})")
+
+
+def _decide(claim: Claim[Any], data: Any, failed: list[str] | None = None, paper: Paper | None = None) -> Outcome:
     """Hypotheses first (``failed``: already evaluated); the conclusion on a typed instance that meets them
     (refutations confirmed)."""
     failed = claim.failed_hypotheses(data) if failed is None else failed
     if failed:
         return Outcome(Status.VACUOUS, f"hypotheses fail: {', '.join(failed)}",
                        evidence={"conclusion_without_the_hypotheses": _anyway(claim, data)}, decided_by=HYPOTHESES)
-    return confirm(claim, _checked(claim, data), data)
+    return confirm(claim, _checked(claim, data), data, paper)
 
 
 def _anyway(claim: Claim[Any], data: Any) -> dict[str, str] | None:
@@ -236,8 +277,9 @@ def _anyway(claim: Claim[Any], data: Any) -> dict[str, str] | None:
     return {"status": anyway.status.value, "summary": anyway.summary}
 
 
-def check_case(claim: Claim[Any], case: dict[str, Any], source: str) -> Verdict:
-    """Decide a claim on one case (``dmas-verify check ID --case FILE``).
+def check_case(claim: Claim[Any], case: dict[str, Any], source: str, paper: Paper | None = None) -> Verdict:
+    """Decide a claim on one case (``dmas-verify check ID --case FILE``), already checked against ``paper``'s
+    :attr:`Paper.validate` (default the default paper, whose schema also cross-checks a refutation).
 
     The case is typed once (:attr:`Claim.prepare`); every hypothesis is evaluated in order (a later one is not evaluated once one
     fails), then the conclusion; a refutation is confirmed on the printed case.
@@ -258,7 +300,7 @@ def check_case(claim: Claim[Any], case: dict[str, Any], source: str) -> Verdict:
         table.append({"hypothesis": h.name, "holds": holds})
         if not holds:
             failed = h.name
-    outcome = _decide(claim, data, [] if failed is None else [failed])
+    outcome = _decide(claim, data, [] if failed is None else [failed], paper)
     if failed is not None:
         summary = f"The hypothesis '{failed}' fails on this case: the claim says nothing here."
     else:
@@ -362,14 +404,20 @@ def known_parts(claim: Claim[Any]) -> tuple[KnownPart, ...]:
 
 def decide_known(claim: Claim[Any], paper: Paper | None = None, part: KnownPart = KnownPart()) -> Decided:
     """Everything known before the search (or the ``part`` of it): the paper's instances, the corpus
-    (known counterexamples first, so no budget or seed loses one) and the symbolic families."""
+    (known counterexamples first, so no budget or seed loses one) and the symbolic families.
+
+    Each corpus file is checked against the paper's schema (:attr:`Paper.validate`) first: a stored
+    case the paper no longer accepts is a :class:`sim.CaseError` naming the file."""
     start = time.perf_counter()
-    folder = (paper or get_paper(DEFAULT_PAPER)).corpus
-    known = corpus.entries(claim.id, folder) if folder is not None and part.rest else []
+    paper = paper or get_paper(DEFAULT_PAPER)
+    known = corpus.entries(claim.id, paper.corpus) if paper.corpus is not None and part.rest else []
+    for entry in known:
+        paper.validate(entry.case, str(entry.path))
     instances = claim.paper_instances()[part.start:part.stop]
-    paper_outcomes = tuple((inst.label, _portable(_decide(claim, claim.prepare(inst.case)))) for inst in instances)
-    stored = tuple((e.label, _portable(_decide(claim, claim.prepare(e.case)))) for e in known)
-    families = tuple(_portable(confirm(claim, o)) for o in claim.extra()) if claim.extra and part.rest else ()
+    paper_outcomes = tuple((inst.label, _portable(_decide(claim, claim.prepare(inst.case), paper=paper)))
+                           for inst in instances)
+    stored = tuple((e.label, _portable(_decide(claim, claim.prepare(e.case), paper=paper))) for e in known)
+    families = tuple(_portable(confirm(claim, o, paper=paper)) for o in claim.extra()) if claim.extra and part.rest else ()
     return Decided(paper_outcomes, stored, families, time.perf_counter() - start)
 
 
@@ -388,10 +436,10 @@ class Searched:
     seconds: float
 
 
-def search_shard(claim: Claim[Any], shard: Shard) -> Searched:
-    """One shard of a claim's search."""
+def search_shard(claim: Claim[Any], shard: Shard, paper: Paper | None = None) -> Searched:
+    """One shard of a claim's search (``paper``: the claim's, see :func:`search`)."""
     start = time.perf_counter()
-    found = search(claim, shard.examples, shard.seed)
+    found = search(claim, shard.examples, shard.seed, paper)
     report = SearchReport(found.tried, found.vacuous, tuple(_portable(o) for o in found.outcomes),
                           tuple(_portable(o) for o in found.counterexamples))
     return Searched(shard, report, time.perf_counter() - start)
@@ -403,7 +451,8 @@ def _known_task(paper_spec: str, claim_id: str, part: KnownPart) -> Decided:
 
 
 def _shard_task(paper_spec: str, claim_id: str, shard: Shard) -> Searched:
-    return search_shard(get_claim(claim_id, load_paper(paper_spec)), shard)
+    paper = load_paper(paper_spec)
+    return search_shard(get_claim(claim_id, paper), shard, paper)
 
 
 @dataclass(frozen=True)
@@ -463,7 +512,7 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
                 done: list[Searched] = []
                 try:
                     for shard in layout if s else ():
-                        done.append(search_shard(claim, shard))
+                        done.append(search_shard(claim, shard, paper))
                         tell(f"{claim.id}: shard {shard.index + 1}/{len(layout)}")
                 except KeyboardInterrupt:
                     verdicts.append(_assemble(claim, known, done, examples, rng_seed, Interrupted(len(done), len(layout))))

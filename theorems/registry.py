@@ -19,6 +19,10 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
+
+from sim import Case
+from sim.case import validate_spec
 
 from .claim import Claim
 
@@ -91,6 +95,16 @@ class Paper:
         The default folder of its report.
     reference : str
         The paper's full title, as its report cites it (empty: "the paper").
+    validate : callable
+        ``(case dict, source) -> sim.Case or None``: the paper's schema, what every case
+        from outside is checked against before a claim's :attr:`Claim.prepare` types it
+        (``check --case FILE``, the corpus, a counterexample's simulator cross-check). It
+        raises :class:`sim.CaseError` with one line naming ``source`` or the field. Default
+        :func:`sim.case.validate_spec`, the case schema of docs/contracts.md (graphs with a
+        spanning tree); a paper about other digraphs passes e.g.
+        ``functools.partial(validate_spec, spanning_tree=False)``. It returns the
+        :class:`sim.Case` the reference simulator runs, or None when its instances are not
+        simulator cases (then nothing is cross-checked by simulation).
     """
 
     id: str
@@ -102,6 +116,7 @@ class Paper:
     corpus: Path | None = None
     out: str = "reports/paper"
     reference: str = ""
+    validate: Callable[[dict[str, Any], str], Case | None] = validate_spec
 
 
 def register(paper: Paper) -> Paper:

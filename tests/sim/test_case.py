@@ -104,6 +104,20 @@ def test_leader_graph_must_reach_every_follower() -> None:
         Case.from_dict(spec)  # agents 2..5 cannot be reached from the leader through agent 1
 
 
+def test_a_paper_may_admit_digraphs_without_a_spanning_tree() -> None:
+    from sim.case import validate_spec
+
+    spec = _with("graph", {"edges": [[1, 2], [3, 4]]})
+    with pytest.raises(CaseError, match=r"^graph: expected a digraph with a spanning tree"):
+        validate_spec(spec, "case.toml")  # the schema's default: Assumption 1
+    case = validate_spec(spec, "case.toml", spanning_tree=False)
+    assert case.graph.n == 4 and not case.graph.has_spanning_tree
+    led = _with("leader", {"K0": [[1, 1]], "listeners": [1]})
+    assert Case.from_dict(led, spanning_tree=False).leader is not None  # the leader reaches agent 1 alone
+    with pytest.raises(CaseError, match=r"^agents.model"):
+        Case.from_dict(_with("agents.model", "no-such-model"), spanning_tree=False)  # every other field still checked
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
@@ -239,7 +253,7 @@ def test_files_past_the_size_limit_are_not_read(tmp_path: Path, monkeypatch: pyt
 def test_numeric_failures_inside_validation_name_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import sim.case
 
-    def boom(spec: Any) -> Any:
+    def boom(spec: Any, spanning_tree: bool = True) -> Any:
         raise OverflowError("math range error")
 
     monkeypatch.setattr(sim.case.Case, "from_dict", staticmethod(boom))

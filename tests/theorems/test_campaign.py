@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import strategies as st
 
 from theorems import Claim, Hypothesis, Instance, Outcome, Paper, check_case, run_claim
 from theorems import corpus
+from sim import CaseError
 
 from inline_pool import InlineExecutor
 from planted_claims import planted_paper, without_seconds
@@ -24,6 +26,12 @@ NUMBERS = {"prepare": lambda c: int(c["n"]), "to_case": lambda n: {"n": n}}
 
 def _numbers(lo: int, hi: int) -> st.SearchStrategy[dict]:
     return st.integers(lo, hi).map(lambda n: {"n": n})
+
+
+def _numbers_schema(spec: dict, source: str) -> None:
+    """The schema of a paper about numbers (its :attr:`Paper.validate`): ``{"n": int}``."""
+    if set(spec) != {"n"} or not isinstance(spec["n"], int):
+        raise CaseError(source, f"expected {{n = <integer>}}; found {spec!r}")
 
 
 TEXTBOOK = Claim(
@@ -146,7 +154,7 @@ def test_the_corpus_is_replayed_before_any_search(tmp_path) -> None:
     assert corpus.save("planted-false", {"n": 731}, "planted", root=tmp_path) is not None
     assert corpus.save("planted-false", {"n": 731}, "again", root=tmp_path) is None  # one file per case
     planted = Paper(id="planted", title="planted", catalogue=(FALSE_VARIANT.id,),
-                    claims=lambda: {FALSE_VARIANT.id: FALSE_VARIANT}, corpus=tmp_path)
+                    claims=lambda: {FALSE_VARIANT.id: FALSE_VARIANT}, corpus=tmp_path, validate=_numbers_schema)
     v = run_claim(FALSE_VARIANT, examples=0, rng_seed=0, paper=planted)
     assert v.status is Status.REFUTED
     assert v.evidence["counterexamples"][0]["source"].startswith("corpus: planted-false/")
@@ -154,6 +162,36 @@ def test_the_corpus_is_replayed_before_any_search(tmp_path) -> None:
     # a paper that keeps no corpus replays none (not the default paper's)
     bare = run_claim(FALSE_VARIANT, examples=0, rng_seed=0, paper=Paper("bare", "bare", (), dict))
     assert bare.status is Status.HOLDS and bare.evidence["corpus"] == []
+
+
+def test_a_corpus_file_the_paper_rejects_is_an_error_naming_it(tmp_path) -> None:
+    path = corpus.save("planted-false", {"n": 731}, "planted", root=tmp_path)
+    path.write_text("m = 3\n")
+    planted = Paper(id="planted", title="planted", catalogue=(FALSE_VARIANT.id,),
+                    claims=lambda: {FALSE_VARIANT.id: FALSE_VARIANT}, corpus=tmp_path, validate=_numbers_schema)
+    with pytest.raises(CaseError, match=f"^{path}: expected {{n = <integer>}}"):
+        run_claim(FALSE_VARIANT, examples=0, paper=planted)
+
+
+def test_a_strategy_that_draws_non_cases_is_named_with_its_claim() -> None:
+    drifting = Claim(id="planted-drift", where="planted", statement="s", hypotheses=(),
+                     check=lambda inst: Outcome(Status.HOLDS, "fine"), paper_instances=lambda: [],
+                     strategy=lambda: st.just({"graph": {"edges": [[1, 2]]}}), method="none")
+    with pytest.raises(CaseError) as err:  # the default paper's schema and prepare (CaseInstance.parse)
+        run_claim(drifting, examples=5)
+    text = str(err.value)
+    assert text.startswith("claim 'planted-drift', its strategy: expected instances of paper 'mustafa-modares'")
+    assert "agents: missing" in text and "\n" not in text
+    numbers = Paper("numbers", "numbers", (), dict, validate=_numbers_schema)
+    typed = Claim(id="planted-typed", where="planted", statement="s", hypotheses=(),
+                  check=lambda n: Outcome(Status.HOLDS, "fine"), paper_instances=lambda: [],
+                  strategy=lambda: st.just([1, 2]), method="none", prepare=lambda c: _reject(c))
+    with pytest.raises(CaseError, match=r"^claim 'planted-typed', its strategy: .*found a draw they reject \(a list"):
+        run_claim(typed, examples=5, paper=numbers)
+
+
+def _reject(spec: object) -> int:
+    raise CaseError("", f"expected a dict; found {spec!r}")
 
 
 def test_check_case_reports_the_failing_hypothesis_and_skips_the_rest() -> None:
@@ -228,8 +266,6 @@ def test_a_process_pool_gives_the_verdicts_of_this_process(tmp_path) -> None:
 
 
 def test_a_paper_built_in_place_cannot_go_to_a_pool() -> None:
-    import pytest
-
     from theorems import PaperError, paper_spec
 
     with pytest.raises(PaperError, match="built in place"):
@@ -241,10 +277,10 @@ def test_ctrl_c_keeps_the_shards_that_finished(monkeypatch) -> None:
 
     real = campaign.search_shard
 
-    def interrupted_on_the_second(claim, shard):
+    def interrupted_on_the_second(claim, shard, paper=None):
         if shard.index == 1:
             raise KeyboardInterrupt
-        return real(claim, shard)
+        return real(claim, shard, paper)
 
     monkeypatch.setattr(campaign, "search_shard", interrupted_on_the_second)
     (v,) = campaign.run_claims([FALSE_VARIANT], examples=3 * SHARD_EXAMPLES, rng_seed=3)
