@@ -1,4 +1,5 @@
-"""Figures: trajectories of a simulated case, Schur regions, and the (c, theta) maps of a sweep."""
+"""Figures: a claim's plot data (:mod:`theorems.plots`), trajectories of a simulated case, Schur regions, and
+the (c, theta) maps of a sweep."""
 
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 from sim import Trajectory  # noqa: E402
+from theorems.plots import Figure, Scale  # noqa: E402
 
 from .files import write_atomic  # noqa: E402
 
@@ -53,13 +55,23 @@ def decade_label(value: float, _position: int | None = None) -> str:
     return f"{value:g}"
 
 
+def _log_floor(series: list[np.ndarray]) -> float:
+    """Where a log axis draws zeros: 1e-15 below the largest finite value."""
+    finite = np.concatenate([v[np.isfinite(v)] for v in series]) if series else np.zeros(0)
+    top = float(finite.max()) if finite.size else 0.0
+    return 1e-15 * top if top > 0 else 1e-15
+
+
 def _log_plot(ax: plt.Axes, k: np.ndarray, series: list[np.ndarray], colors: list) -> None:
     """Plot non-negative series on a log axis; zeros are drawn at a floor 1e-15 below the top."""
-    finite = np.concatenate([v[np.isfinite(v)] for v in series])
-    top = float(finite.max()) if finite.size else 0.0
-    floor = 1e-15 * top if top > 0 else 1e-15
+    floor = _log_floor(series)
     for values, color in zip(series, colors):
         ax.plot(k, np.maximum(values, floor), color=color, lw=1.1)
+    _log_axis(ax)
+
+
+def _log_axis(ax: plt.Axes) -> None:
+    """A log y axis with decade ticks in plain text (:func:`decade_label`)."""
     ax.set_yscale("log")
     ax.yaxis.set_major_locator(matplotlib.ticker.LogLocator(numticks=5))
     ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(decade_label))
@@ -84,10 +96,7 @@ def trajectory_figure(traj: Trajectory, title: str, state_names: list[str] | Non
     rows = n + (traj.eps is not None) + (traj.Gamma is not None)
     fig, axes = plt.subplots(rows, 1, figsize=(10, 1.9 * rows + 0.8), sharex=True, squeeze=False)
     axes = axes[:, 0]
-    if shown.size <= 10:
-        colors = plt.get_cmap("tab10")(np.arange(shown.size))
-    else:
-        colors = plt.get_cmap("viridis")(np.linspace(0, 1, shown.size))
+    colors = _colours(shown.size)
     k = traj.k
     for j in range(n):
         ax = axes[j]
@@ -125,6 +134,49 @@ def trajectory_figure(traj: Trajectory, title: str, state_names: list[str] | Non
     width, height = fig.get_size_inches()
     fig.subplots_adjust(left=0.95 / width, right=1 - (1.25 if legend else 0.25) / width, bottom=0.55 / height,
                         top=1 - 0.45 / height, hspace=0.14)
+    return fig
+
+
+def _colours(count: int) -> list[Any]:
+    return list(plt.get_cmap("tab10")(np.arange(count)) if count <= 10 else plt.get_cmap("viridis")(np.linspace(0, 1, count)))
+
+
+def plot_figure(data: Figure) -> plt.Figure:
+    """A claim's figure (:class:`theorems.plots.Figure`): its panels one under the other.
+
+    Each panel draws its series (lines, or markers for ``points``) in its scale (a log
+    panel draws zeros at a floor 1e-15 below its largest value), its reference line dashed
+    in black, its title, axis labels and, up to 12 series and a reference, a legend beside it.
+    The draws depend on the data alone, so the PNG's bytes do too.
+    """
+    if not data.panels:
+        raise ValueError(f"figure {data.title!r}: expected at least one panel")
+    rows = len(data.panels)
+    fig, axes = plt.subplots(rows, 1, figsize=(10, 2.3 * rows + 0.9), squeeze=False)
+    legend = False
+    for ax, panel in zip(axes[:, 0], data.panels):
+        ys = [np.array(one.y, dtype=float) for one in panel.series]
+        if panel.scale is Scale.LOG:
+            floor = _log_floor(ys)
+            ys = [np.maximum(np.abs(y), floor) for y in ys]
+        for one, y, colour in zip(panel.series, ys, _colours(len(panel.series))):
+            style = {"ls": "", "marker": "o", "ms": 5} if one.points else {"lw": 1.1}
+            ax.plot(one.x, y, color=colour, label=one.title, **style)
+        if panel.scale is Scale.LOG:
+            _log_axis(ax)
+        if panel.reference is not None:
+            ax.axhline(panel.reference.y, color="black", ls="--", lw=1.4, label=panel.reference.title)
+        ax.set_title(panel.title, fontsize=9, loc="left")
+        ax.set_xlabel(panel.x_label, fontsize=8)
+        ax.set_ylabel(panel.y_label, fontsize=8)
+        ax.grid(True, alpha=0.3)
+        if 0 < len(panel.series) + (panel.reference is not None) <= 13:
+            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+            legend = True
+    fig.suptitle(data.title, fontsize=11)
+    width, height = fig.get_size_inches()  # fixed margins in inches, as trajectory_figure
+    fig.subplots_adjust(left=0.95 / width, right=1 - (2.2 if legend else 0.25) / width, bottom=0.55 / height,
+                        top=1 - 0.5 / height, hspace=0.55 * rows / max(rows, 1))
     return fig
 
 

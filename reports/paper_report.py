@@ -31,11 +31,11 @@ from typing import Any, TextIO
 from sim import CaseError, Case, read_spec, simulate
 from sim.case import validate_spec
 
-from theorems import DEFAULT_PAPER, Paper, get_claim, get_paper, interrupted, load_paper, parts, run_claims
+from theorems import DEFAULT_PAPER, Paper, get_claim, get_paper, interrupted, load_paper, paper_spec, parts, run_claims
 from verify import Verdict
 from verify.verdict import markdown_cell
 
-from .figures import figure_writer, state_names, trajectory_figure
+from .figures import figure_writer, plot_figure, state_names, trajectory_figure
 from .files import make_staging, recover_folder, swap_folder
 from .progress import Progress
 from .workers import executor, run_in_order
@@ -98,32 +98,51 @@ def _one_line(v: Verdict) -> str:
 
 @dataclass(frozen=True)
 class FigureJob:
-    """One trajectory figure of the report: a case simulated and drawn (:func:`figure_png`).
+    """One figure of the report (:func:`figure_png`): a claim's own figure of its counterexample, or a case
+    simulated and drawn.
 
     Attributes
     ----------
     name : str
         The PNG's file name in ``figures/``.
     title : str
-        The figure's title.
+        The figure's title (a simulated case's; a claim's figure carries its own).
     case : dict
-        The case as a dict, already validated: a counterexample, or a scenario file as read
+        The case as a dict: a counterexample (already validated), or a scenario file as read
         here (so a worker on another machine needs no file of ours).
+    claim : str or None
+        The claim whose :attr:`theorems.Claim.figure` draws ``case``; None: ``case`` is simulated
+        (:func:`sim.simulate`) and drawn as trajectories.
+    paper : str or None
+        With ``claim``, its paper as :func:`theorems.load_paper` takes it (:func:`theorems.paper_spec`).
     """
 
     name: str
     title: str
     case: dict[str, Any]
+    claim: str | None = None
+    paper: str | None = None
 
 
 def figure_png(job: FigureJob) -> bytes:
-    """The PNG of ``job``: its case simulated and drawn (:func:`reports.figures.trajectory_figure`).
+    """The PNG of ``job`` (empty when the claim's figure gives none for this case).
 
-    A module-level function of picklable arguments, so the report's figures are drawn on
-    the same workers as its claims.
+    A claim's figure is its plot data (:attr:`theorems.Claim.figure`, of the case as the
+    claim types it) drawn by :func:`reports.figures.plot_figure`; a case without a claim is
+    simulated and drawn by :func:`reports.figures.trajectory_figure`. A module-level
+    function of picklable arguments, so the report's figures are drawn on the same workers
+    as its claims.
     """
-    case = Case.from_dict(job.case)
-    fig = trajectory_figure(simulate(case), job.title, state_names(case.model.name))
+    if job.claim is not None:
+        claim = get_claim(job.claim, load_paper(job.paper or DEFAULT_PAPER))
+        assert claim.figure is not None
+        data = claim.figure(claim.prepare(job.case))
+        if data is None:
+            return b""
+        fig = plot_figure(data)
+    else:
+        case = Case.from_dict(job.case)
+        fig = trajectory_figure(simulate(case), job.title, state_names(case.model.name))
     buffer = io.BytesIO()
     figure_writer(fig)(buffer)
     return buffer.getvalue()
@@ -151,8 +170,17 @@ def _counterexample_job(v: Verdict) -> FigureJob | None:
 
 
 def figure_jobs(verdicts: list[Verdict], paper: Paper) -> list[FigureJob]:
-    """Every figure :func:`render_report` shows: each counterexample's (in the order of ``verdicts``), then the paper's."""
-    jobs = [job for job in map(_counterexample_job, verdicts) if job is not None]
+    """Every figure :func:`render_report` shows: each counterexample's (in the order of ``verdicts``), then the paper's.
+
+    A counterexample of a claim with its own :attr:`theorems.Claim.figure` is drawn from that; of one
+    without, the generic figure (:func:`_counterexample_job`).
+    """
+    jobs = []
+    for v in verdicts:
+        if v.counterexample and get_claim(v.id, paper).figure is not None:
+            jobs.append(FigureJob(f"counterexample-{v.id}.png", "", v.counterexample, v.id, paper_spec(paper)))
+        elif (job := _counterexample_job(v)) is not None:
+            jobs.append(job)
     if paper.figures and paper.examples is not None:
         for fig in paper.figures:
             path = paper.examples / fig.example
@@ -265,8 +293,9 @@ def render_report(verdicts: list[Verdict], provenance: dict[str, Any], figures: 
     tell = progress or (lambda name: None)
     drawn_now = run_in_order(pool, figure_png, [(job,) for job in jobs], lambda i, png: tell(jobs[i].name))
     for job, png in zip(jobs, drawn_now):
-        (figures / job.name).write_bytes(png)  # into the staging folder, published whole
-    drawn = {job.name for job in jobs}
+        if png:  # a claim's figure may say nothing helps for this case
+            (figures / job.name).write_bytes(png)  # into the staging folder, published whole
+    drawn = {job.name for job, png in zip(jobs, drawn_now) if png}
     by_id = {v.id: v for v in verdicts}
     cited = f"*{paper.reference}*" if paper.reference else "the paper"
     lines = [f"# {paper.title}", "",

@@ -25,6 +25,7 @@ from verify.longrun import Behaviour
 from verify.verdict import DecidedBy
 
 from .instances import CaseInstance
+from .plots import Figure
 
 #: The type of a claim's typed instances (what its hypotheses and check take).
 T = TypeVar("T")
@@ -234,6 +235,13 @@ class Claim(Generic[T]):
         first, then those meeting more of it, then the smaller; the search pushes toward
         them and shrinks those in the setting apart from the others. Evaluated only on
         instances that meet the hypotheses.
+    figure : callable or None
+        ``(T) -> theorems.plots.Figure or None``: the figure of a counterexample, as plot data
+        from the claim's own dynamics (what the claim is about: an estimation error, a
+        deviation against distance, a matrix quantity against ``k``), which the report draws
+        (:func:`reports.figures.plot_figure`); returning None: no figure. None (the default):
+        the engine's generic figure, the counterexample simulated by :mod:`sim` with the
+        standard or resilient protocol when it is a case the simulator runs, else none.
     """
 
     id: str
@@ -252,6 +260,7 @@ class Claim(Generic[T]):
     not_reached: str = ""
     identity: Callable[[T], Hashable] | None = None
     setting: tuple[Hypothesis[T], ...] = ()
+    figure: Callable[[T], Figure | None] | None = None
 
     def outside_setting(self, data: T) -> tuple[str, ...]:
         """The names of the :attr:`setting` predicates ``data`` does not meet (empty: in the text's setting)."""

@@ -32,6 +32,7 @@ from sim import Case, Digraph, RunSettings, simulate
 from theorems import strategies
 from theorems.claim import Claim, Hypothesis, Instance, Outcome, behaviour_status
 from theorems.instances import CaseInstance
+from theorems.plots import Figure
 from theorems.linear import Decision, agent_output, decide, edge_differences, resilient_response
 from theorems.predicates import graph_of
 from theorems.symbolic import SymbolicResult
@@ -202,7 +203,8 @@ def symbolic_outcome(result: SymbolicResult) -> Outcome:
 
 
 def graph_claim(id: str, where: str, statement: str, check: Callable[[Digraph], Outcome], max_agents: int,
-                method: str, family: Callable[[], SymbolicResult]) -> Claim[Digraph]:
+                method: str, family: Callable[[], SymbolicResult],
+                figure: Callable[[Digraph], Figure | None] | None = None) -> Claim[Digraph]:
     """A claim about the digraph alone: Assumption 1, the paper's graphs, drawn digraphs, a symbolic family.
 
     Its typed instance is the digraph (:func:`theorems.predicates.graph_of` of a case dict), and a
@@ -218,8 +220,11 @@ def graph_claim(id: str, where: str, statement: str, check: Callable[[Digraph], 
         The largest digraph the search draws.
     family : callable
         The decision over every small digraph (:mod:`theorems.symbolic`), reported as a family.
+    figure : callable, optional
+        A counterexample's figure of the digraph (:attr:`theorems.claim.Claim.figure`).
     """
     return Claim(id=id, where=where, statement=statement, hypotheses=(SPANNING_TREE,), check=check,
                  paper_instances=lambda: [Instance(label, digraph_case(g)) for label, g in paper_graphs()],
                  strategy=lambda: strategies.digraphs(min_agents=2, max_agents=max_agents).map(digraph_case),
-                 method=method, extra=lambda: [symbolic_outcome(family())], prepare=graph_of, to_case=digraph_case)
+                 method=method, extra=lambda: [symbolic_outcome(family())], prepare=graph_of, to_case=digraph_case,
+                 figure=figure)

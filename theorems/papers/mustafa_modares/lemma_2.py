@@ -36,6 +36,7 @@ from verify.spectrum import exact_normalized_laplacian
 from verify.verdict import DecidedBy
 
 from .checks import graph_claim
+from .figures import lemma_2_spectrum
 
 
 def _quadratic(x: Sequence[fmpq], M: fmpq_mat) -> fmpq:
@@ -215,6 +216,7 @@ LEMMA_2 = graph_claim(
            "semidefinite quadratic form is a statement about its symmetric part); symbolically over every 2- and "
            "3-node digraph, with the proof's eigenvalue step checked too.",
     family=lemma2_small,
+    figure=lemma_2_spectrum,
 )
 
 CLAIMS = (LEMMA_2,)

@@ -13,6 +13,7 @@ from scipy.sparse.csgraph import shortest_path
 from sim import Case
 from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome
 from theorems.instances import CaseInstance
+from theorems.plots import Figure, Panel, series
 from theorems.predicates import model_marginally_stable
 from verify import Status
 from verify.exact import to_float
@@ -22,6 +23,7 @@ from verify.verdict import DecidedBy
 
 from .fixtures import attacked_designs, example_1_case, oscillator_case
 from .checks import NON_DEGENERATE, UNIT_WEIGHTS
+from .figures import run
 from .hypotheses import COMPROMISED, MARGINAL, PROTOCOL, SINGLE_ATTACK, s_nonzero
 
 #: Two steady deviations this close (relative) count as equal, for the strict reading of "more".
@@ -119,6 +121,25 @@ def check_remark3(inst: CaseInstance) -> Outcome:
                    STEADY_GAINS)
 
 
+def deviation_by_distance(inst: CaseInstance) -> Figure:
+    """Remark 3's figure: each intact agent's steady deviation (what the check compares) against its graph distance
+    from the attacked agent, and the simulated deviation from the attack-free run over k."""
+    dist, _ = _intact_by_distance(inst)
+    free, attacked = run(inst.without_attacks().spec, ("x",)), run(inst.spec, ("x",))
+    deviation = np.linalg.norm(attacked.x - free.x, axis=2)
+
+    def label(i: int) -> str:
+        return f"agent {i + 1} (distance {dist[i]:g})"
+
+    return Figure("remark-3: deviation against graph distance from the attacked agent", (
+        Panel("steady deviation |G_i(z) f| of each intact agent reachable from the attacked one (the remark: "
+              "decreasing in distance)", tuple(series(label(i), [_steady(inst, i)], [dist[i]], points=True) for i in dist),
+              x_label="graph distance from the attacked agent", y_label="steady deviation"),
+        Panel("simulated deviation from the attack-free run", tuple(series(label(i), deviation[:, i], attacked.k)
+                                                                   for i in dist), y_label="‖xᵢ − xᵢᶠʳᵉᵉ‖"),
+    ))
+
+
 REMARK_3 = Claim(
     id="remark-3", where="Remark 3 (eq. 2q)",
     statement="the closer the agent is to the source of the attack, the more its value will be deviated from the "
@@ -129,6 +150,7 @@ REMARK_3 = Claim(
                 Hypothesis("something to compare: two intact agents reachable from the attacked one at different graph "
                            "distances from it", _something_to_compare)),
     check=check_remark3,
+    figure=deviation_by_distance,
     paper_instances=lambda: [Instance("oscillators, u_3^a = sin(k) on agent 3 (non-root)", oscillator_case(3, {"signal": "sin"})),
                              Instance("Example 1 graph, u_ac = 1 on agent 3 (non-root)", example_1_case(3)),
                              Instance("constructed in the remark's setting: single integrators on the path 1 -> 2 -> 3 -> 4 "

@@ -32,6 +32,7 @@ from verify.spectrum import exact_normalized_laplacian
 from verify.systems import Loop
 from verify.verdict import DecidedBy
 
+from .figures import attack_free_beside_attacked, binomial_gap, sum_against_bound
 from .checks import NON_DEGENERATE, check_theorem1, outcome_by_reading, symbolic_outcome
 from .fixtures import attacked_designs, design_specs, example_1_case, oscillator_case, oscillator_kernel_case, paper_designs
 from .hypotheses import (
@@ -145,6 +146,7 @@ THEOREM_22 = Claim(
     statement="The intact agent deviates from the desired consensus value if it is reachable from a compromised agent",
     hypotheses=(COMPROMISED, PROTOCOL),
     check=check_theorem22,
+    figure=attack_free_beside_attacked,
     paper_instances=lambda: [Instance("paper: oscillators, u_3^a = sin(k) on agent 3", oscillator_case(3, {"signal": "sin"})),
                              Instance("paper: Example 1, u_ac = 1 on agent 1", example_1_case(1)),
                              Instance("the paper's oscillators, K = [0.7320508075688772, 0] (the DARE gain "
@@ -324,6 +326,7 @@ STEP_BINOMIAL = Claim(
               "expanded by the binomial theorem for matrices (x + y)^n = sum C(n, k) x^(n-k) y^k if x and y commute",
     hypotheses=(Hypothesis("A invertible (eq. 16 uses A^-1), exactly", _a_invertible),),
     check=check_binomial,
+    figure=binomial_gap,
     paper_instances=lambda: [Instance("paper: oscillators (d1), Q1 = R1 = I, path 1 -> 2, c = 1", {
         "agents": {"model": "oscillator"}, "graph": {"name": "path:2"}, "gain": {"Q": "identity", "R": "identity", "c": 1.0}})],
     strategy=design_specs,
@@ -394,6 +397,7 @@ STEP_SUM_BOUND = Claim(
                 Hypothesis("an actuator attack", lambda inst: inst.case.attacks[0].channel == "actuator"),
                 Hypothesis("A_c nonsingular, exactly (the bound divides by |lambda_min(A_c)|)", _nonsingular)),
     check=check_sum_bound,
+    figure=sum_against_bound,
     paper_instances=lambda: [
         Instance("Example 1, c = 0.5, constant u_ac = 1 on agent 1, k = 20", sum_bound_case(20, 1.0)),
         Instance("Example 1, c = 0.5, constant u_ac = 1 on agent 3 (non-root), k = 20", sum_bound_case(20, 1.0, 3)),

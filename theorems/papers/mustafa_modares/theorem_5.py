@@ -77,6 +77,7 @@ from verify.theorem5 import (
 )
 from verify.verdict import DecidedBy
 
+from .figures import estimation_error, q2_spectrum, riccati_residuals
 from .checks import check_theorem1, graph_claim
 from .fixtures import compensated_oscillator_case, design_specs, paper_designs
 from .hypotheses import ASSUMPTION_1, COMPROMISED, PROTOCOL
@@ -151,6 +152,7 @@ STEP_EQ_D8 = Claim(
     hypotheses=(Hypothesis("(A, B) stabilizable, Q1 > 0, R1 > 0 (exact: A - BK certified Schur for the DARE gain)",
                            dare_assumptions),),
     check=check_d8,
+    figure=riccati_residuals,
     paper_instances=lambda: [
         Instance(f"paper: {m} with Q1 = R1 = I", {"agents": {"model": m}, "graph": {"name": "path:2"},
                                                    "gain": {"Q": "identity", "R": "identity", "c": 1.0}})
@@ -419,6 +421,7 @@ THEOREM_5 = Claim(
         IN_RANGES,
     ),
     check=check_theorem5,
+    figure=lambda inst: estimation_error(inst, check_theorem5(inst).evidence),
     paper_instances=lambda: [
         Instance("paper: oscillators, u_2^a = sin(k) on agent 2, theta = 0.3 (theta and c not given)",
                  compensated_oscillator_case(2, {"signal": "sin"})),
@@ -680,6 +683,7 @@ STEP_Q2_POSITIVE = graph_claim(
     method="Exact row sums of Lhat: Lhat 1 = 0 makes every c R2 Lhat singular; symbolically over every 2- and "
            "3-node digraph, and for the pinned (leader-follower) reading.",
     family=step_q2_positive_check,
+    figure=q2_spectrum,
 )
 
 
