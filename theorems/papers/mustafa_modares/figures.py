@@ -18,6 +18,7 @@ from sim import Case, Digraph, Trajectory, simulate
 from theorems.instances import CaseInstance
 from theorems.plots import Figure, Panel, Reference, Scale, series
 from verify.exact import to_float
+from verify.systems import resilient_loop
 
 #: Steps of a simulated figure (the report's generic counterexample figure runs as many).
 STEPS = 120
@@ -169,3 +170,38 @@ def q2_spectrum(graph: Digraph) -> Figure:
     """Q2 = c R2 Lhat with c = 1, R2 = I: a zero eigenvalue (``Lhat 1 = 0``), so not positive definite."""
     return symmetric_part_spectrum("step-q2-positive: Q2 = c R2 L\u0302 with c = 1, R2 = I", _normalized_laplacian(graph),
                                    "Q2 (> 0 needs every one > 0; L\u0302 1 = 0 gives a zero)")
+
+
+def lyapunov_along_the_loop(inst: CaseInstance, steps: int = 60) -> Figure:
+    """(d16): ``V(k) = z^T W z``, ``W = diag(Q2 kron P1, theta^-2 I kron Rbar1)`` with ``R2 = I``, along the
+    attack-free resilient loop ``z+ = M z`` on ``z = (x - xhat, d)``: from ``x - xhat = 1 kron e_1, d = 0``
+    (where V is 0, though z is not) and from a fixed generic start (seed 0)."""
+    design = inst.case.design
+    M = to_float(resilient_loop(design, inst.laplacian).M)
+    N, n = design.graph.n, design.model.n
+    L = to_float(inst.laplacian)
+    P, B = design.dare.P, design.model.B
+    rbar = design.dare.R + B.T @ P @ B
+    theta = float(design.compensator.theta)
+    q2 = design.c * (L + L.T) / 2
+    m = rbar.shape[0]
+    W = np.block([[np.kron(q2, P), np.zeros((N * n, N * m))], [np.zeros((N * m, N * n)), np.kron(np.eye(N), rbar) / theta**2]])
+    ones = np.concatenate([np.kron(np.ones(N), np.eye(n)[0]), np.zeros(M.shape[0] - N * n)])
+
+    def along(z: np.ndarray) -> tuple[list[float], list[float]]:
+        values, sizes = [], []
+        for _ in range(steps + 1):
+            values.append(float(z @ W @ z))
+            sizes.append(float(z @ z))
+            z = M @ z
+        return values, sizes
+
+    zero_v, zero_size = along(ones)
+    generic_v, _ = along(np.random.default_rng(0).standard_normal(M.shape[0]))
+    return Figure("step-lyapunov-d16: V of (d16) along the attack-free resilient loop, R2 = I", (
+        Panel("from x - xhat = 1 kron e_1, d = 0: V stays 0 while the state does not (V is not positive definite)",
+              (series("V(k)", zero_v), series("\u2016z(k)\u2016\u00b2", zero_size)), reference=Reference("0", 0.0),
+              y_label="value"),
+        Panel("from a generic start (seed 0): where V(k) rises, Delta V > 0", (series("V(k)", generic_v),), Scale.LOG,
+              y_label="V(k)"),
+    ))

@@ -77,7 +77,7 @@ from verify.theorem5 import (
 )
 from verify.verdict import DecidedBy
 
-from .figures import estimation_error, q2_spectrum, riccati_residuals
+from .figures import estimation_error, lyapunov_along_the_loop, q2_spectrum, riccati_residuals
 from .checks import check_theorem1, graph_claim
 from .fixtures import compensated_oscillator_case, design_specs, paper_designs
 from .hypotheses import ASSUMPTION_1, COMPROMISED, PROTOCOL
@@ -711,6 +711,7 @@ STEP_D16 = Claim(
               "Delta V <= 0 on the stated ranges of c and theta outside the ball (d12bb)",
     hypotheses=(DARE_AND_COMPENSATOR, IN_RANGES),
     check=check_d16,
+    figure=lyapunov_along_the_loop,
     paper_instances=lambda: [Instance("paper: oscillators, theta = 0.3, c = 1",
                                       compensated_oscillator_case(2, {"signal": "sin"}))],
     strategy=in_range_designs,
