@@ -176,7 +176,7 @@ def plot_figure(data: Figure) -> plt.Figure:
     fig.suptitle(data.title, fontsize=11)
     width, height = fig.get_size_inches()  # fixed margins in inches, as trajectory_figure
     fig.subplots_adjust(left=0.95 / width, right=1 - (2.2 if legend else 0.25) / width, bottom=0.55 / height,
-                        top=1 - 0.5 / height, hspace=0.55 * rows / max(rows, 1))
+                        top=1 - 0.8 / height, hspace=0.6)
     return fig
 
 
