@@ -11,6 +11,9 @@
   its status (:data:`STATUS_COLOURS`) or by the log of its value; every panel of a row carries
   the row's ranges (vertical lines at the finite positive ends of each ``CRange``, a curve per
   ``ThetaBound``), listed in a legend beside the row; one legend of the statuses drawn.
+- ``plot_figure``: a claim's plot data (:mod:`theorems.plots`), an axes per panel with its title and
+  labels, a line (or markers) per series, a log panel's zeros at a floor, the reference dashed in
+  black, a legend beside; the same data gives the same PNG bytes.
 - ``figure_writer`` / ``save_figure``: a PNG (magic bytes, the figure's size at 110 dpi),
   the figure closed afterwards, and nothing half-written left when saving fails.
 """
@@ -347,3 +350,40 @@ def test_a_region_figure_has_a_panel_per_region_coloured_by_status_with_the_rang
     assert len(boxes.get_paths()) == len(two.regions[1].boxes)
     assert any(tuple(ln.get_ydata()) == (0.7, 0.6) for ln in fig.axes[1].lines)
     plt.close(fig)
+
+
+def test_plot_figure_draws_each_panel_of_a_claims_plot_data() -> None:
+    from reports.figures import plot_figure
+    from theorems.plots import Figure, Panel, Reference, Scale, series
+
+    data = Figure("a claim", (
+        Panel("linear", (series("a", [1, 2, 3]), series("b", [3, 2], [0.5, 1.5], points=True)),
+              reference=Reference("average", 2.0), x_label="k", y_label="x"),
+        Panel("log", (series("e", [1.0, 0.0, 1e-3]),), Scale.LOG),
+    ))
+    fig = plot_figure(data)
+    try:
+        first, second = fig.axes[:2]
+        assert len(fig.axes) == 2 and fig._suptitle.get_text() == "a claim"
+        assert first.get_title(loc="left") == "linear" and first.get_xlabel() == "k" and first.get_ylabel() == "x"
+        a, b, ref = first.lines
+        assert list(a.get_xdata()) == [0.0, 1.0, 2.0] and b.get_linestyle() == "None" and b.get_marker() == "o"
+        assert ref.get_linestyle() == "--" and ref.get_color() == "black" and list(ref.get_ydata()) == [2.0, 2.0]
+        assert [t.get_text() for t in first.get_legend().get_texts()] == ["a", "b", "average"]
+        assert second.get_yscale() == "log"
+        (e,) = second.lines
+        assert e.get_ydata()[1] == pytest.approx(1e-15)  # the zero at the floor, not lost
+    finally:
+        plt.close(fig)
+    same = [io.BytesIO(), io.BytesIO()]
+    for buffer in same:
+        figure_writer(plot_figure(data))(buffer)
+    assert same[0].getvalue() == same[1].getvalue()  # the PNG depends on the data alone
+
+
+def test_plot_figure_needs_a_panel() -> None:
+    from reports.figures import plot_figure
+    from theorems.plots import Figure
+
+    with pytest.raises(ValueError, match="figure 'empty': expected at least one panel"):
+        plot_figure(Figure("empty", ()))

@@ -270,3 +270,25 @@ def test_a_random_attack_counterexample_is_drawn_long_enough_for_its_growth_to_s
     assert long.case["run"]["steps"] == paper_report.RANDOM_FIGURE_STEPS > 10 * paper_report.FIGURE_STEPS
     assert "one realization" in long.title and "one realization" not in short.title
     assert short.case["run"]["steps"] == paper_report.FIGURE_STEPS
+
+
+def test_a_claims_own_figure_is_a_job_of_its_claim_and_may_draw_nothing(tmp_path: Path) -> None:
+    from reports.paper_report import FigureJob, figure_jobs, figure_png
+    from theorems import DEFAULT_PAPER, get_paper
+    from verify import Verdict
+
+    doc = json.loads(COMMITTED.read_text())
+    verdicts = [Verdict.from_json(c) for c in doc["claims"] if c["claim"] in ("remark-3", "theorem-4")]
+    generic, own = figure_jobs(verdicts, get_paper(DEFAULT_PAPER))[:2]  # in the order of the verdicts
+    assert (own.name, own.claim, own.paper) == ("counterexample-remark-3.png", "remark-3", DEFAULT_PAPER)
+    assert generic.name == "counterexample-theorem-4.png" and generic.claim is None  # the engine's trajectories
+    assert figure_png(own)[:8] == b"\x89PNG\r\n\x1a\n"
+    paper = tmp_path / "nothing.py"
+    paper.write_text(
+        "from theorems import Claim, Outcome, Paper\n"
+        "from verify import Status\n"
+        "C = Claim(id='n', where='w', statement='s', hypotheses=(), check=lambda n: Outcome(Status.REFUTED, 'n'),\n"
+        "          paper_instances=list, strategy=None, method='m', prepare=lambda c: c['n'], to_case=lambda n: {'n': n},\n"
+        "          figure=lambda n: None)\n"
+        "PAPER = Paper('nothing', 't', ('n',), lambda: {'n': C}, validate=lambda spec, source: None)\n")
+    assert figure_png(FigureJob("counterexample-n.png", "", {"n": 1}, "n", str(paper))) == b""  # nothing helps: none

@@ -41,3 +41,16 @@ def test_an_outcome_reads_its_basis_from_a_trust_base_or_a_basis() -> None:
 ])
 def test_behaviour_status(behaviours: tuple, holds: bool, passed: Status, expected: Status) -> None:
     assert behaviour_status(behaviours, holds, passed) is expected
+
+
+def test_a_claim_without_a_figure_gets_the_engines_and_one_with_draws_its_own() -> None:
+    from theorems.claim import Claim
+    from theorems.plots import Figure, Panel, series
+
+    plain = Claim(id="c", where="w", statement="s", hypotheses=(), check=None, paper_instances=list, strategy=None,
+                  method="m")
+    assert plain.figure is None
+    drawn = Figure("n", (Panel("n", (series("n", [1]),)),))
+    own = Claim(id="c", where="w", statement="s", hypotheses=(), check=None, paper_instances=list, strategy=None,
+                method="m", figure=lambda n: drawn if n else None)
+    assert own.figure(1) is drawn and own.figure(0) is None

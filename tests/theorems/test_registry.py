@@ -130,3 +130,20 @@ def test_register_keeps_ids_apart() -> None:
             register(Paper("planted-registry", "another", (), dict))
     finally:
         registry._REGISTERED.pop("planted-registry")
+
+
+def test_a_papers_schema_defaults_to_the_case_schema_and_may_admit_any_digraph() -> None:
+    import functools
+
+    from sim import CaseError
+    from sim.case import validate_spec
+
+    no_tree = {"agents": {"model": "single-integrator"}, "graph": {"edges": [[1, 2], [3, 4]]}, "gain": {"K": [[1]], "c": 1}}
+    default = get_paper(DEFAULT_PAPER)
+    assert default.validate is validate_spec
+    with pytest.raises(CaseError, match=r"^graph: expected a digraph with a spanning tree"):
+        default.validate(no_tree, "case.toml")
+    admitting = Paper("any-digraph", "t", (), dict, validate=functools.partial(validate_spec, spanning_tree=False))
+    assert admitting.validate(no_tree, "case.toml").graph.n == 4
+    with pytest.raises(CaseError, match=r"^gain: missing"):
+        admitting.validate({k: v for k, v in no_tree.items() if k != "gain"}, "case.toml")

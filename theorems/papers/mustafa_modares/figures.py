@@ -167,9 +167,15 @@ def lemma_2_spectrum(graph: Digraph) -> Figure:
 
 
 def q2_spectrum(graph: Digraph) -> Figure:
-    """Q2 = c R2 Lhat with c = 1, R2 = I: a zero eigenvalue (``Lhat 1 = 0``), so not positive definite."""
-    return symmetric_part_spectrum("step-q2-positive: Q2 = c R2 L\u0302 with c = 1, R2 = I", _normalized_laplacian(graph),
-                                   "Q2 (> 0 needs every one > 0; L\u0302 1 = 0 gives a zero)")
+    """Q2 = c R2 Lhat with c = 1, R2 = I: the eigenvalues of its symmetric part (not all > 0), and ``Q2 1`` per agent,
+    zero (``Lhat 1 = 0``, for every R2), so never positive definite."""
+    L = _normalized_laplacian(graph)
+    spectrum = symmetric_part_spectrum("step-q2-positive: Q2 = c R2 L\u0302 with c = 1, R2 = I", L,
+                                       "Q2 (> 0 needs every one > 0)")
+    rows = Panel("(Q2 1)_i = c (R2 L\u0302 1)_i: zero for every R2, so 1\u1d40 Q2 1 = 0",
+                 (series("(Q2 1)_i", L @ np.ones(graph.n), range(1, graph.n + 1), points=True),),
+                 reference=Reference("0", 0.0), x_label="agent i", y_label="(Q2 1)_i")
+    return Figure(spectrum.title, (*spectrum.panels, rows))
 
 
 def lyapunov_along_the_loop(inst: CaseInstance, steps: int = 60) -> Figure:
