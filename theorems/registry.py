@@ -20,12 +20,14 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
+
+from sim import Case
+from sim.case import validate_spec
 
 from .claim import Claim
 
 if TYPE_CHECKING:  # annotations only: importing the registry stays cheap
-    from sim import Case
     from verify.certify import CheckedDesign
     from verify.verdict import Verdict
 
@@ -111,6 +113,16 @@ class Paper:
         ``(Case, (c_low, c_high)) -> theorems.stated_ranges.StatedRanges``: the ranges of ``c`` and
         ``theta`` the paper states for a design across a window of ``c``, drawn and printed
         by ``certify --region`` and ``sweep``. None: the paper states none.
+    validate : callable
+        ``(case dict, source) -> sim.Case or None``: the paper's schema, what every case
+        from outside is checked against before a claim's :attr:`Claim.prepare` types it
+        (``check --case FILE``, the corpus, a counterexample's simulator cross-check). It
+        raises :class:`sim.CaseError` with one line naming ``source`` or the field. Default
+        :func:`sim.case.validate_spec`, the case schema of docs/contracts.md (graphs with a
+        spanning tree); a paper about other digraphs passes e.g.
+        ``functools.partial(validate_spec, spanning_tree=False)``. It returns the
+        :class:`sim.Case` the reference simulator runs, or None when its instances are not
+        simulator cases (then nothing is cross-checked by simulation).
     """
 
     id: str
@@ -125,6 +137,7 @@ class Paper:
     design_checks: Callable[[CheckedDesign], Sequence[Verdict]] | None = None
     check_advice: Mapping[str, str] = field(default_factory=dict)
     stated_ranges: Callable[[Case, tuple[Fraction, Fraction]], StatedRanges] | None = None
+    validate: Callable[[dict[str, Any], str], Case | None] = validate_spec
 
 
 def register(paper: Paper) -> Paper:

@@ -69,6 +69,7 @@ from verify.theta import (
 )
 from verify.verdict import DecidedBy
 
+from .figures import estimation_error, lyapunov_along_the_loop, q2_spectrum, riccati_residuals
 from .checks import check_theorem1, graph_claim
 from .fixtures import compensated_oscillator_case, design_specs, paper_designs
 from .hypotheses import ASSUMPTION_1, COMPROMISED, PROTOCOL
@@ -144,6 +145,7 @@ STEP_EQ_D8 = Claim(
     hypotheses=(Hypothesis("(A, B) stabilizable, Q1 > 0, R1 > 0 (exact: A - BK certified Schur for the DARE gain)",
                            dare_assumptions),),
     check=check_d8,
+    figure=riccati_residuals,
     paper_instances=lambda: [
         Instance(f"paper: {m} with Q1 = R1 = I", {"agents": {"model": m}, "graph": {"name": "path:2"},
                                                    "gain": {"Q": "identity", "R": "identity", "c": 1.0}})
@@ -412,6 +414,7 @@ THEOREM_5 = Claim(
         IN_RANGES,
     ),
     check=check_theorem5,
+    figure=lambda inst: estimation_error(inst, check_theorem5(inst).evidence),
     paper_instances=lambda: [
         Instance("paper: oscillators, u_2^a = sin(k) on agent 2, theta = 0.3 (theta and c not given)",
                  compensated_oscillator_case(2, {"signal": "sin"})),
@@ -673,6 +676,7 @@ STEP_Q2_POSITIVE = graph_claim(
     method="Exact row sums of Lhat: Lhat 1 = 0 makes every c R2 Lhat singular; symbolically over every 2- and "
            "3-node digraph, and for the pinned (leader-follower) reading.",
     family=step_q2_positive_check,
+    figure=q2_spectrum,
 )
 
 
@@ -700,6 +704,7 @@ STEP_D16 = Claim(
               "Delta V <= 0 on the stated ranges of c and theta outside the ball (d12bb)",
     hypotheses=(DARE_AND_COMPENSATOR, IN_RANGES),
     check=check_d16,
+    figure=lyapunov_along_the_loop,
     paper_instances=lambda: [Instance("paper: oscillators, theta = 0.3, c = 1",
                                       compensated_oscillator_case(2, {"signal": "sin"}))],
     strategy=in_range_designs,
