@@ -1,4 +1,4 @@
-"""Digraphs in the paper's convention (Assumption 1: a spanning tree, or not)."""
+"""Digraphs in the paper's convention (Assumption 1: a spanning tree, or not; or strongly connected)."""
 
 from __future__ import annotations
 
@@ -23,6 +23,7 @@ def digraphs(
     roots: int | tuple[int, int] | None = None,
     weighted: bool = True,
     spanning_tree: bool = True,
+    strongly_connected: bool = False,
 ) -> st.SearchStrategy[Digraph]:
     """Weighted digraphs in the paper's convention, built from explicit edge lists.
 
@@ -44,6 +45,10 @@ def digraphs(
     spanning_tree : bool
         Only graphs with a spanning tree (Assumption 1). With ``False``: graphs with one
         to three such source groups, so with or without a spanning tree.
+    strongly_connected : bool
+        Only strongly connected graphs (every agent reaches every other): the whole graph is
+        the root set, a directed cycle through every agent plus chords. Implies a spanning
+        tree; not with ``roots`` or ``spanning_tree=False``.
 
     Returns
     -------
@@ -58,20 +63,28 @@ def digraphs(
     >>> g = digraphs(roots=2).example()
     >>> len(g.root_set)
     2
+    >>> find(digraphs(strongly_connected=True), lambda g: g.n >= 3).edges()
+    [[1, 2], [2, 3], [3, 1]]
     """
     lo, hi = bounds((min_agents, max_agents), "(min_agents, max_agents)", 1)
+    if strongly_connected and (roots is not None or not spanning_tree):
+        what = f"roots={roots!r}" if roots is not None else "spanning_tree=False"
+        raise InvalidArgument(f"Cannot have strongly_connected=True with {what}; every agent is a root")
     if roots is not None and not spanning_tree:
         raise InvalidArgument(f"Cannot have roots={roots!r} with spanning_tree=False; the roots are drawn")
     roots_lo, roots_hi = bounds(roots, "roots", 1) if roots is not None else (1, hi)
     if roots_lo > hi:
         raise InvalidArgument(f"Cannot have roots={roots!r} > max_agents={max_agents}")
-    return _digraphs(max(lo, roots_lo), hi, roots_lo, roots_hi, weighted, spanning_tree)
+    return _digraphs(max(lo, roots_lo), hi, roots_lo, roots_hi, weighted, spanning_tree, strongly_connected)
 
 
 @st.composite
-def _digraphs(draw: st.DrawFn, lo: int, hi: int, roots_lo: int, roots_hi: int, weighted: bool, spanning_tree: bool) -> Digraph:
+def _digraphs(draw: st.DrawFn, lo: int, hi: int, roots_lo: int, roots_hi: int, weighted: bool, spanning_tree: bool,
+              strongly_connected: bool) -> Digraph:
     n = draw(st.integers(lo, hi))
-    if spanning_tree:
+    if strongly_connected:
+        groups = [n]
+    elif spanning_tree:
         groups = [draw(st.integers(roots_lo, min(roots_hi, n)))]
     else:
         groups = [draw(st.integers(1, n))]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hypothesis import find, given
+from hypothesis.errors import InvalidArgument
 from hypothesis import strategies as st
 from strategy_helpers import FIND
 
@@ -33,6 +34,19 @@ def test_digraphs_without_the_assumption_have_one_to_three_source_groups(graph: 
     assert graph.has_spanning_tree == (len(graph.source_components) == 1)
 
 
+@given(digraphs(max_agents=10, strongly_connected=True))
+def test_strongly_connected_digraphs_let_every_agent_reach_every_other(graph: Digraph) -> None:
+    for j in range(graph.n):  # sim.Digraph's own reachability decides it
+        assert len(graph.reachable_from(j)) == graph.n, f"agent {j + 1} does not reach every agent"
+    assert len(graph.root_set) == graph.n
+
+
+@pytest.mark.parametrize("option", [{"roots": 2}, {"spanning_tree": False}])
+def test_strongly_connected_refuses_options_it_contradicts(option: dict[str, object]) -> None:
+    with pytest.raises(InvalidArgument, match="strongly_connected"):
+        digraphs(strongly_connected=True, **option)  # type: ignore[arg-type]
+
+
 def test_digraphs_shrink_to_few_agents_and_edges() -> None:
     graph = find(digraphs(), lambda g: g.n >= 3, settings=FIND)
     assert graph.n == 3
@@ -41,6 +55,8 @@ def test_digraphs_shrink_to_few_agents_and_edges() -> None:
     assert ring.n == 4 and len(ring.root_set) == 3 and len(ring.edges()) == 4
     split = find(digraphs(max_agents=8, spanning_tree=False), lambda g: not g.has_spanning_tree, settings=FIND)
     assert split.n == 2 and split.adjacency.nnz == 0
+    cycle = find(digraphs(strongly_connected=True), lambda g: g.n >= 3, settings=FIND)
+    assert cycle.edges() == [[1, 2], [2, 3], [3, 1]]
 
 
 def test_digraph_options_are_keyword_only() -> None:
