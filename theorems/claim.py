@@ -176,32 +176,48 @@ class Instance:
     case: dict[str, Any]
 
 
-@dataclass(frozen=True)
+def no_instances() -> tuple[Instance, ...]:
+    """No paper instances (the default of :attr:`Claim.paper_instances`)."""
+    return ()
+
+
+def _first_sentence(check: Callable[..., Any]) -> str:
+    """The first sentence of a check's docstring: the method of a claim that names none ("" without a docstring)."""
+    doc = " ".join((getattr(check, "__doc__", None) or "").split())
+    return doc.split(". ")[0].rstrip(".") if doc else ""
+
+
+@dataclass(frozen=True, kw_only=True)
 class Claim(Generic[T]):
     """An executable claim over typed instances ``T``.
+
+    Built from keywords: ``id``, ``statement`` and ``check`` are required, every other
+    field has a default (no hypotheses, no paper instances, no search).
 
     Attributes
     ----------
     id : str
         The fixed id of the paper's catalogue (docs/contracts.md, "Claim ids").
     where : str
-        Where it stands in the paper (section, equation numbers).
+        Where it stands in the paper (section, equation numbers); default empty.
     statement : str
         The paper's words.
     hypotheses : tuple of Hypothesis
         Predicates on ``T`` an instance must satisfy for the conclusion to be asked of it,
-        evaluated in order.
+        evaluated in order; default none.
     check : callable or None
         ``check(T) -> Outcome``: the conclusion on one instance (leaving ``Outcome.case``
         None: the campaign sets it); None for a claim decided over whole families only
         (``extra``).
     paper_instances : callable
-        ``() -> list[Instance]``: the paper's own instances (case dicts), checked first.
+        ``() -> list[Instance]``: the paper's own instances (case dicts), checked first;
+        default none (:func:`no_instances`).
     strategy : callable or None
         ``() -> SearchStrategy[dict]``: case dicts of every instance the hypotheses
-        admit, for the search.
+        admit, for the search; None (the default): no search.
     method : str
-        How the conclusion is decided, in a sentence.
+        How the conclusion is decided, in a sentence; default the first sentence of the
+        check's docstring (empty without one).
     extra : callable or None
         ``() -> list[Outcome]``: further checks over whole families (symbolic).
     aggregate : callable or None
@@ -237,13 +253,13 @@ class Claim(Generic[T]):
     """
 
     id: str
-    where: str
     statement: str
-    hypotheses: tuple[Hypothesis[T], ...]
     check: Callable[[T], Outcome] | None
-    paper_instances: Callable[[], Sequence[Instance]]
-    strategy: Callable[[], SearchStrategy[dict[str, Any]]] | None
-    method: str
+    where: str = ""
+    hypotheses: tuple[Hypothesis[T], ...] = ()
+    paper_instances: Callable[[], Sequence[Instance]] = no_instances
+    strategy: Callable[[], SearchStrategy[dict[str, Any]]] | None = None
+    method: str = ""
     extra: Callable[[], Sequence[Outcome]] | None = None
     aggregate: Callable[[Sequence[Outcome]], str] | None = None
     prepare: Callable[[dict[str, Any]], T] = CaseInstance.parse  # type: ignore[assignment]
@@ -252,6 +268,10 @@ class Claim(Generic[T]):
     not_reached: str = ""
     identity: Callable[[T], Hashable] | None = None
     setting: tuple[Hypothesis[T], ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.method and self.check is not None:
+            object.__setattr__(self, "method", _first_sentence(self.check))
 
     def outside_setting(self, data: T) -> tuple[str, ...]:
         """The names of the :attr:`setting` predicates ``data`` does not meet (empty: in the text's setting)."""

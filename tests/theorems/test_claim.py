@@ -1,4 +1,4 @@
-"""The vocabulary of an outcome: its basis (what the status rests on) and the long-run statuses."""
+"""The vocabulary of an outcome (its basis, the long-run statuses) and a claim built from its required fields."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from theorems.claim import HYPOTHESES, Basis, Outcome, Simulated, behaviour_status
+from theorems.claim import HYPOTHESES, Basis, Claim, Hypothesis, Outcome, Simulated, behaviour_status
 from verify import Status, to_jsonable
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED
 from verify.verdict import DecidedBy
@@ -41,3 +41,24 @@ def test_an_outcome_reads_its_basis_from_a_trust_base_or_a_basis() -> None:
 ])
 def test_behaviour_status(behaviours: tuple, holds: bool, passed: Status, expected: Status) -> None:
     assert behaviour_status(behaviours, holds, passed) is expected
+
+
+def _positive(n: int) -> Outcome:
+    """n compared with 0, exactly. The rest of this docstring is not the method."""
+    return Outcome(Status.PROVED if n > 0 else Status.REFUTED, f"n = {n}")
+
+
+def test_a_claim_needs_only_an_id_a_statement_and_a_check() -> None:
+    claim = Claim(id="positive", statement="n > 0", check=_positive)
+    assert (claim.where, claim.hypotheses, list(claim.paper_instances()), claim.strategy, claim.extra) == ("", (), [], None, None)
+    assert claim.method == "n compared with 0, exactly"  # the check's first sentence
+    assert Claim(id="p", statement="n > 0", check=_positive, method="by hand").method == "by hand"
+    assert Claim(id="p", statement="n > 0", check=lambda n: _positive(n)).method == ""  # no docstring: no method
+    assert Claim(id="p", statement="s", check=None).method == ""
+    assert claim.failed_hypotheses(1) == []
+    with pytest.raises(TypeError):
+        Claim(id="positive", statement="n > 0")  # type: ignore[call-arg]
+    with pytest.raises(TypeError):
+        Claim("positive", "n > 0", _positive)  # type: ignore[misc]
+    narrowed = Claim(id="p", statement="s", check=_positive, hypotheses=(Hypothesis("n odd", lambda n: n % 2 == 1),))
+    assert narrowed.failed_hypotheses(2) == ["n odd"]
