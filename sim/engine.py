@@ -21,6 +21,9 @@ or what is recorded uses it;
 a leader (agent 0, see :class:`sim.case.Leader`) the graph is augmented by the leader and
 its edges to the listeners, the leader applies ``u_0 = sign K0 x_0 + r(k)`` and the
 followers (and their predictors) add ``u_0``.
+
+:func:`consensus_run` is the classic iteration ``x(k+1) = (I - step L) x(k)`` of single
+integrators with the plain ``L = D - A`` (or ``Lhat``), in floats, for other papers' figures.
 """
 
 from __future__ import annotations
@@ -471,3 +474,44 @@ def simulate(case: Case) -> Trajectory:
         x_leader=x_leader,
         events=_events(case),
     )
+
+
+def consensus_run(graph: Digraph, step: float, x0: Any, steps: int, normalized: bool = False) -> np.ndarray:
+    """Simulate ``x(k+1) = (I - step L) x(k)`` of single integrators in floats (for figures, never a proof).
+
+    Parameters
+    ----------
+    graph : Digraph
+        The communication graph.
+    step : float
+        The step size ``eps``.
+    x0 : array_like
+        The ``N`` initial states.
+    steps : int
+        The steps to run (``>= 0``).
+    normalized : bool
+        ``L`` the normalized ``Lhat`` (the paper's protocol (3) with ``A = B = K = 1``,
+        ``c = step``) instead of the plain Laplacian ``D - A``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(steps + 1, N)``: row ``k`` is ``x(k)``. The exact states are
+        :func:`verify.systems.consensus_states`.
+
+    Raises
+    ------
+    ValueError
+        If ``x0`` does not hold ``N`` numbers or ``steps`` is negative.
+    """
+    x = np.asarray(x0, dtype=float).reshape(-1)
+    if x.shape != (graph.n,):
+        raise ValueError(f"x0 has {x.size} entries; expected {graph.n}, one per agent")
+    if steps < 0:
+        raise ValueError(f"steps is {steps}; expected an integer >= 0")
+    lap = graph.normalized_laplacian(sparse=True) if normalized else sp.csr_matrix(graph.laplacian(sparse=True))
+    out = np.empty((steps + 1, graph.n))
+    out[0] = x
+    for k in range(steps):
+        out[k + 1] = out[k] - step * (lap @ out[k])
+    return out

@@ -131,14 +131,10 @@ def exact_rows(graph: Digraph, agents: np.ndarray) -> list[dict[int, Fraction]]:
     as the binary values of their floats), in-degrees count every in-neighbour (also
     those outside ``S``).
     """
-    adj = graph.adjacency
-    exact = graph.exact_weights or {}
     index = {int(a): k for k, a in enumerate(agents)}
     rows = []
     for k, a in enumerate(agents):
-        start, end = adj.indptr[a], adj.indptr[a + 1]
-        weights = [(int(j), exact.get((int(a), int(j))) or Fraction(float(w)))
-                   for j, w in zip(adj.indices[start:end], adj.data[start:end])]
+        weights = _in_weights(graph, int(a))
         scale = 1 + sum((w for _, w in weights), Fraction(0))
         row = {k: (scale - 1) / scale}
         for j, w in weights:
@@ -148,9 +144,33 @@ def exact_rows(graph: Digraph, agents: np.ndarray) -> list[dict[int, Fraction]]:
     return rows
 
 
+def _in_weights(graph: Digraph, agent: int) -> list[tuple[int, Fraction]]:
+    """The in-neighbours of a 0-based agent and their weights as written (:meth:`sim.Digraph.exact_weight`)."""
+    adj, exact = graph.adjacency, graph.exact_weights or {}
+    start, end = adj.indptr[agent], adj.indptr[agent + 1]
+    return [(int(j), exact.get((agent, int(j))) or Fraction(float(w)))
+            for j, w in zip(adj.indices[start:end], adj.data[start:end])]
+
+
 def exact_normalized_laplacian(graph: Digraph) -> fmpq_mat:
     """The whole ``Lhat`` exactly (weights as written, see :func:`exact_rows`)."""
     return _dense(exact_rows(graph, np.arange(graph.n)))
+
+
+def exact_laplacian(graph: Digraph) -> fmpq_mat:
+    """The plain (unnormalized) Laplacian ``L = D - A`` exactly, ``D`` the weighted in-degrees.
+
+    Weights as written (see :func:`exact_rows`); row ``i`` is ``sum_j a_ij (e_i - e_j)``, so
+    ``L 1 = 0``. The normalized ``Lhat = (I + D)^-1 L`` is :func:`exact_normalized_laplacian`.
+    """
+    rows = []
+    for i in range(graph.n):
+        row: dict[int, Fraction] = {}
+        for j, w in _in_weights(graph, i):
+            row[i] = row.get(i, Fraction(0)) + w
+            row[j] = row.get(j, Fraction(0)) - w
+        rows.append(row)
+    return _dense(rows)
 
 
 def _dense(rows: list[dict[int, Fraction]]) -> fmpq_mat:

@@ -29,6 +29,12 @@ Laplacian, :func:`pinned_laplacian`), the state the followers' errors to the lea
 (``relay = "network"``), and ``x - xhat`` does not depend on the leader at all.
 :func:`disagreement_loop` splits the consensus direction off a leaderless loop by the exact
 similarity ``T = [1 | e_2 .. e_N]``.
+
+Beside the paper's protocol, the classic consensus iteration ``x(k+1) = (I - step L) x(k)``
+of single integrators, with the plain Laplacian ``L = D - A`` or the normalized ``Lhat``
+(:func:`consensus_iteration`): its states exactly (:func:`consensus_states`) and its long
+run decided exactly (:func:`consensus_long_run`); :func:`sim.consensus_run` simulates it in
+floats.
 """
 
 from __future__ import annotations
@@ -44,8 +50,9 @@ from sim import Case, Design, Digraph, Leader, augmented_graph
 
 from .exact import block, block_diagonal, column, eye, hstack, kron, submatrix, to_fmpq, vstack, zeros
 from .kernel import to_fmpq_mat
+from .longrun import LongRun, response
 from .modes import Pencil
-from .spectrum import deflated, exact_normalized_laplacian
+from .spectrum import deflated, exact_laplacian, exact_normalized_laplacian
 
 __all__ = [
     "CHANNELS",
@@ -54,7 +61,10 @@ __all__ = [
     "attack_inputs",
     "case_loop",
     "closed_loop",
+    "consensus_iteration",
+    "consensus_long_run",
     "consensus_projection",
+    "consensus_states",
     "deflation",
     "design_values",
     "disagreement_loop",
@@ -177,6 +187,64 @@ def deflation(lhat: fmpq_mat) -> tuple[fmpq_mat, fmpq_mat]:
         S[i, 0] = -1
         S[i, i + 1] = 1
     return S, deflated(lhat)
+
+
+# --- the consensus iteration of single integrators ---------------------------------------
+
+
+def consensus_iteration(graph: Digraph, step: Any, normalized: bool = False) -> fmpq_mat:
+    """``M = I - step L`` exactly: the iteration ``x(k+1) = M x(k)`` of single integrators.
+
+    Parameters
+    ----------
+    graph : Digraph
+        The communication graph (weights as written).
+    step : int, str, Fraction, Decimal, fmpq or float
+        The step size ``eps`` (:func:`verify.kernel.to_fmpq`: a decimal string or Decimal
+        is the rational it spells, a float its binary value).
+    normalized : bool
+        ``L`` the normalized ``Lhat = (I + D)^-1 (D - A)`` (the paper's protocol (3) with
+        ``A = B = K = 1`` and ``c = step``) instead of the plain ``D - A``.
+    """
+    L = exact_normalized_laplacian(graph) if normalized else exact_laplacian(graph)
+    return eye(graph.n) - to_fmpq(step, "step") * L
+
+
+def _state(x0: Any) -> fmpq_mat:
+    """An initial state as an exact column: an ``fmpq_mat`` as it is, else entry by entry (:func:`verify.kernel.to_fmpq`)."""
+    return column(x0) if isinstance(x0, fmpq_mat) else to_fmpq_mat([[v] for v in x0], "x0")
+
+
+def consensus_states(M: fmpq_mat, x0: Any, steps: int) -> list[fmpq_mat]:
+    """The exact states ``x(0), ..., x(steps)`` of ``x(k+1) = M x(k)``, as columns.
+
+    ``x0`` holds one number per agent (int, str, Fraction, Decimal, fmpq or float, each
+    exactly as :func:`verify.kernel.to_fmpq` reads it) or is an ``fmpq_mat`` column.
+    """
+    states = [_state(x0)]
+    for _ in range(steps):
+        states.append(M * states[-1])
+    return states
+
+
+def consensus_long_run(M: fmpq_mat, x0: Any | None = None) -> LongRun:
+    """Whether the agents of ``x(k+1) = M x(k)`` reach consensus, decided exactly.
+
+    The disagreements ``x_i - x_1`` (:func:`deflation`'s ``S``) are the output of
+    :func:`verify.longrun.response`: ``CONVERGES`` is consensus (from every ``x(0)`` when
+    ``x0`` is None, else from ``x0``), ``BOUNDED`` a persistent disagreement (e.g. a graph
+    without a spanning tree), ``UNBOUNDED`` a diverging one (a step too large).
+
+    Raises
+    ------
+    ValueError
+        If ``M 1 != 1`` (not a consensus iteration: the rows of ``I - M`` must sum to 0).
+    """
+    ones = fmpq_mat([[1]] * M.nrows())
+    if M * ones != ones:
+        raise ValueError("M has M 1 != 1; expected a consensus iteration I - step L (the rows of L summing to 0)")
+    S, _ = deflation(eye(M.nrows()) - M)
+    return response(M, None, None, None, S, None if x0 is None else _state(x0))
 
 
 # --- loops ------------------------------------------------------------------------------

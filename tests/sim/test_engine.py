@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import sim.engine
-from sim import Case, Digraph, simulate
+from sim import Case, Digraph, consensus_run, simulate
 
 
 def _attack_values(spec: dict[str, Any], dim: int, steps: int) -> np.ndarray:
@@ -448,3 +448,13 @@ def test_the_compiled_step_gives_the_numbers_of_the_numpy_passes(spec: dict[str,
     for f in ("x", "xc", "xhat", "d", "eps", "epsbar", "epshat", "Gamma"):
         a, b = getattr(compiled, f), getattr(passes, f)
         assert np.max(np.abs(a - b)) <= 1e-12 * (scale * scale if f == "Gamma" else scale), f
+
+
+def test_consensus_run_iterates_i_minus_step_l_and_refuses_a_wrong_x0_or_negative_steps() -> None:
+    path = Digraph.from_edges([[1, 2], [2, 1]], n_agents=2)  # L = [[1, -1], [-1, 1]], Lhat = L / 2
+    assert consensus_run(path, 0.25, [1, 0], 1).tolist() == [[1, 0], [0.75, 0.25]]
+    assert consensus_run(path, 0.25, [1, 0], 1, normalized=True).tolist() == [[1, 0], [0.875, 0.125]]
+    with pytest.raises(ValueError, match="x0 has 1 entries; expected 2"):
+        consensus_run(path, 0.5, [1], 3)
+    with pytest.raises(ValueError, match="steps is -1"):
+        consensus_run(path, 0.5, [1, 2], -1)

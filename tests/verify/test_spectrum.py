@@ -1,4 +1,4 @@
-"""Rigorous enclosures of the nonzero eigenvalues of Lhat."""
+"""Rigorous enclosures of the nonzero eigenvalues of Lhat; the exact Laplacians L and Lhat."""
 
 from __future__ import annotations
 
@@ -12,7 +12,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from sim import Digraph
-from verify.spectrum import exact_normalized_laplacian, laplacian_modes, nonzero_eigenvalues
+from verify.exact import to_float
+from verify.spectrum import exact_laplacian, exact_normalized_laplacian, laplacian_modes, nonzero_eigenvalues
 
 
 def _mp(q: Fraction) -> mpmath.mpf:
@@ -112,19 +113,30 @@ def test_decimal_weight_gives_its_rational_in_the_exact_laplacian() -> None:
     assert exact_normalized_laplacian(float_graph)[1, 1] != fmpq(1, 11)
 
 
-@given(st.lists(st.tuples(st.integers(0, 4), st.integers(0, 4), st.decimals("0.01", "5", places=2)), min_size=1, max_size=12))
-def test_exact_laplacian_follows_eq_5_on_decimal_weights(edges: list) -> None:
+def _decimal_graph(edges: list) -> tuple[list[list[Decimal]], Digraph]:
+    """The 5-agent adjacency of these ``(i, j, weight)`` edges (self-loops dropped) and its digraph."""
     adjacency = [[Decimal(0)] * 5 for _ in range(5)]
     for i, j, w in edges:
         if i != j:
             adjacency[i][j] = w
-    g = Digraph.from_adjacency(adjacency)
-    L = exact_normalized_laplacian(g)
+    return adjacency, Digraph.from_adjacency(adjacency)
+
+
+DECIMAL_EDGES = st.lists(st.tuples(st.integers(0, 4), st.integers(0, 4), st.decimals("0.01", "5", places=2)),
+                         min_size=1, max_size=12)
+
+
+@given(DECIMAL_EDGES)
+def test_exact_laplacians_are_d_minus_a_and_eq_5_on_decimal_weights(edges: list) -> None:
+    adjacency, g = _decimal_graph(edges)
+    L, Lhat = exact_laplacian(g), exact_normalized_laplacian(g)
     for i in range(5):
         h = sum(Fraction(w) for w in adjacency[i])
         for j in range(5):
-            expected = (h if i == j else -Fraction(adjacency[i][j])) / (1 + h)
-            assert L[i, j] == fmpq(expected.numerator, expected.denominator)
+            plain = h if i == j else -Fraction(adjacency[i][j])
+            assert L[i, j] == fmpq(plain.numerator, plain.denominator)
+            assert Lhat[i, j] == fmpq(plain.numerator, plain.denominator) / (1 + fmpq(h.numerator, h.denominator))
+    assert np.allclose(to_float(L), g.laplacian(sparse=False))
 
 
 @given(st.integers(2, 12), st.integers(1, 4), st.integers(0, 10**6), st.booleans())

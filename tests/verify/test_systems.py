@@ -16,13 +16,18 @@ import pytest
 import sympy as sp
 from flint import fmpq, fmpq_mat
 
-from sim import Case, parse_spec, simulate
+from sim import Case, Digraph, consensus_run, parse_spec, simulate
 from verify.exact import block_diagonal, eye, kron, to_float, to_fmpq
+from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED
+from verify.spectrum import exact_laplacian, exact_normalized_laplacian
 from verify.systems import (
     attack_inputs,
     case_loop,
     closed_loop,
+    consensus_iteration,
+    consensus_long_run,
     consensus_projection,
+    consensus_states,
     deflation,
     design_values,
     disagreement_loop,
@@ -240,3 +245,29 @@ def test_resilient_loop_spectrum_is_the_union_of_its_mode_blocks(leader: bool) -
 def test_attack_inputs_default_to_an_actuator_attack_on_everyone() -> None:
     assert attack_inputs(_case(THREE)) == [("actuator", (0, 1, 2))]
     assert attack_inputs(_case(THREE, attack=ATTACKS)) == [("actuator", (0,)), ("sensor", (1,))]
+
+
+CYCLE = Digraph.from_edges([[1, 2], [2, 3], [3, 1, 0.5]], n_agents=3)
+
+
+@pytest.mark.parametrize("normalized", [False, True])
+def test_the_consensus_iteration_is_i_minus_step_l_and_the_simulator_runs_it(normalized: bool) -> None:
+    M = consensus_iteration(CYCLE, "0.4", normalized=normalized)
+    L = exact_normalized_laplacian(CYCLE) if normalized else exact_laplacian(CYCLE)
+    assert M == eye(3) - fmpq(2, 5) * L
+    states = consensus_states(M, [3, 0, "1/2"], 6)
+    assert len(states) == 7 and states[1] == M * states[0] and states[0][2, 0] == fmpq(1, 2)
+    run = consensus_run(CYCLE, 0.4, [3, 0, 0.5], 6, normalized=normalized)
+    assert run.shape == (7, 3)
+    assert np.allclose(run, np.hstack([to_float(x) for x in states]).T, rtol=0, atol=1e-12)
+
+
+def test_consensus_long_run_decides_agreement_divergence_and_a_graph_without_a_spanning_tree() -> None:
+    assert consensus_long_run(consensus_iteration(CYCLE, "0.5")).behaviour is CONVERGES
+    assert consensus_long_run(consensus_iteration(CYCLE, 2)).behaviour is UNBOUNDED  # the step too large
+    split = Digraph.from_edges([[1, 2], [3, 2]], n_agents=3)  # 1 and 3 hear nobody: no spanning tree
+    assert consensus_long_run(consensus_iteration(split, "0.25")).behaviour is BOUNDED
+    agreed = consensus_long_run(consensus_iteration(split, "0.25"), x0=[1, 0, 1])  # the two sources agree already
+    assert agreed.behaviour is CONVERGES
+    with pytest.raises(ValueError, match="M 1 != 1"):
+        consensus_long_run(fmpq_mat([[1, 1], [0, 1]]))
