@@ -23,7 +23,8 @@ with ``A = B = K = 1``, so ``x(k+1) = (I - c Lhat) x(k)``.
   ``r = (2, 3, 2) / 7``), and so does any digraph that is not balanced.
 
 A claims file defines ``PAPER``, a :class:`theorems.Paper`; each claim is a
-:class:`theorems.Claim`: hypotheses (predicates on the instance, checked in order), a check
+:class:`theorems.Claim` (everything it needs comes from :mod:`theorems.api`, the claim
+author's front door): hypotheses (predicates on the instance, checked in order), a check
 that returns an :class:`theorems.Outcome`, the instances to decide first, and a hypothesis
 strategy for the search, which shrinks any counterexample to a minimal one. Instances are
 case dicts (the suite's case schema), so ``check --case FILE`` decides the claims on any
@@ -36,17 +37,23 @@ reported as its dict.
 from __future__ import annotations
 
 from decimal import Decimal
-from fractions import Fraction
 from typing import Any
 
 from hypothesis import strategies as st
 
-from theorems import CaseInstance, Claim, Hypothesis, Instance, Outcome, Paper
-from theorems.strategies import digraphs
-from verify import Status
-from verify.consensus import consensus_verdict
-from verify.exact import fraction
-from verify.verdict import DecidedBy
+from theorems.api import (
+    CaseInstance,
+    Claim,
+    DecidedBy,
+    Hypothesis,
+    Instance,
+    Outcome,
+    Paper,
+    Status,
+    consensus_verdict,
+    digraphs,
+    rational,
+)
 
 #: The step sizes the search draws: (0, 1], and a few outside it that the hypotheses reject.
 STEPS = ("0.25", "0.5", "0.75", "1", "1.5")
@@ -87,8 +94,9 @@ def check_consensus(inst: CaseInstance) -> Outcome:
 def check_average(inst: CaseInstance) -> Outcome:
     """The agreement value ``r^T x(0)`` is the average for every ``x(0)`` iff ``r = 1/N``, exactly."""
     graph = inst.case.graph
-    r = [fraction(v) for v in inst.left_null_vector]  # Lemma 1's r, exactly
-    off = [(i + 1, v) for i, v in enumerate(r) if v != Fraction(1, graph.n)]
+    r = inst.left_null_vector  # Lemma 1's r, exactly (fmpq, the API's rational type)
+    average = rational(1) / graph.n
+    off = [(i + 1, v) for i, v in enumerate(r) if v != average]
     if not off:
         return Outcome(Status.PROVED, f"r = 1/{graph.n} exactly: the agents agree on the average",
                        decided_by=DecidedBy.EXACT)
@@ -97,7 +105,7 @@ def check_average(inst: CaseInstance) -> Outcome:
         Status.REFUTED,
         f"r_{agent} = {weight} != 1/{graph.n}: from x(0) = e_{agent} the agents agree on {weight}, not on the "
         f"average 1/{graph.n}",
-        margin=-float(abs(weight - Fraction(1, graph.n))),
+        margin=-float(abs(weight - average)),
         evidence={"r": [str(v) for v in r]}, decided_by=DecidedBy.EXACT)
 
 
