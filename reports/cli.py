@@ -7,6 +7,9 @@ Exit status:
   ``dmas-verify: error: <file or field>: expected ...; found ...``, and nothing written;
 - 3 for an internal error (a bug: any other exception), also in one line that names the
   exception and asks for a report, never a traceback;
+- 2 also for an exception raised inside a user's paper file (``--paper FILE`` or a module
+  outside this suite): its traceback, then ``dmas-verify: error in your paper file FILE:
+  claim 'ID', PHASE: ERROR`` (:mod:`theorems.paper_code`);
 - 130 when interrupted (Ctrl-C);
 - 141 (128 + SIGPIPE, what a shell reports for a writer a closed pipe ends) when stdout is
   closed before the output is written (``dmas-verify check ... --json | head``): quietly,
@@ -278,8 +281,10 @@ def _paper(args: argparse.Namespace) -> Any:
 
 
 def _cmd_claims(args: argparse.Namespace) -> int:
+    from theorems import executable_claims
+
     paper = _paper(args)
-    claims = paper.claims()
+    claims = executable_claims(paper)
     if args.json:
         doc = {"paper": paper.id, "claims": [
             {"id": c.id, "where": c.where, "statement": c.statement, "hypotheses": [h.name for h in c.hypotheses],
@@ -509,6 +514,22 @@ def internal_error_line(exc: BaseException) -> str:
             "please report it to its issue tracker with the command line and the input file")
 
 
+def paper_file_error(exc: BaseException, spec: str | None) -> bool:
+    """Report an exception raised inside a user's paper file (``--paper``, :func:`theorems.registry.from_user`):
+    its traceback, then one line naming the file, the claim and the phase. False (nothing printed) for any
+    other exception, and for one in this suite's own papers: an internal error."""
+    if "theorems.paper_code" not in sys.modules:  # no paper's code ran
+        return False
+    from theorems.paper_code import PaperCodeError
+    from theorems.registry import from_user
+
+    if not isinstance(exc, PaperCodeError) or spec is None or not from_user(spec):
+        return False
+    print(exc.trace.rstrip("\n"), *getattr(exc, "__notes__", ()), sep="\n", file=sys.stderr)
+    print(f"{PROG}: error in your paper file {spec}: {_one_line(exc)}", file=sys.stderr)
+    return True
+
+
 def _discard_stdout() -> None:
     """Point stdout at the null device: the interpreter's flush at exit then has nowhere to fail."""
     try:
@@ -521,6 +542,7 @@ def _discard_stdout() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (see the module docstring)."""
+    args = None
     try:
         args = build_parser().parse_args(argv)
         status = args.run(args)
@@ -535,7 +557,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except Exception as exc:  # the last resort: one line, never a traceback
+    except Exception as exc:  # the last resort: one line, never a traceback (but for a user's paper file's)
+        if paper_file_error(exc, getattr(args, "paper", None)):
+            return EXIT_BAD_INPUT
         try:
             print(internal_error_line(exc), file=sys.stderr)
         except Exception:  # noqa: BLE001 - even printing failed (e.g. a closed stderr)

@@ -22,12 +22,16 @@ paper (no strategy, one instance) takes that instance's status, ``proved`` inclu
 from __future__ import annotations
 
 import hashlib
+import inspect
+import os
 import threading
 import time
 import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, Future
 from dataclasses import dataclass, replace
+from pathlib import Path
+from types import TracebackType
 from typing import Any
 
 from hypothesis import HealthCheck, Phase, given, seed, settings, target
@@ -42,6 +46,7 @@ from .claim import HYPOTHESES, Claim, Outcome
 from .corpus import canonical
 from .instances import CaseInstance
 from .linear import cross_check
+from .paper_code import ClaimPhase, PaperCodeError, call, portable_errors, raised_in
 from .registry import DEFAULT_PAPER, Paper, get_claim, get_paper, load_paper, paper_spec
 from .reproducible import fixed_constant_pool
 
@@ -71,11 +76,38 @@ def _raised(exc: BaseException) -> list[_Counterexample]:
     return []
 
 
+def _raise_paper_code_error(claim: Claim[Any], exc: BaseException) -> None:
+    """Raise the paper's own error a search ended with, if it did: a :class:`PaperCodeError` (alone or in a
+    group beside counterexamples: the error comes first), or any other exception the draws raised, which
+    comes from the claim's strategy. Counterexamples and ``KeyboardInterrupt`` return."""
+    if isinstance(exc, PaperCodeError):
+        raise exc
+    if isinstance(exc, BaseExceptionGroup):
+        for e in exc.exceptions:
+            _raise_paper_code_error(claim, e)
+        return
+    if isinstance(exc, Exception) and not isinstance(exc, _Counterexample):
+        raise raised_in(exc, claim.id, ClaimPhase.STRATEGY, skip=_frames_above_the_strategy(exc.__traceback__)) from exc
+
+
+#: Where the frames above a strategy's own code are: this module's search, and hypothesis drawing.
+_ABOVE_A_STRATEGY = (__file__, os.path.join(Path(inspect.getfile(HealthCheck)).parent, ""))
+
+
+def _frames_above_the_strategy(tb: TracebackType | None) -> int:
+    """How many outermost frames of a draw's traceback are the search's and hypothesis's, not the strategy's."""
+    count = 0
+    while tb is not None and tb.tb_frame.f_code.co_filename.startswith(_ABOVE_A_STRATEGY):
+        count, tb = count + 1, tb.tb_next
+    return count
+
+
 def _checked(claim: Claim[Any], data: Any) -> Outcome:
     """The claim's check on a typed instance; a refutation carries the instance as a case (:attr:`Claim.to_case`)."""
     assert claim.check is not None
-    outcome = claim.check(data)
-    return replace(outcome, case=claim.to_case(data)) if outcome.status is Status.REFUTED else outcome
+    outcome = call(claim.id, ClaimPhase.CHECK, claim.check, data)
+    return replace(outcome, case=call(claim.id, ClaimPhase.TO_CASE, claim.to_case, data)) if outcome.status is Status.REFUTED \
+        else outcome
 
 
 def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None) -> Outcome:
@@ -98,13 +130,14 @@ def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None) -> Outcome
     if outcome.status is not Status.REFUTED or outcome.case is None or claim.check is None:
         return outcome
     printed = canonical(outcome.case)
-    data = claim.prepare(printed)
+    data = call(claim.id, ClaimPhase.PREPARE, claim.prepare, printed)
     failed = claim.failed_hypotheses(data)
     if failed:
         return Outcome(Status.INCONCLUSIVE, f"a counterexample breaks the hypothesis '{failed[0]}' on its printed values",
                        0.0, {"first_found": outcome.summary}, printed, HYPOTHESES)
-    same = claim.identity is not None and checked is not None and claim.identity(data) == claim.identity(checked)
-    again = outcome if same else claim.check(data)
+    same = (claim.identity is not None and checked is not None
+            and call(claim.id, ClaimPhase.IDENTITY, claim.identity, data) == call(claim.id, ClaimPhase.IDENTITY, claim.identity, checked))
+    again = outcome if same else call(claim.id, ClaimPhase.CHECK, claim.check, data)
     if again.status is not Status.REFUTED:
         return Outcome(Status.INCONCLUSIVE, f"a counterexample did not re-verify on its printed values: {again.summary}",
                        0.0, {"first_found": outcome.summary, "recheck": again.evidence}, printed, again.decided_by)
@@ -171,11 +204,11 @@ def search(claim: Claim[Any], examples: int, rng_seed: int) -> SearchReport:
         report_multiple_bugs=True,
     )
     @seed(rng_seed)
-    @given(claim.strategy())
+    @given(call(claim.id, ClaimPhase.STRATEGY, claim.strategy))
     def run(spec: dict[str, Any]) -> None:
         nonlocal tried, vacuous
         tried += 1
-        data = claim.prepare(spec)
+        data = call(claim.id, ClaimPhase.PREPARE, claim.prepare, spec)
         if claim.failed_hypotheses(data):
             vacuous += 1
             return
@@ -198,6 +231,7 @@ def search(claim: Claim[Any], examples: int, rng_seed: int) -> SearchReport:
                                     category=HypothesisDeprecationWarning)
             run()
     except BaseException as exc:  # a counterexample, or a group of them (one per kind)
+        _raise_paper_code_error(claim, exc)
         found = _raised(exc)
         if not found:
             raise
@@ -247,14 +281,14 @@ def check_case(claim: Claim[Any], case: dict[str, Any], source: str) -> Verdict:
         return Verdict(Status.INCONCLUSIVE, claim.id, "claim",
                        f"{claim.id} is decided over whole symbolic families, not on one case: run it without --case.",
                        {"case_file": source, "method": claim.method}, cases=0)
-    data = claim.prepare(case)
+    data = call(claim.id, ClaimPhase.PREPARE, claim.prepare, case)
     table = []
     failed = None
     for h in claim.hypotheses:
         if failed is not None:
             table.append({"hypothesis": h.name, "holds": None, "why": "not evaluated: an earlier hypothesis fails"})
             continue
-        holds = bool(h.holds(data))
+        holds = bool(call(claim.id, ClaimPhase.HYPOTHESIS, h.holds, data, part=h.name))
         table.append({"hypothesis": h.name, "holds": holds})
         if not holds:
             failed = h.name
@@ -263,9 +297,10 @@ def check_case(claim: Claim[Any], case: dict[str, Any], source: str) -> Verdict:
         summary = f"The hypothesis '{failed}' fails on this case: the claim says nothing here."
     else:
         summary = outcome.summary
+    outside = claim.outside_setting(data) if claim.setting and failed is None else ()
     evidence = {"case_file": source, "hypotheses": table, "decided_by": str(outcome.decided_by), "kind": outcome.kind
                 if outcome.status is Status.REFUTED else None, "conclusion": outcome.evidence, "method": claim.method,
-                **({"setting": [{"predicate": h.name, "holds": bool(h.holds(data))} for h in claim.setting]}
+                **({"setting": [{"predicate": h.name, "holds": h.name not in outside} for h in claim.setting]}
                    if claim.setting and failed is None else {}),
                 "seconds": round(time.perf_counter() - start, 3)}
     return Verdict(outcome.status, claim.id, "claim", summary, evidence, cases=1,
@@ -353,7 +388,7 @@ class KnownPart:
 
 def known_parts(claim: Claim[Any]) -> tuple[KnownPart, ...]:
     """A claim's known cases in tasks of :data:`KNOWN_CHUNK` paper instances, the corpus and families with the last."""
-    count = len(claim.paper_instances())
+    count = len(call(claim.id, ClaimPhase.PAPER_INSTANCES, claim.paper_instances))
     edges = list(range(0, count, KNOWN_CHUNK)) + [count]
     if len(edges) <= 2:
         return (KnownPart(),)
@@ -366,10 +401,12 @@ def decide_known(claim: Claim[Any], paper: Paper | None = None, part: KnownPart 
     start = time.perf_counter()
     folder = (paper or get_paper(DEFAULT_PAPER)).corpus
     known = corpus.entries(claim.id, folder) if folder is not None and part.rest else []
-    instances = claim.paper_instances()[part.start:part.stop]
-    paper_outcomes = tuple((inst.label, _portable(_decide(claim, claim.prepare(inst.case)))) for inst in instances)
-    stored = tuple((e.label, _portable(_decide(claim, claim.prepare(e.case)))) for e in known)
-    families = tuple(_portable(confirm(claim, o)) for o in claim.extra()) if claim.extra and part.rest else ()
+    instances = call(claim.id, ClaimPhase.PAPER_INSTANCES, claim.paper_instances)[part.start:part.stop]
+    paper_outcomes = tuple((inst.label, _portable(_decide(claim, call(claim.id, ClaimPhase.PREPARE, claim.prepare, inst.case))))
+                           for inst in instances)
+    stored = tuple((e.label, _portable(_decide(claim, call(claim.id, ClaimPhase.PREPARE, claim.prepare, e.case)))) for e in known)
+    families = tuple(_portable(confirm(claim, o)) for o in call(claim.id, ClaimPhase.EXTRA, claim.extra)) \
+        if claim.extra and part.rest else ()
     return Decided(paper_outcomes, stored, families, time.perf_counter() - start)
 
 
@@ -398,12 +435,15 @@ def search_shard(claim: Claim[Any], shard: Shard) -> Searched:
 
 
 def _known_task(paper_spec: str, claim_id: str, part: KnownPart) -> Decided:
-    paper = load_paper(paper_spec)
-    return decide_known(get_claim(claim_id, paper), paper, part)
+    def task() -> Decided:
+        paper = load_paper(paper_spec)
+        return decide_known(get_claim(claim_id, paper), paper, part)
+
+    return portable_errors(task)
 
 
 def _shard_task(paper_spec: str, claim_id: str, shard: Shard) -> Searched:
-    return search_shard(get_claim(claim_id, load_paper(paper_spec)), shard)
+    return portable_errors(lambda: search_shard(get_claim(claim_id, load_paper(paper_spec)), shard))
 
 
 @dataclass(frozen=True)
@@ -586,7 +626,7 @@ def _assemble(claim: Claim[Any], known: Decided, done: Sequence[Searched], examp
     refuting.sort(key=lambda f: rank(claim, f.outcome))
     counter = refuting[0].outcome if refuting else None
     if claim.aggregate is not None and paper_outcomes:
-        summary = claim.aggregate([o for _, o in paper_outcomes])
+        summary = call(claim.id, ClaimPhase.AGGREGATE, claim.aggregate, [o for _, o in paper_outcomes])
     elif status is Status.REFUTED and counter is not None:
         summary = counter.summary
         if claim.setting and counter.outside != ():

@@ -25,6 +25,7 @@ from verify.longrun import Behaviour
 from verify.verdict import DecidedBy
 
 from .instances import CaseInstance
+from .paper_code import ClaimPhase, call
 
 #: The type of a claim's typed instances (what its hypotheses and check take).
 T = TypeVar("T")
@@ -275,7 +276,7 @@ class Claim(Generic[T]):
 
     def outside_setting(self, data: T) -> tuple[str, ...]:
         """The names of the :attr:`setting` predicates ``data`` does not meet (empty: in the text's setting)."""
-        return tuple(h.name for h in self.setting if not h.holds(data))
+        return tuple(h.name for h in self.setting if not call(self.id, ClaimPhase.SETTING, h.holds, data, part=h.name))
 
     def setting_rank(self, outside: tuple[str, ...] | None) -> int:
         """How far an outcome's case is from the text's setting: 0 in it (or without a setting), else the
@@ -289,10 +290,11 @@ class Claim(Generic[T]):
 
         Hypotheses are evaluated in order and later ones are not evaluated once one
         fails: a later hypothesis may presuppose an earlier one (an attack table to
-        read, a spanning tree).
+        read, a spanning tree). An exception inside one is a
+        :class:`theorems.paper_code.PaperCodeError` naming the claim and the hypothesis.
         """
         for h in self.hypotheses:
-            if not h.holds(data):
+            if not call(self.id, ClaimPhase.HYPOTHESIS, h.holds, data, part=h.name):
                 return [h.name]
         return []
 

@@ -12,15 +12,17 @@ Claim ids are bare (``"theorem-4"``, in the given or the default paper) or names
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import importlib
 import importlib.util
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 from .claim import Claim
+from .paper_code import ClaimPhase, call
 
 #: The paper of bare claim ids when none is given.
 DEFAULT_PAPER = "mustafa-modares"
@@ -136,8 +138,35 @@ def get_paper(paper_id: str) -> Paper:
     """
     known = papers()
     if paper_id not in known:
-        raise PaperError(f"unknown paper {paper_id!r}; expected one of: {', '.join(known)}")
+        raise PaperError(f"unknown paper {paper_id!r}; expected one of: {', '.join(known)}{did_you_mean(paper_id, known)}")
     return known[paper_id]
+
+
+def did_you_mean(name: str, known: Iterable[str]) -> str:
+    """``"; did you mean 'x'?"`` (or ``'x' or 'y'``) for the known names closest to a mistyped one; empty when none is close.
+
+    The closeness is :func:`difflib.get_close_matches`' (ratio at least 0.6, at most three names).
+    """
+    close = difflib.get_close_matches(name, list(known), n=3)
+    return f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+
+
+def from_user(spec: str | None) -> bool:
+    """Whether the paper ``spec`` names (``--paper``) is a user's: a ``.py`` file, or a module outside this suite's packages.
+
+    None (no ``--paper``) and a registered id are this suite's own papers. An exception in a
+    user's paper is reported as an error in that file; in the suite's own, as an internal error.
+    """
+    if spec is None or spec in papers():
+        return False
+    if spec.endswith(".py") or Path(spec).is_file():
+        suite, path = Path(__file__).resolve().parents[1], Path(spec).resolve()
+        return not any(path.is_relative_to(suite / package) for package in _SUITE_PACKAGES)
+    return spec.split(".")[0] not in _SUITE_PACKAGES
+
+
+#: The packages of this suite: a paper module or file inside one of them is the suite's own.
+_SUITE_PACKAGES = ("sim", "verify", "theorems", "reports", "benchmarks")
 
 
 def _paper_of(module: object, spec: str, where: str) -> Paper:
@@ -180,7 +209,7 @@ def _load_module(spec: str) -> Paper:
         found = None
     if found is None:
         raise PaperError(f"paper {spec!r}: expected a registered paper id ({', '.join(papers())}), an importable "
-                         "module or a .py file that defines PAPER; found none of these")
+                         f"module or a .py file that defines PAPER; found none of these{did_you_mean(spec, papers())}")
     try:
         module = importlib.import_module(spec)
     except Exception as exc:  # the user's module: its error is bad input, said in one line
@@ -243,8 +272,11 @@ def _resolve(paper: Paper | str | None) -> Paper:
 
 
 def executable_claims(paper: Paper | str | None = None) -> dict[str, Claim]:
-    """The claims of a paper (default :data:`DEFAULT_PAPER`) that can be checked, by id, in catalogue order."""
-    return _resolve(paper).claims()
+    """The claims of a paper (default :data:`DEFAULT_PAPER`) that can be checked, by id, in catalogue order.
+
+    An exception in the paper's ``claims()`` is a :class:`theorems.paper_code.PaperCodeError`.
+    """
+    return call("", ClaimPhase.CLAIMS, _resolve(paper).claims)
 
 
 def get_claim(claim_id: str, paper: Paper | str | None = None) -> Claim:
@@ -262,7 +294,7 @@ def get_claim(claim_id: str, paper: Paper | str | None = None) -> Claim:
     Raises
     ------
     UnknownClaim
-        With a message naming the known ids (or papers).
+        With a message naming the known ids (or papers), and the closest ones (:func:`did_you_mean`).
     """
     home = _resolve(paper)
     if "/" in claim_id:
@@ -271,12 +303,13 @@ def get_claim(claim_id: str, paper: Paper | str | None = None) -> Claim:
             known = papers()
             if prefix not in known:
                 raise UnknownClaim(f"unknown paper {prefix!r} in claim id {claim_id!r}; expected one of: "
-                                   f"{', '.join(sorted({home.id, *known}))}")
+                                   f"{', '.join(sorted({home.id, *known}))}{did_you_mean(prefix, {home.id, *known})}")
             home = known[prefix]
         claim_id = bare
-    claims = home.claims()
+    claims = executable_claims(home)
     if claim_id in claims:
         return claims[claim_id]
     if claim_id in home.catalogue:
         raise UnknownClaim(f"claim {claim_id!r} is in the catalogue but not executable yet; executable: {', '.join(claims)}")
-    raise UnknownClaim(f"unknown claim id {claim_id!r}; expected one of: {', '.join(home.catalogue)}")
+    raise UnknownClaim(f"unknown claim id {claim_id!r}; expected one of: {', '.join(home.catalogue)}"
+                       f"{did_you_mean(claim_id, home.catalogue)}")

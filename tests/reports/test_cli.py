@@ -232,6 +232,79 @@ def test_a_claims_file_that_fails_to_import_is_one_line(tmp_path: Path, capsys: 
     assert "ModuleNotFoundError" in _one_error_line(capsys.readouterr().err)
 
 
+BUGGY_PAPER = '''from hypothesis import strategies as st
+
+from theorems.api import Claim, Instance, Outcome, Paper, Status
+
+
+def check(n):
+    """n divides 12."""
+    return Outcome(Status.PROVED if 12 % n == 0 else Status.REFUTED, f"n = {n}")
+
+
+def numbers():
+    return st.integers(0, 5).map(lambda n: {"n": n})
+
+
+def drawn():
+    return st.integers(0, 5).map(lambda n: {"n": n // (n - n)})
+
+
+NUMBERS = {"prepare": lambda case: case["n"], "to_case": lambda n: {"n": n}}
+CLAIMS = (
+    Claim(id="divides", statement="n divides 12", check=check, paper_instances=lambda: [Instance("n = 0", {"n": 0})],
+          **NUMBERS),
+    Claim(id="searched", statement="n divides 12", check=check, strategy=numbers, **NUMBERS),
+    Claim(id="drawn", statement="n divides 12", check=check, strategy=drawn, **NUMBERS),
+)
+PAPER = Paper(id="buggy", title="buggy", catalogue=tuple(c.id for c in CLAIMS), claims=lambda: {c.id: c for c in CLAIMS})
+'''
+
+
+@pytest.mark.parametrize(("claim", "workers", "phase", "line", "source"), [
+    ("divides", "1", "check", 8, "12 % n"),
+    ("searched", "1", "check", 8, "12 % n"),
+    ("searched", "2", "check", 8, "12 % n"),  # raised in a Dask worker process: the traceback crosses as text
+    ("drawn", "1", "strategy", 16, "n // (n - n)"),
+])
+def test_an_exception_in_a_users_paper_file_is_their_error_with_its_traceback(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], claim: str, workers: str, phase: str, line: int, source: str
+) -> None:
+    paper = tmp_path / "buggy.py"
+    paper.write_text(BUGGY_PAPER)
+    assert main(["check", claim, "--paper", str(paper), "--examples", "10", "--workers", workers]) == 2
+    err = capsys.readouterr().err
+    assert f'File "{paper}", line {line}' in err and source in err
+    assert err.rstrip().splitlines()[-1] == (f"dmas-verify: error in your paper file {paper}: claim {claim!r}, {phase}: "
+                                             f"ZeroDivisionError: integer {'modulo' if phase == 'check' else 'division or modulo'} "
+                                             "by zero")
+    assert "bug in dmas-verify" not in err
+
+
+def test_an_exception_in_this_suites_own_paper_stays_an_internal_error(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import dataclasses
+
+    import theorems.papers.mustafa_modares as ours
+
+    def broken(inst: object) -> None:
+        raise RuntimeError("kaput")
+
+    found = tuple(dataclasses.replace(c, check=broken) if c.id == "lemma-1" else c for c in ours._found())
+    monkeypatch.setattr(ours, "_found", lambda: found)
+    assert main(["check", "lemma-1", "--examples", "0"]) == 3
+    err = _one_error_line(capsys.readouterr().err)
+    assert "internal error (PaperCodeError: claim 'lemma-1', check: RuntimeError: kaput)" in err and "bug in dmas-verify" in err
+
+
+def test_a_mistyped_claim_id_gets_the_closest_ids(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", "theorem-44", "--examples", "0"]) == 2
+    assert _one_error_line(capsys.readouterr().err).endswith("; did you mean 'theorem-4'?")
+    assert main(["claims", "--paper", "mustafa-modars"]) == 2
+    assert _one_error_line(capsys.readouterr().err).endswith("; did you mean 'mustafa-modares'?")
+
+
 def test_bare_and_namespaced_ids_of_this_paper_agree(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["check", "lemma-1", "mustafa-modares/lemma-1", "--examples", "0", "--json"]) == 0
     bare, namespaced = json.loads(capsys.readouterr().out)["claims"]

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import strategies as st
 
 from theorems import Claim, Hypothesis, Instance, Outcome, Paper, check_case, run_claim
 from theorems import corpus
+from theorems.paper_code import PaperCodeError
 
 from inline_pool import InlineExecutor
 from planted_claims import planted_paper, without_seconds
@@ -320,3 +322,49 @@ def test_progress_counts_every_part_as_it_finishes_and_each_claim_is_reported_on
         assert len(notes) == parts(claims, 600, 2) == 8
         assert sorted(n for n in notes if "known" in n) == sorted(f"{c.id}: known cases" for c in claims)
         assert [v.id for v in closed] == [c.id for c in claims] and closed == verdicts
+
+
+def _fails(n: int) -> bool:
+    raise ValueError(f"planted bug at {n}")
+
+
+def _planted_error(**fields) -> Claim:
+    base = {"id": "planted-error", "statement": "every n is below 500", "check": _below_500,
+            "paper_instances": lambda: [Instance("n = 3", {"n": 3})], "strategy": lambda: _numbers(0, 1000), **NUMBERS}
+    return Claim(**{**base, **fields})
+
+
+@pytest.mark.parametrize(("fields", "phase"), [
+    ({"prepare": lambda c: _fails(c["n"])}, "prepare"),
+    ({"hypotheses": (Hypothesis("n even", _fails),)}, "hypothesis 'n even'"),
+    ({"check": lambda n: Outcome(Status.HOLDS, "ok") if n < 3 else _fails(n)}, "check"),
+    ({"to_case": lambda n: _fails(n), "paper_instances": lambda: [Instance("n = 600", {"n": 600})]}, "to_case"),
+    ({"setting": (Hypothesis("n odd", _fails),), "paper_instances": lambda: [Instance("n = 600", {"n": 600})]}, "setting 'n odd'"),
+    ({"paper_instances": lambda: _fails(0)}, "paper_instances"),
+    ({"strategy": lambda: _fails(0)}, "strategy"),
+    ({"strategy": lambda: st.integers(0, 9).map(lambda n: {"n": _fails(n)})}, "strategy"),
+    ({"extra": lambda: [_fails(0)]}, "extra"),
+    ({"aggregate": lambda outcomes: str(_fails(len(outcomes)))}, "aggregate"),
+])
+def test_an_exception_in_a_claims_own_code_names_the_claim_and_the_phase(fields: dict, phase: str) -> None:
+    with pytest.raises(PaperCodeError) as info:
+        run_claim(_planted_error(**fields), examples=20, rng_seed=0)
+    error = info.value
+    assert (error.claim, error.phase) == ("planted-error", phase)
+    assert error.error.startswith("ValueError: planted bug at") and "in _fails" in error.trace
+    assert error.trace.lstrip().startswith("Traceback") and "hypothesis/core.py" not in error.trace
+
+
+def test_an_exception_in_a_search_beside_a_counterexample_is_raised_not_dropped() -> None:
+    def check(n: int) -> Outcome:
+        return _fails(n) if n == 7 else _below_500(n)
+
+    with pytest.raises(PaperCodeError, match="claim 'planted-error', check: ValueError: planted bug at 7"):
+        run_claim(_planted_error(check=check, strategy=lambda: st.sampled_from([7, 600]).map(lambda n: {"n": n})),
+                  examples=20, rng_seed=0)
+
+
+def test_check_case_names_the_phase_of_a_raising_hypothesis() -> None:
+    claim = _planted_error(hypotheses=(Hypothesis("n even", _fails),))
+    with pytest.raises(PaperCodeError, match="hypothesis 'n even'"):
+        check_case(claim, {"n": 4}, "case.json")

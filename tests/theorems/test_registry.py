@@ -65,6 +65,40 @@ def test_unknown_ids_name_the_known_ones() -> None:
     assert issubclass(UnknownClaim, LookupError) and issubclass(PaperError, LookupError)
 
 
+def test_mistyped_ids_and_papers_get_the_closest_names() -> None:
+    with pytest.raises(UnknownClaim, match=r"unknown claim id 'theorem-44'; expected one of: .*; did you mean 'theorem-4'"):
+        get_claim("theorem-44")
+    with pytest.raises(UnknownClaim, match=r"in claim id 'mustafa-modars/lemma-1'; .*; did you mean 'mustafa-modares'\?$"):
+        get_claim("mustafa-modars/lemma-1")
+    with pytest.raises(PaperError, match=r"did you mean 'mustafa-modares'\?$"):
+        get_paper("mustafa_modares")
+    with pytest.raises(PaperError, match=r"found none of these; did you mean 'mustafa-modares'\?$"):
+        load_paper("mustafa-modars")
+    assert registry.did_you_mean("zzz", ["lemma-1"]) == ""
+    assert registry.did_you_mean("lema-1", ["lemma-1", "lemma-2", "theorem-1"]) == "; did you mean 'lemma-1' or 'lemma-2'?"
+
+
+def test_a_paper_is_the_users_when_it_comes_from_a_file_or_a_module_outside_the_suite(tmp_path: Path) -> None:
+    assert not registry.from_user(None) and not registry.from_user(DEFAULT_PAPER)
+    assert not registry.from_user("theorems.papers.mustafa_modares")
+    assert not registry.from_user(str(Path(registry.__file__).parent / "papers" / "mustafa_modares" / "__init__.py"))
+    assert registry.from_user(str(_write(tmp_path, "claims", "users"))) and registry.from_user("my_lab.papers.claims")
+    examples = Path(registry.__file__).resolve().parents[1] / "examples" / "claims" / "consensus_claims.py"
+    assert registry.from_user(str(examples))  # in the repository, but not in the suite's packages
+
+
+def test_an_exception_in_a_papers_claims_loader_is_the_papers() -> None:
+    from theorems.paper_code import PaperCodeError
+
+    def loader() -> dict:
+        raise ImportError("no module named 'numpyy'")
+
+    broken = Paper(id="broken", title="broken", catalogue=("a",), claims=loader)
+    for lookup in (lambda: executable_claims(broken), lambda: get_claim("a", broken)):
+        with pytest.raises(PaperCodeError, match=r"^claims\(\) loader: ImportError: no module named 'numpyy'$"):
+            lookup()
+
+
 def test_importing_theorems_does_not_import_a_paper() -> None:
     """``CATALOGUE_IDS`` and the registry reach the paper's package on first use only."""
     import subprocess
