@@ -9,8 +9,8 @@ alone::
     from theorems.api import Claim, DecidedBy, Outcome, Paper, Status, rational
 
 Everything here is re-exported from where it lives (:mod:`sim`, :mod:`verify`,
-:mod:`theorems`); the names and their meaning are a contract (docs/contracts.md, "The claim
-author's API").
+:mod:`theorems`); the names and their meaning are a contract
+(docs/contracts.md, "The claim author's API").
 
 One rational type: ``fmpq``
 ---------------------------
