@@ -299,10 +299,10 @@ def test_an_exception_in_this_suites_own_paper_stays_an_internal_error(
 
 
 def test_a_mistyped_claim_id_gets_the_closest_ids(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["check", "theorem-44", "--examples", "0"]) == 2
-    assert _one_error_line(capsys.readouterr().err).endswith("; did you mean 'theorem-4'?")
+    assert main(["check", "exmaple-1", "--examples", "0"]) == 2
+    assert _one_error_line(capsys.readouterr().err).rstrip().endswith("; did you mean 'example-1'?")
     assert main(["claims", "--paper", "mustafa-modars"]) == 2
-    assert _one_error_line(capsys.readouterr().err).endswith("; did you mean 'mustafa-modares'?")
+    assert _one_error_line(capsys.readouterr().err).rstrip().endswith("; did you mean 'mustafa-modares'?")
 
 
 def test_bare_and_namespaced_ids_of_this_paper_agree(capsys: pytest.CaptureFixture[str]) -> None:
