@@ -39,7 +39,7 @@ from hypothesis.errors import HypothesisDeprecationWarning
 
 from verify import Status, Verdict, combine_statuses
 
-from sim import Case, case_to_toml
+from sim import Case, CaseError, case_to_toml
 
 from . import corpus
 from .claim import HYPOTHESES, Claim, Outcome
@@ -281,7 +281,7 @@ def check_case(claim: Claim[Any], case: dict[str, Any], source: str) -> Verdict:
         return Verdict(Status.INCONCLUSIVE, claim.id, "claim",
                        f"{claim.id} is decided over whole symbolic families, not on one case: run it without --case.",
                        {"case_file": source, "method": claim.method}, cases=0)
-    data = call(claim.id, ClaimPhase.PREPARE, claim.prepare, case)
+    data = call(claim.id, ClaimPhase.PREPARE, claim.prepare, case, passes=(CaseError,))  # the user's case: bad input
     table = []
     failed = None
     for h in claim.hypotheses:

@@ -102,15 +102,18 @@ def raised_in(exc: BaseException, claim: str, phase: ClaimPhase, part: str = "",
     return PaperCodeError(claim, f"{phase} {part!r}" if part else str(phase), _first_line(exc), trace)
 
 
-def call(claim: str, phase: ClaimPhase, fn: Callable[..., R], *args: Any, part: str = "") -> R:
+def call(claim: str, phase: ClaimPhase, fn: Callable[..., R], *args: Any, part: str = "",
+         passes: tuple[type[Exception], ...] = ()) -> R:
     """``fn(*args)``, a paper's code; an exception inside becomes a :class:`PaperCodeError` naming the claim and phase.
 
-    A :class:`PaperCodeError` from a nested call, ``KeyboardInterrupt`` and every other
-    ``BaseException`` that is not an ``Exception`` pass unchanged.
+    A :class:`PaperCodeError` from a nested call, the exceptions of ``passes`` (a
+    ``sim.CaseError`` of a user's case file: bad input, not the paper's bug),
+    ``KeyboardInterrupt`` and every other ``BaseException`` that is not an ``Exception``
+    pass unchanged.
     """
     try:
         return fn(*args)
-    except PaperCodeError:
+    except (PaperCodeError, *passes):
         raise
     except Exception as exc:
         raise raised_in(exc, claim, phase, part, skip=1) from exc

@@ -368,3 +368,15 @@ def test_check_case_names_the_phase_of_a_raising_hypothesis() -> None:
     claim = _planted_error(hypotheses=(Hypothesis("n even", _fails),))
     with pytest.raises(PaperCodeError, match="hypothesis 'n even'"):
         check_case(claim, {"n": 4}, "case.json")
+
+
+def test_check_case_leaves_a_bad_case_files_case_error_to_the_user() -> None:
+    from sim import CaseError
+
+    def strict(case: dict) -> int:
+        raise CaseError("n", f"expected an int; found {case['n']!r}")
+
+    with pytest.raises(CaseError, match="n: expected an int"):
+        check_case(_planted_error(prepare=strict), {"n": "x"}, "case.json")
+    with pytest.raises(PaperCodeError, match="claim 'planted-error', prepare: CaseError"):
+        run_claim(_planted_error(prepare=strict), examples=0)  # the paper's own instance: the paper's error

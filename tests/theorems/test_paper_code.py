@@ -44,6 +44,8 @@ def test_a_nested_error_keeps_the_innermost_phase_and_ctrl_c_passes() -> None:
 
     with pytest.raises(KeyboardInterrupt):
         call("c", ClaimPhase.CHECK, interrupted)
+    with pytest.raises(ZeroDivisionError):
+        call("c", ClaimPhase.PREPARE, _users_check, 0, passes=(ArithmeticError,))
 
 
 def _deep(n: int) -> int:
