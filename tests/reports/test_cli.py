@@ -281,6 +281,18 @@ def test_an_exception_in_a_users_paper_file_is_their_error_with_its_traceback(
     assert "bug in dmas-verify" not in err
 
 
+def test_an_exception_in_a_users_claims_loader_names_the_loader(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    paper = tmp_path / "loader.py"
+    paper.write_text("from theorems.api import Paper\n\n\ndef claims():\n    return {c.id: c for c in CLAIMS}\n\n\n"
+                     "PAPER = Paper(id='loader', title='loader', catalogue=('a',), claims=claims)\n")
+    for command in (["claims"], ["check", "a"]):
+        assert main([*command, "--paper", str(paper)]) == 2
+        err = capsys.readouterr().err
+        assert f'File "{paper}", line 5, in claims' in err
+        assert err.rstrip().splitlines()[-1] == (f"dmas-verify: error in your paper file {paper}: claims() loader: "
+                                                 "NameError: name 'CLAIMS' is not defined")
+
+
 def test_an_exception_in_this_suites_own_paper_stays_an_internal_error(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
