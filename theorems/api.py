@@ -187,7 +187,7 @@ def matrix(rows: Any, name: str = "M") -> fmpq_mat:
     """
     if isinstance(rows, fmpq_mat):
         return rows
-    if isinstance(rows, np.ndarray) and not np.issubdtype(rows.dtype, np.integer):
+    if isinstance(rows, np.ndarray) and np.issubdtype(rows.dtype, np.inexact):
         raise KernelError(f"{name} is a numpy array of {rows.dtype}; expected rows of int, str, Fraction, Decimal or "
                           "fmpq (verify.exact.to_fmpq_mat takes floats as their binary values, if that is meant)")
     rows = rows.tolist() if isinstance(rows, np.ndarray) else rows

@@ -41,6 +41,7 @@ def test_matrices_and_vectors_are_read_entry_by_entry_and_mix_with_rationals() -
     assert api.entries(M) == [[1, fmpq(1, 2)], [fmpq(1, 4), fmpq(1, 3)]]
     assert api.rational("2") * M == api.matrix([[2, 1], ["0.5", "2/3"]])  # one type: scalars and matrices mix
     assert api.matrix(np.array([[1, 2]])) == fmpq_mat([[1, 2]])
+    assert api.matrix(np.array([[Fraction(1, 3), "0.5"]], dtype=object)) == fmpq_mat([[fmpq(1, 3), fmpq(1, 2)]])
     assert api.matrix(M) is M
     assert api.vector(["1/2", 3]) == fmpq_mat([[fmpq(1, 2)], [3]])
     with pytest.raises(KernelError, match=r"M\[1\]\[0\] is the float 0.5"):
