@@ -32,6 +32,7 @@ from sim import CaseError, Case, read_spec, simulate
 from sim.case import validate_spec
 
 from theorems import DEFAULT_PAPER, Paper, get_claim, get_paper, interrupted, load_paper, paper_spec, parts, run_claims
+from theorems.paper_code import ClaimPhase, call
 from verify import Verdict
 from verify.verdict import markdown_cell
 
@@ -136,7 +137,7 @@ def figure_png(job: FigureJob) -> bytes:
     if job.claim is not None:
         claim = get_claim(job.claim, load_paper(job.paper or DEFAULT_PAPER))
         assert claim.figure is not None
-        data = claim.figure(claim.prepare(job.case))
+        data = call(claim.id, ClaimPhase.FIGURE, claim.figure, call(claim.id, ClaimPhase.PREPARE, claim.prepare, job.case))
         if data is None:
             return b""
         fig = plot_figure(data)

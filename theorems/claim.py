@@ -25,6 +25,7 @@ from verify.longrun import Behaviour
 from verify.verdict import DecidedBy
 
 from .instances import CaseInstance
+from .paper_code import ClaimPhase, call
 from .plots import Figure
 
 #: The type of a claim's typed instances (what its hypotheses and check take).
@@ -177,32 +178,48 @@ class Instance:
     case: dict[str, Any]
 
 
-@dataclass(frozen=True)
+def no_instances() -> tuple[Instance, ...]:
+    """No paper instances (the default of :attr:`Claim.paper_instances`)."""
+    return ()
+
+
+def _first_sentence(check: Callable[..., Any]) -> str:
+    """The first sentence of a check's docstring: the method of a claim that names none ("" without a docstring)."""
+    doc = " ".join((getattr(check, "__doc__", None) or "").split())
+    return doc.split(". ")[0].rstrip(".") if doc else ""
+
+
+@dataclass(frozen=True, kw_only=True)
 class Claim(Generic[T]):
     """An executable claim over typed instances ``T``.
+
+    Built from keywords: ``id``, ``statement`` and ``check`` are required, every other
+    field has a default (no hypotheses, no paper instances, no search).
 
     Attributes
     ----------
     id : str
         The fixed id of the paper's catalogue (docs/contracts.md, "Claim ids").
     where : str
-        Where it stands in the paper (section, equation numbers).
+        Where it stands in the paper (section, equation numbers); default empty.
     statement : str
         The paper's words.
     hypotheses : tuple of Hypothesis
         Predicates on ``T`` an instance must satisfy for the conclusion to be asked of it,
-        evaluated in order.
+        evaluated in order; default none.
     check : callable or None
         ``check(T) -> Outcome``: the conclusion on one instance (leaving ``Outcome.case``
         None: the campaign sets it); None for a claim decided over whole families only
         (``extra``).
     paper_instances : callable
-        ``() -> list[Instance]``: the paper's own instances (case dicts), checked first.
+        ``() -> list[Instance]``: the paper's own instances (case dicts), checked first;
+        default none (:func:`no_instances`).
     strategy : callable or None
         ``() -> SearchStrategy[dict]``: case dicts of every instance the hypotheses
-        admit, for the search.
+        admit, for the search; None (the default): no search.
     method : str
-        How the conclusion is decided, in a sentence.
+        How the conclusion is decided, in a sentence; default the first sentence of the
+        check's docstring (empty without one).
     extra : callable or None
         ``() -> list[Outcome]``: further checks over whole families (symbolic).
     aggregate : callable or None
@@ -245,13 +262,13 @@ class Claim(Generic[T]):
     """
 
     id: str
-    where: str
     statement: str
-    hypotheses: tuple[Hypothesis[T], ...]
     check: Callable[[T], Outcome] | None
-    paper_instances: Callable[[], Sequence[Instance]]
-    strategy: Callable[[], SearchStrategy[dict[str, Any]]] | None
-    method: str
+    where: str = ""
+    hypotheses: tuple[Hypothesis[T], ...] = ()
+    paper_instances: Callable[[], Sequence[Instance]] = no_instances
+    strategy: Callable[[], SearchStrategy[dict[str, Any]]] | None = None
+    method: str = ""
     extra: Callable[[], Sequence[Outcome]] | None = None
     aggregate: Callable[[Sequence[Outcome]], str] | None = None
     prepare: Callable[[dict[str, Any]], T] = CaseInstance.parse  # type: ignore[assignment]
@@ -262,9 +279,13 @@ class Claim(Generic[T]):
     setting: tuple[Hypothesis[T], ...] = ()
     figure: Callable[[T], Figure | None] | None = None
 
+    def __post_init__(self) -> None:
+        if not self.method and self.check is not None:
+            object.__setattr__(self, "method", _first_sentence(self.check))
+
     def outside_setting(self, data: T) -> tuple[str, ...]:
         """The names of the :attr:`setting` predicates ``data`` does not meet (empty: in the text's setting)."""
-        return tuple(h.name for h in self.setting if not h.holds(data))
+        return tuple(h.name for h in self.setting if not call(self.id, ClaimPhase.SETTING, h.holds, data, part=h.name))
 
     def setting_rank(self, outside: tuple[str, ...] | None) -> int:
         """How far an outcome's case is from the text's setting: 0 in it (or without a setting), else the
@@ -278,10 +299,11 @@ class Claim(Generic[T]):
 
         Hypotheses are evaluated in order and later ones are not evaluated once one
         fails: a later hypothesis may presuppose an earlier one (an attack table to
-        read, a spanning tree).
+        read, a spanning tree). An exception inside one is a
+        :class:`theorems.paper_code.PaperCodeError` naming the claim and the hypothesis.
         """
         for h in self.hypotheses:
-            if not h.holds(data):
+            if not call(self.id, ClaimPhase.HYPOTHESIS, h.holds, data, part=h.name):
                 return [h.name]
         return []
 
