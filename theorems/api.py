@@ -68,7 +68,9 @@ from verify import Status
 from verify.consensus import consensus_verdict
 from verify.exact import eye, kron, submatrix, to_float, zeros
 from verify.kernel import KernelError, to_fmpq, to_fmpq_mat
+from verify.attacks import exact_left_null_vector, marginally_stable, model_marginally_stable
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED, Behaviour, LongRun, response
+from verify.response import Decision, agent_output, attack_response, decide, edge_differences, error_outputs
 from verify.spectrum import deflated, exact_laplacian, exact_normalized_laplacian
 from verify.systems import consensus_iteration, consensus_long_run, consensus_states
 from verify.verdict import DecidedBy
@@ -76,8 +78,7 @@ from verify.verdict import DecidedBy
 from . import strategies
 from .claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
 from .instances import CaseInstance
-from .linear import Decision, agent_output, attack_response, decide, edge_differences, error_outputs
-from .predicates import exact_left_null_vector, marginally_stable, model_marginally_stable
+from .plots import Figure, Panel, Reference, Scale, Series, series
 from .registry import Paper
 from .strategies import cases, digraphs
 
