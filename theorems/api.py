@@ -50,7 +50,20 @@ What is here
   case: :func:`decide` (a :class:`Decision` the campaign cross-checks by simulation),
   :func:`attack_response`, :func:`agent_output`, :func:`error_outputs`,
   :func:`edge_differences`; :func:`marginally_stable`, :func:`model_marginally_stable`;
-* cases and simulation: :class:`Case`, :func:`simulate`;
+* exact certificates of stability: :func:`is_lyapunov_certificate` (``X > 0`` and ``X -
+  M^T X M > 0`` decided in rationals, for an ``X`` proposed in floats, e.g. by
+  :func:`scipy.linalg.solve_discrete_lyapunov`: its binary values are taken as they are),
+  :func:`schur_certificate` (``M`` Schur certified or refuted by ball arithmetic, or neither:
+  ``.certified``, ``.refuted``, ``.detail``);
+* cases and simulation: :class:`Case`, :func:`validate_spec` (a case dict checked against
+  the case schema, a bad field one :class:`~sim.CaseError` naming its source; with
+  ``spanning_tree=False`` digraphs without a spanning tree are admitted:
+  ``Paper(validate=functools.partial(validate_spec, spanning_tree=False))``),
+  :func:`simulate`;
+* figures, as plot data (``Claim.figure`` returns a :class:`Figure`; the reports draw it):
+  :class:`Figure` (titled panels), :class:`Panel` (titled :class:`Series`, a
+  :class:`Scale` for ``y``, an optional horizontal :class:`Reference`), :func:`series` (a
+  :class:`Series` from an iterable of floats);
 * search strategies: :mod:`strategies` (:func:`digraphs`, with ``spanning_tree`` and
   ``strongly_connected``; :func:`cases`).
 """
@@ -64,10 +77,11 @@ import numpy as np
 from flint import fmpq, fmpq_mat
 
 from sim import Case, Digraph, consensus_run, simulate
+from sim.case import validate_spec
 from verify import Status
 from verify.consensus import consensus_verdict
 from verify.exact import eye, kron, submatrix, to_float, zeros
-from verify.kernel import KernelError, to_fmpq, to_fmpq_mat
+from verify.kernel import KernelError, is_lyapunov_certificate, schur_certificate, to_fmpq, to_fmpq_mat
 from verify.attacks import exact_left_null_vector, marginally_stable, model_marginally_stable
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, UNDECIDED, Behaviour, LongRun, response
 from verify.response import Decision, agent_output, attack_response, decide, edge_differences, error_outputs
@@ -93,11 +107,16 @@ __all__ = [
     "DecidedBy",
     "Decision",
     "Digraph",
+    "Figure",
     "Hypothesis",
     "Instance",
     "LongRun",
     "Outcome",
+    "Panel",
     "Paper",
+    "Reference",
+    "Scale",
+    "Series",
     "Status",
     "UNBOUNDED",
     "UNDECIDED",
@@ -120,16 +139,20 @@ __all__ = [
     "exact_left_null_vector",
     "exact_normalized_laplacian",
     "eye",
+    "is_lyapunov_certificate",
     "kron",
     "marginally_stable",
     "matrix",
     "model_marginally_stable",
     "rational",
     "response",
+    "schur_certificate",
+    "series",
     "simulate",
     "strategies",
     "submatrix",
     "to_float",
+    "validate_spec",
     "vector",
     "zeros",
 ]

@@ -33,7 +33,6 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 from decimal import Decimal
-from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -41,16 +40,9 @@ from flint import fmpq, fmpq_mat
 from hypothesis import strategies as st
 from scipy.linalg import solve_discrete_lyapunov
 
-from sim import Case, Digraph
-from sim.case import validate_spec
-from theorems import Claim, Hypothesis, Instance, Outcome, Paper
-from theorems.plots import Figure, Panel, Reference, series
-from theorems.strategies import digraphs
-from verify import Status
-from verify.exact import eye, fraction, to_float
-from verify.kernel import is_lyapunov_certificate, schur_certificate, to_fmpq, to_fmpq_mat
-from verify.spectrum import deflated
-from verify.verdict import DecidedBy
+from theorems.api import (Case, Claim, DecidedBy, Digraph, Figure, Hypothesis, Instance, Outcome, Panel, Paper,
+                          Reference, Status, deflated, digraphs, exact_laplacian, eye, is_lyapunov_certificate,
+                          rational, schur_certificate, series, to_float, validate_spec)
 
 #: The step sizes the search draws; those with eps >= 1/Delta on the drawn digraph fail the hypotheses.
 STEPS = ("0.02", "0.05", "0.1", "0.2", "0.25", "0.3", "0.45", "0.5", "0.9", "1")
@@ -69,7 +61,7 @@ class Network:
     def parse(cls, spec: dict[str, Any]) -> Network:
         """The typed instance of a case dict (any digraph, with or without a spanning tree)."""
         case = Case.from_dict(spec, spanning_tree=False)
-        return cls(spec, case, plain_laplacian(case.graph), to_fmpq(case.design.c_exact))
+        return cls(spec, case, exact_laplacian(case.graph), rational(case.design.c_exact, "gain.c"))
 
     @property
     def n(self) -> int:
@@ -78,17 +70,6 @@ class Network:
     def P(self) -> fmpq_mat:
         """``I - eps L``, exactly."""
         return eye(self.n) - self.eps * self.L
-
-
-def plain_laplacian(graph: Digraph) -> fmpq_mat:
-    """``L = D - A`` with the weights as written: ``L_ij = -a_ij``, ``L_ii = sum_j a_ij``."""
-    L = fmpq_mat(graph.n, graph.n)
-    recv, send, weights = graph.edge_arrays
-    for i, j, w in zip(recv, send, weights):
-        a = to_fmpq(graph.exact_weight(int(i), int(j), float(w)))
-        L[int(i), int(j)] -= a
-        L[int(i), int(i)] += a
-    return L
 
 
 def case_of(graph: Digraph, eps: str) -> dict[str, Any]:
@@ -124,8 +105,7 @@ def consensus(net: Network) -> tuple[bool | None, DecidedBy, str]:
     Df = to_float(D)
     try:
         X = solve_discrete_lyapunov(Df.T, np.eye(net.n - 1))  # X - D^T X D = I, proposed in floats
-        X = to_fmpq_mat((X + X.T) / 2)
-        if is_lyapunov_certificate(D, X):
+        if is_lyapunov_certificate(D, (X + X.T) / 2):  # checked exactly, the floats as their binary values
             return True, DecidedBy.EXACT, "I - eps Ltilde is Schur: an exact Lyapunov certificate"
     except (ValueError, np.linalg.LinAlgError):
         pass
@@ -154,7 +134,7 @@ def agreement_weights(net: Network) -> list[fmpq] | None:
 
 
 def _text(v: list[fmpq]) -> list[str]:
-    return [str(fraction(x)) for x in v]
+    return [str(x) for x in v]
 
 
 def _no_consensus(net: Network) -> Outcome | None:
@@ -196,8 +176,8 @@ def check_average_if(net: Network) -> Outcome:
         return Outcome(Status.PROVED, f"consensus ({how}) on w^T x(0) with w = 1/{net.n} exactly: the average", 1.0,
                        {"w": _text(w)}, basis)
     if w is not None and (i := next((i for i, x in enumerate(w) if x != fmpq(1, net.n)), None)) is not None:
-        return Outcome(Status.REFUTED, f"w_{i + 1} = {fraction(w[i])} != 1/{net.n}: from x(0) = e_{i + 1} a consensus is "
-                       f"on {fraction(w[i])}, not the average 1/{net.n}", -1.0,
+        return Outcome(Status.REFUTED, f"w_{i + 1} = {w[i]} != 1/{net.n}: from x(0) = e_{i + 1} a consensus is "
+                       f"on {w[i]}, not the average 1/{net.n}", -1.0,
                        {"w": _text(w), "x0": _text([fmpq(int(j == i)) for j in range(net.n)])}, DecidedBy.EXACT)
     return check_consensus_if(net) if not reached else Outcome(Status.INCONCLUSIVE, how, 0.0, {"how": how}, basis)
 
@@ -211,8 +191,8 @@ def check_average_only_if(net: Network) -> Outcome:
     i = None if w is None else next((i for i, x in enumerate(w) if x != fmpq(1, net.n)), None)
     if i is not None:
         e = [fmpq(int(j == i)) for j in range(net.n)]
-        return Outcome(Status.PROVED, f"w^T x(k) is invariant with w_{i + 1} = {fraction(w[i])}: from x(0) = e_{i + 1} "
-                       f"a consensus can only be on {fraction(w[i])}, not the average 1/{net.n}",
+        return Outcome(Status.PROVED, f"w^T x(k) is invariant with w_{i + 1} = {w[i]}: from x(0) = e_{i + 1} "
+                       f"a consensus can only be on {w[i]}, not the average 1/{net.n}",
                        evidence={"w": _text(w), "x0": _text(e)}, decided_by=DecidedBy.EXACT)
     reached, basis, how = consensus(net)
     if reached:
@@ -226,7 +206,7 @@ def check_average_only_if(net: Network) -> Outcome:
 
 def _integrators(net: Network) -> bool:
     v = net.case.design
-    return v.model.A_exact == ((Fraction(1),),) and v.model.B_exact == ((Fraction(1),),) and v.K_exact == ((Fraction(1),),)
+    return v.model.A_exact == ((1,),) and v.model.B_exact == ((1,),) and v.K_exact == ((1,),)  # exact: Fraction(1) == 1
 
 
 def _step(net: Network) -> bool:
@@ -255,7 +235,10 @@ def _instances(*names: str) -> Any:
 
 
 def _cases(spanning_tree: bool, balanced: bool = False) -> Any:
-    """Cases on drawn digraphs; ``balanced``: half of them made undirected (every edge both ways, one weight)."""
+    """Cases on drawn digraphs; ``balanced``: half of them made undirected (every edge both ways, one weight).
+
+    A weight-balanced digraph with a spanning tree is strongly connected, but ``digraphs(strongly_connected=True)``
+    (a cycle through every agent, plus chords) would leave out the undirected trees drawn here."""
     @st.composite
     def draw(draw: st.DrawFn) -> dict[str, Any]:
         graph = draw(digraphs(min_agents=2, max_agents=6, spanning_tree=spanning_tree))
@@ -274,14 +257,14 @@ def trajectories(check: Any, average: bool, net: Network, steps: int = 30) -> Fi
     """``x_i(k)`` of ``x(k+1) = (I - eps L) x(k)`` from the check's witness ``x(0)`` (else ``1, 2, ..., N``),
     with the average of ``x(0)`` as the reference line for the average claims."""
     x0 = check(net).evidence.get("x0") or [str(i + 1) for i in range(net.n)]
-    x = np.array([float(Fraction(v)) for v in x0])
+    x = np.array([float(rational(v)) for v in x0])
     P = to_float(net.P())
     rows = [x]
     for _ in range(steps):
         rows.append(P @ rows[-1])
     xs = np.array(rows)
     mean = Reference("the average of x(0)", float(x.mean())) if average else None
-    return Figure(f"x(k+1) = (I - eps L) x(k), eps = {float(fraction(net.eps)):g}, from x(0) = ({', '.join(x0)})", (
+    return Figure(f"x(k+1) = (I - eps L) x(k), eps = {float(net.eps):g}, from x(0) = ({', '.join(x0)})", (
         Panel("the agents' values", tuple(series(f"agent {i + 1}", xs[:, i]) for i in range(net.n)), reference=mean,
               y_label="x_i(k)"),))
 

@@ -84,7 +84,7 @@ spec = importlib.util.spec_from_file_location("classic_consensus_for_the_variant
 mod = importlib.util.module_from_spec(spec)
 sys.modules[spec.name] = mod
 spec.loader.exec_module(mod)
-from theorems import Hypothesis
+from theorems.api import Hypothesis
 ANY_STEP = Hypothesis("0 < eps <= 1 (the bound eps < 1/Delta dropped)", lambda net: 0 < net.eps <= 1)
 CLAIM = dataclasses.replace(mod.CLAIMS[0], id="consensus-if-any-step", hypotheses=(mod.INTEGRATORS, ANY_STEP, mod.TREE))
 PAPER = dataclasses.replace(mod.PAPER, id="classic-consensus-variant", catalogue=(CLAIM.id,), claims=lambda: {{CLAIM.id: CLAIM}})

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import re
 from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
@@ -53,8 +54,9 @@ def test_matrices_and_vectors_are_read_entry_by_entry_and_mix_with_rationals() -
 
 
 def test_every_name_of_the_api_is_the_engines_own_object() -> None:
-    import sim
-    import theorems
+    import sim.case
+    import theorems.plots
+    import verify.kernel
     import verify.systems
     from theorems import strategies
 
@@ -64,6 +66,15 @@ def test_every_name_of_the_api_is_the_engines_own_object() -> None:
     assert api.Claim is theorems.Claim and api.Paper is theorems.Paper and api.CaseInstance is theorems.CaseInstance
     assert api.consensus_run is sim.consensus_run and api.consensus_long_run is verify.systems.consensus_long_run
     assert api.strategies is strategies and api.digraphs is strategies.digraphs
+    assert api.validate_spec is sim.case.validate_spec and api.Figure is theorems.plots.Figure
+    assert api.is_lyapunov_certificate is verify.kernel.is_lyapunov_certificate
+    assert api.schur_certificate is verify.kernel.schur_certificate
+
+
+def test_the_docstring_lists_every_name_of_the_api() -> None:
+    listed = api.__doc__.split("What is here")[1]
+    named = set(re.findall(r":(?:func|class|data|mod):`~?(?:[\w.]*\.)?(\w+)`", listed))
+    assert set(api.__all__) - named == set()
 
 
 def test_a_claim_written_against_the_api_alone_is_decided() -> None:
