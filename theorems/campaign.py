@@ -40,6 +40,7 @@ from sim import Case, case_to_toml
 from . import corpus
 from .claim import HYPOTHESES, Claim, Outcome
 from .corpus import canonical
+from .executor import InlineExecutor
 from .instances import CaseInstance
 from .linear import cross_check
 from .registry import DEFAULT_PAPER, Paper, get_claim, get_paper, load_paper, paper_spec
@@ -432,7 +433,9 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
     pool : concurrent.futures.Executor, optional
         Where the parts run (a Dask cluster's executor, :mod:`reports.workers`): the tasks of
         :func:`known_parts` for what is known before the search and one per shard, every
-        shard submitted first (the longest tasks). None: here, in order.
+        shard submitted first (the longest tasks). None: here, on an
+        :class:`~theorems.executor.InlineExecutor` (the same code), each part when its claim is
+        assembled: each claim's known cases, then its shards, claim by claim.
         The verdicts are the same either way, whatever the number of workers; a worker that
         dies costs only its task, which the pool runs again.
     progress : callable, optional
@@ -455,30 +458,22 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
     verdicts: list[Verdict] = []
     tell = progress or (lambda note: None)
     close = finished or (lambda verdict: None)
-    if pool is None:
-        try:
-            for claim, s in zip(claims, searched):
-                known = decide_known(claim, paper)
-                tell(f"{claim.id}: known cases")
-                done: list[Searched] = []
-                try:
-                    for shard in layout if s else ():
-                        done.append(search_shard(claim, shard))
-                        tell(f"{claim.id}: shard {shard.index + 1}/{len(layout)}")
-                except KeyboardInterrupt:
-                    verdicts.append(_assemble(claim, known, done, examples, rng_seed, Interrupted(len(done), len(layout))))
-                    raise
-                verdicts.append(_assemble(claim, known, done, examples, rng_seed))
-                close(verdicts[-1])
-        except KeyboardInterrupt:
-            pass
-        return verdicts
-    spec = paper_spec(paper)
+    run: Executor = InlineExecutor() if pool is None else pool
+    spec = paper_spec(paper) if pool is not None else ""
+
+    def known_task(claim: Claim[Any], part: KnownPart) -> Future[Decided]:
+        if pool is None:  # here: the claim itself (a paper built in place is fine)
+            return run.submit(decide_known, claim, paper, part)
+        return run.submit(_known_task, spec, claim.id, part)  # a worker loads the paper and the claim again
+
+    def shard_task(claim: Claim[Any], shard: Shard) -> Future[Searched]:
+        return run.submit(search_shard, claim, shard) if pool is None else run.submit(_shard_task, spec, claim.id, shard)
+
     # every search shard before any known part: a shard is one hypothesis run that cannot be split
     # further, the known parts are small; long tasks first keep the last worker from finishing alone
-    shard_f = [[pool.submit(_shard_task, spec, claim.id, shard) for shard in layout] if s else []
-               for claim, s in zip(claims, searched)]
-    known_f = [[pool.submit(_known_task, spec, claim.id, part) for part in known_parts(claim)] for claim in claims]
+    # (here nothing runs until the loop below asks for it: each claim's known cases, then its shards)
+    shard_f = [[shard_task(claim, shard) for shard in layout] if s else [] for claim, s in zip(claims, searched)]
+    known_f = [[known_task(claim, part) for part in known_parts(claim)] for claim in claims]
     for claim, kf, sf in zip(claims, known_f, shard_f):  # progress as the parts finish, not in catalogue order
         _tell_when_all_done(kf, lambda claim=claim: tell(f"{claim.id}: known cases"))
         for i, f in enumerate(sf):
@@ -487,12 +482,12 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
         for claim, kf, sf in zip(claims, known_f, shard_f):
             known = _joined([f.result() for f in kf])
             try:
-                done = []
+                done: list[Searched] = []
                 for f in sf:
                     done.append(f.result())
             except KeyboardInterrupt:
-                finished = [f.result() for f in sf if f.done() and not f.cancelled() and f.exception() is None]
-                verdicts.append(_assemble(claim, known, finished, examples, rng_seed, Interrupted(len(finished), len(sf))))
+                kept = [f.result() for f in sf if f.done() and not f.cancelled() and f.exception() is None]
+                verdicts.append(_assemble(claim, known, kept, examples, rng_seed, Interrupted(len(kept), len(sf))))
                 raise
             verdicts.append(_assemble(claim, known, done, examples, rng_seed))
             close(verdicts[-1])

@@ -320,3 +320,17 @@ def test_progress_counts_every_part_as_it_finishes_and_each_claim_is_reported_on
         assert len(notes) == parts(claims, 600, 2) == 8
         assert sorted(n for n in notes if "known" in n) == sorted(f"{c.id}: known cases" for c in claims)
         assert [v.id for v in closed] == [c.id for c in claims] and closed == verdicts
+
+
+def test_in_process_the_parts_run_claim_by_claim_each_verdict_before_the_next_claims_parts(tmp_path) -> None:
+    """With no pool the parts go to an :class:`InlineExecutor`: the same code, each claim's known cases, then its
+    shards, then its verdict, before anything of the next claim runs."""
+    from theorems import load_paper, run_claims
+
+    paper = load_paper(planted_paper(tmp_path))
+    claims = list(paper.claims().values())
+    events: list[str] = []
+    run_claims(claims, examples=600, rng_seed=2, paper=paper, progress=events.append,
+               finished=lambda v: events.append(f"{v.id}: verdict"))
+    assert events == [f"{c.id}: {part}" for c in claims
+                      for part in ("known cases", "shard 1/3", "shard 2/3", "shard 3/3", "verdict")]
