@@ -7,16 +7,21 @@ the verdicts of :func:`verify.certify.certify` with the name they are rendered u
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import base64
+import io
+from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sim import Case
 from verify import Status, Verdict
 from verify.certify import certify
 from verify.interval_region import BoxRegion, CMargin, CRegion, RegionReport
 from verify.verdict import markdown_cell
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 ADVICE = {
     "dare": "Check that (A, B) is stabilizable and that Q1, R1 are symmetric positive definite; a closed loop on the unit circle means the weights are degenerate (e.g. Q1 = 0).",
@@ -108,7 +113,7 @@ def parameter_figure_path(out: Path) -> Path:
 
 @dataclass(frozen=True)
 class Certificate:
-    """The checks of one design, which Jupyter renders as the certificate's Markdown.
+    """The checks of one design, which Jupyter renders as the certificate's Markdown and its region figure.
 
     Parameters
     ----------
@@ -117,10 +122,14 @@ class Certificate:
         file's name).
     checks : tuple of Verdict
         The verdicts of :func:`verify.certify.certify`, in its order (a list is taken as a tuple).
+    case : sim.Case, optional
+        The design checked (:meth:`from_case` keeps it), from which a notebook draws the
+        region figure; without it the certificate is its text alone.
     """
 
     source: str
     checks: tuple[Verdict, ...]
+    case: Case | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "checks", tuple(self.checks))
@@ -136,8 +145,49 @@ class Certificate:
         source : str
             The certificate's title.
         """
-        return cls(source, tuple(certify(case)))
+        return cls(source, tuple(certify(case)), case)
+
+    def region_png(self) -> bytes | None:
+        """The region figure of ``certify --out`` (:func:`region_plot`) as PNG; None without the case or the
+        ``sync-region`` check's modes."""
+        if self.case is None:
+            return None
+        from .figures import figure_writer
+
+        fig = region_plot(self.case, list(self.checks), self.source)
+        if fig is None:
+            return None
+        buffer = io.BytesIO()
+        figure_writer(fig)(buffer)
+        return buffer.getvalue()
 
     def _repr_markdown_(self) -> str:
-        """The text of ``certify --out`` (:func:`render_certificate`), without the region figure."""
-        return render_certificate(self.source, list(self.checks), None)
+        """The text of ``certify --out`` (:func:`render_certificate`), the region figure in it when there is one."""
+        return self._markdown(self.region_png())
+
+    def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, str | bytes]:
+        """What Jupyter shows: the Markdown (:meth:`_repr_markdown_`, the figure inline) and the region figure alone
+        as ``image/png`` beside it, for a front end that takes the image."""
+        png = self.region_png()
+        bundle: dict[str, str | bytes] = {"text/markdown": self._markdown(png)}
+        if png is not None:
+            bundle["image/png"] = png
+        return bundle
+
+    def _markdown(self, png: bytes | None) -> str:
+        """:func:`render_certificate`, the figure ``png`` inline (a data URI) where ``certify --out`` links its file."""
+        figure = "data:image/png;base64," + base64.b64encode(png).decode("ascii") if png is not None else None
+        return render_certificate(self.source, list(self.checks), figure)
+
+
+def region_plot(case: Case, checks: list[Verdict], source: str) -> Figure | None:
+    """The region figure of a certificate: the exact Schur region of ``A - sBK``, the guaranteed disk and the
+    modes ``c lambda_i`` of the ``sync-region`` check (:func:`reports.figures.region_figure`); None without them."""
+    from .figures import region_figure
+
+    sync = next((v for v in checks if v.id == "sync-region" and "c_lambda" in v.evidence), None)
+    if sync is None:
+        return None
+    points = [complex(p["re"], p["im"]) for p in sync.evidence["c_lambda"]]
+    title = f"{source}: Schur region of A - sBK and the modes c lambda_i"
+    return region_figure(case.design.model.A, case.design.BK, points, sync.evidence.get("disk_radius"), title)

@@ -200,15 +200,11 @@ def _cmd_certify(args: argparse.Namespace) -> int:
 
 
 def _write_certificate(case: Any, checks: list[Any], source: str, out: Path, region: Any = None) -> None:
-    from .certificate import figure_path, parameter_figure_path, render_certificate
-    from .figures import figure_writer, parameter_region_figure, region_figure
+    from .certificate import figure_path, parameter_figure_path, region_plot, render_certificate
+    from .figures import figure_writer, parameter_region_figure
     from .files import publish_together
 
-    sync = next(v for v in checks if v.id == "sync-region")
-    points = [complex(p["re"], p["im"]) for p in sync.evidence["c_lambda"]]
     fig_path = figure_path(out)
-    title = f"{source}: Schur region of A - sBK and the modes c lambda_i"
-    design = case.design
     files = []
     region_name = None
     if region is not None:
@@ -216,10 +212,13 @@ def _write_certificate(case: Any, checks: list[Any], source: str, out: Path, reg
         region_name = region_path.name
         fig = parameter_region_figure(region, *paper_ranges(case, region.c_window), f"{source}: certified regions")
         files.append((region_path, figure_writer(fig)))
-    markdown = render_certificate(source, checks, fig_path.name, region, region_name).encode("utf-8")
-    fig = region_figure(design.model.A, design.BK, points, sync.evidence.get("disk_radius"), title)
+    sync_fig = region_plot(case, checks, source)  # None when sync-region has no modes (too many agents for them)
+    if sync_fig is not None:
+        files.insert(0, (fig_path, figure_writer(sync_fig)))
+    markdown = render_certificate(source, checks, fig_path.name if sync_fig is not None else None, region,
+                                  region_name).encode("utf-8")
     # the figures and the Markdown are published together or not at all
-    publish_together([(fig_path, figure_writer(fig)), *files, (out, lambda handle: handle.write(markdown))])
+    publish_together([*files, (out, lambda handle: handle.write(markdown))])
 
 
 #: Values of c at which Theorem 5's theta bounds are evaluated for the region figure.

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -10,7 +11,10 @@ from typing import IO, Any
 
 import matplotlib
 
-matplotlib.use("Agg")
+# Agg: files only, no display. Not in a notebook's kernel, whose inline backend a certificate displayed
+# there must not replace (every figure here is drawn to PNG and closed either way).
+if "ipykernel" not in sys.modules:
+    matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.collections  # noqa: E402
 import matplotlib.lines  # noqa: E402

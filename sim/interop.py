@@ -86,14 +86,13 @@ def _gain(K: Any, Q: Any, R: Any, c: Any) -> dict[str, Any]:
     if isinstance(c, bool) or not isinstance(c, (int, float, np.integer, np.floating)):
         raise CaseError("c", f"expected a positive real number; found {describe(c)}")
     weights = [name for name, value in (("Q", Q), ("R", R)) if value is not None]
-    if (K is None) != bool(weights):
-        found = f"both K and {' and '.join(weights)}" if K is not None else "neither"
-        raise CaseError("K", "expected either K (e.g. from control.dlqr) or Q and R (the suite solves the DARE (d7)-(d8)); "
-                        f"found {found}")
+    if K is None and not weights:
+        raise CaseError("K", "expected K (e.g. from control.dlqr), Q and R (the suite solves the DARE (d7)-(d8)), or "
+                        "both; found neither")
     if isinstance(K, tuple) and len(K) == 3:
         raise CaseError("K", "expected an m x n gain matrix; found a tuple of 3 (control.dlqr returns (K, S, E): pass K)")
     gain: dict[str, Any] = {}
-    if K is not None:
+    if K is not None and not weights:  # beside Q and R, K is checked against their design (_designed_gain)
         gain["K"] = _matrix(K, "K")
     if Q is not None:
         gain["Q"] = _weight(Q, "Q")
@@ -160,10 +159,12 @@ def case_from_statespace(
         The coupling gain of ``u_i = c K eps_i`` (eq. 3).
     K : array_like, optional
         The m x n gain, e.g. the first result of ``control.dlqr(A, B, Q, R)``, passed as it is
-        (the conventions agree; see the module docstring). Give either ``K`` or ``Q``/``R``.
+        (the conventions agree; see the module docstring). Alone, the case's gain is ``K``;
+        beside ``Q``/``R`` it must be their DARE design's gain (to :data:`GAIN_AGREEMENT`).
     Q, R : array_like or "identity", optional
         Weights of the DARE design (d7)-(d8), which the suite solves; one left out is the
-        identity.
+        identity. Given (with or without ``K``), the case is that design: its ``[gain]`` holds
+        ``Q`` and ``R``, so the checks of the DARE (``dare``) see them.
     compensator : mapping, optional
         The ``[compensator]`` table, e.g. ``{"theta": 0.3}``: the resilient protocol.
     attacks : sequence of mappings
@@ -184,7 +185,8 @@ def case_from_statespace(
     CaseError
         On one line, naming the argument (and the schema field) that is wrong: ``sys`` when
         it is not a StateSpace or a pair, is continuous-time (discretize it with
-        ``control.c2d``) or its ``A``, ``B`` are not a model.
+        ``control.c2d``) or its ``A``, ``B`` are not a model; ``K`` when, given beside ``Q``
+        and ``R``, it is not their design's gain.
     """
     spec: dict[str, Any] = {"agents": _agents(sys), "graph": _graph(graph), "gain": _gain(K, Q, R, c)}
     if compensator is not None:
@@ -196,4 +198,24 @@ def case_from_statespace(
         spec["attack"] = [_table(a) for a in attacks]
     if run is not None:
         spec["run"] = _table(run)
-    return _validated(spec)
+    case = _validated(spec)
+    if K is not None and (Q is not None or R is not None):
+        _designed_gain(case, _matrix(K, "K"))
+    return case
+
+
+#: How far (largest entry, relative to the largest of the design's gain) a ``K`` given beside ``Q``
+#: and ``R`` may be from their DARE gain: dlqr's and scipy's solutions of one DARE agree far closer.
+GAIN_AGREEMENT = 1e-8
+
+
+def _designed_gain(case: Case, K: list[list[float]]) -> None:
+    """Refuse a ``K`` given beside ``Q`` and ``R`` that is not their DARE design's gain (d7)."""
+    given, designed = np.asarray(K, dtype=float), case.design.K
+    if given.shape != designed.shape:
+        raise CaseError("K", f"expected the {designed.shape[0]} x {designed.shape[1]} DARE gain of Q and R "
+                        f"(control.dlqr(A, B, Q, R)[0]); found a {given.shape[0]} x {given.shape[1]} matrix")
+    gap = float(np.max(np.abs(given - designed)))
+    if not gap <= GAIN_AGREEMENT * max(1.0, float(np.max(np.abs(designed)))):  # a nan in K too
+        raise CaseError("K", "expected the DARE gain of Q and R (control.dlqr(A, B, Q, R)[0]); found one that differs "
+                        f"from it by {gap:.3g} (largest entry): pass K alone for a gain of another design")

@@ -147,8 +147,37 @@ def test_jupyter_shows_the_certificate_of_a_design() -> None:
     expected = certify(case)
     assert cert.checks == tuple(expected) and cert.source == "double integrator"
     assert [v.id for v in cert.checks] == ["dare", "consensus", "sync-region", "hinf"]
-    assert cert._repr_markdown_() == render_certificate("double integrator", expected, None)
     assert cert._repr_markdown_().startswith("# Certificate: `double integrator`\n")
+    text = Certificate("double integrator", expected)._repr_markdown_()  # no case: the text alone
+    assert text == render_certificate("double integrator", expected, None)
+
+
+def test_jupyter_shows_a_certificates_region_figure_in_its_markdown_and_beside_it(tmp_path: Path) -> None:
+    import base64
+
+    from reports.cli import main
+    from sim import case_to_toml
+
+    case = case_from_statespace(([[1, 1], [0, 1]], [[0], [1]]), graph="cycle:3", c=0.5, Q="identity", R="identity")
+    cert = Certificate.from_case(case, "design.toml")
+    bundle = cert._repr_mimebundle_()
+    png = bundle["image/png"]
+    assert isinstance(png, bytes) and png.startswith(b"\x89PNG\r\n\x1a\n")
+    uri = "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+    assert bundle["text/markdown"] == cert._repr_markdown_() == render_certificate("design.toml", list(cert.checks), uri)
+    sync = cert._repr_markdown_().split("## `sync-region`")[1]
+    assert f"![synchronization region]({uri})" in sync
+    design = tmp_path / "design.toml"
+    design.write_text(case_to_toml(case.spec))
+    assert main(["certify", str(design), "--out", str(tmp_path / "cert.md")]) == 0
+    assert (tmp_path / "cert-region.png").read_bytes() == png  # the figure certify --out writes beside the file
+
+
+def test_a_certificate_without_its_case_or_the_modes_has_no_figure() -> None:
+    checks = [Verdict(Status.PROVED, "dare", "check", "ok"), Verdict(Status.HOLDS, "sync-region", "check", "no modes")]
+    assert Certificate("d.toml", checks)._repr_mimebundle_() == {"text/markdown": render_certificate("d.toml", checks, None)}
+    case = case_from_statespace(([[1, 1], [0, 1]], [[0], [1]]), graph="cycle:3", c=0.5, Q="identity", R="identity")
+    assert Certificate("d.toml", checks, case).region_png() is None  # a sync-region without c_lambda
 
 
 def test_a_certificate_is_frozen_and_keeps_its_checks_as_a_tuple() -> None:

@@ -347,3 +347,17 @@ def test_a_region_figure_has_a_panel_per_region_coloured_by_status_with_the_rang
     assert len(boxes.get_paths()) == len(two.regions[1].boxes)
     assert any(tuple(ln.get_ydata()) == (0.7, 0.6) for ln in fig.axes[1].lines)
     plt.close(fig)
+
+
+def test_in_a_notebooks_kernel_the_figures_keep_its_backend() -> None:
+    """Importing the figures in a Jupyter kernel (a certificate displayed there) must not replace its inline backend;
+    anywhere else they draw with Agg."""
+    import subprocess
+    import sys
+
+    probe = ("import sys, types, matplotlib; {kernel}matplotlib.use('svg'); import reports.figures; "
+             "print(matplotlib.get_backend())")
+    seen = [subprocess.run([sys.executable, "-c", probe.format(kernel=kernel)], capture_output=True, text=True,
+                           check=True).stdout.strip()
+            for kernel in ("sys.modules['ipykernel'] = types.ModuleType('ipykernel'); ", "")]
+    assert [b.lower() for b in seen] == ["svg", "agg"]

@@ -159,7 +159,9 @@ def test_a_bad_system_or_gain_is_a_one_line_error_naming_it(control: ModuleType,
 PAIR_ERRORS = {
     "nan in K": ({"Q": None, "K": [[np.nan, 1.0]]}, "K", "gain.K[1][1]: expected a finite real number; found nan"),
     "K a vector": ({"Q": None, "K": np.array([0.4, 1.2])}, "K", "expected a 2-D array (a matrix); found an array of shape (2,)"),
-    "K and Q": ({"K": [[0.4, 1.2]]}, "K", "found both K and Q"),
+    "K not of Q": ({"K": [[0.4, 1.2]]}, "K", "expected the DARE gain of Q and R (control.dlqr(A, B, Q, R)[0]); found "
+                   "one that differs from it by"),
+    "K of another shape": ({"K": [[0.4, 1.2, 1.0]]}, "K", "expected the 1 x 2 DARE gain of Q and R"),
     "neither": ({"Q": None}, "K", "found neither"),
     "B rows": ({"B": [[0.0], [1.0], [2.0]]}, "sys", "agents.B: has 3 rows; expected 2"),
     "A ragged": ({"A": [[1.0, 1.0], [0.0]]}, "sys[0]", "expected a 2-D array of real numbers"),
@@ -204,3 +206,39 @@ def test_importing_sim_does_not_import_control() -> None:
     code = "import sys, sim; assert callable(sim.case_from_statespace); print('control' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_a_dlqr_gain_beside_its_weights_is_their_design_which_the_dare_check_sees(control: ModuleType) -> None:
+    from verify.certify import certify
+
+    A, B, Q, R = DESIGNS["mimo"]
+    K, _, _ = control.dlqr(A, B, Q, R)
+    sys_ = control.ss(A, B, np.eye(A.shape[0]), 0, dt=0.1)
+    case = case_from_statespace(sys_, graph="cycle:3", c=0.5, K=K, Q=Q, R=R)
+    assert case.spec["gain"] == case_from_statespace(sys_, graph="cycle:3", c=0.5, Q=Q, R=R).spec["gain"]
+    assert "K" not in case.spec["gain"] and case.spec["gain"]["Q"] == np.asarray(Q, dtype=float).tolist()
+    assert np.max(np.abs(case.design.K - K)) <= 1e-8 * max(1.0, np.max(np.abs(K)))
+    assert "dare" in [v.id for v in certify(case)]
+    alone = case_from_statespace(sys_, graph="cycle:3", c=0.5, K=K)
+    assert "dare" not in [v.id for v in certify(alone)]  # K alone: no weights to check it against
+    other, _, _ = control.dlqr(A, B, 4 * np.asarray(Q), R)
+    with pytest.raises(CaseError, match=r"^K: expected the DARE gain of Q and R"):
+        case_from_statespace(sys_, graph="cycle:3", c=0.5, K=other, Q=Q, R=R)
+    with pytest.raises(CaseError, match=r"^K: .* differs from it by nan"):
+        case_from_statespace(sys_, graph="cycle:3", c=0.5, K=np.full_like(K, np.nan), Q=Q, R=R)
+
+
+def test_the_readmes_python_control_route_runs_and_its_weights_reach_the_dare_check(control: ModuleType) -> None:
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    block = readme.split("From python-control, in a notebook", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+    assert "K=K, Q=Q, R=R" in block
+    names: dict[str, Any] = {}
+    exec(compile(block, "README.md (python-control)", "exec"), names)
+    case, traj = names["case"], names["traj"]
+    assert case.spec["gain"]["Q"] == [[1.0, 0.0], [0.0, 1.0]] and traj.x.shape[1] == 3
+    from reports.certificate import Certificate
+
+    cert = Certificate.from_case(case, "double integrator on cycle:3")
+    assert [v.id for v in cert.checks][0] == "dare" and cert.region_png() is not None
