@@ -133,6 +133,7 @@ class Signal:
             elif self.kind == "sin":
                 yield self.amplitude * np.sin(self.frequency * k + self.phase) * vec
             elif self.kind == "imp":
+                assert state is not None and self.W is not None, "from_table gives an imp signal its W and f0"
                 out = state if self.C is None else self.C @ state
                 yield self.amplitude * out
                 state = self.W @ state

@@ -327,7 +327,7 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 

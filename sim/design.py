@@ -87,7 +87,7 @@ def riccati_gain(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray) -> 
             _RICCATI_CACHE[key] = found
             if len(_RICCATI_CACHE) > RICCATI_CACHE_SIZE:
                 _RICCATI_CACHE.popitem(last=False)
-    else:
+    elif key is not None:  # found in the cache, so it has a key
         _RICCATI_CACHE.move_to_end(key)
     return DareGain(found[0].copy(), found[1].copy(), Q, R)  # copies: no caller can change a remembered gain
 

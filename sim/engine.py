@@ -101,10 +101,12 @@ class Trajectory:
         return out
 
 
-def _finite_or_none(a: np.ndarray) -> Any:
+def _finite_or_none(a: np.ndarray) -> list[Any]:
     if np.all(np.isfinite(a)):
         return a.tolist()
-    return np.where(np.isfinite(a), a, None).tolist()
+    entries = a.astype(object)
+    entries[~np.isfinite(a)] = None
+    return entries.tolist()
 
 
 def _events(case: Case) -> tuple[Event, ...]:
@@ -161,7 +163,9 @@ def _laplacian_product(lhat: np.ndarray | sp.csr_matrix) -> Callable[[np.ndarray
     product itself below a few hundred agents).
     """
     if isinstance(lhat, np.ndarray):
-        return lambda z, out: np.dot(lhat, z, out=out)
+        def dense(z: np.ndarray, out: np.ndarray) -> None:
+            np.dot(lhat, z, out=out)
+        return dense
     if csr_matvecs is None:
         def public(z: np.ndarray, out: np.ndarray) -> None:
             out[...] = lhat @ z
@@ -183,7 +187,9 @@ def _small_product(rows: int, factor: np.ndarray) -> Callable[[np.ndarray, np.nd
     """
     block = max(1, PRODUCT_MULTIPLY_ADDS // factor.size)
     if rows <= block:
-        return lambda a, out: np.dot(a, factor, out=out)
+        def whole(a: np.ndarray, out: np.ndarray) -> None:
+            np.dot(a, factor, out=out)
+        return whole
     bounds = [(lo, min(lo + block, rows)) for lo in range(0, rows, block)]
 
     def product(a: np.ndarray, out: np.ndarray) -> None:
@@ -312,6 +318,7 @@ def _numpy_rows(LZ: np.ndarray, D: np.ndarray, factors: tuple[np.ndarray, ...], 
             V2[relay] += u0
             V2[:layers] = u0
         if ua is not None:
+            assert act is not None, "actuator values come only with an actuator injection"
             V2[act.index] += ua
         if active:  # D <- theta ((epshat - epsbar) c K^T + D)
             np.subtract(LXc, LXhat, out=gap_v)
@@ -331,14 +338,14 @@ def _compiled_rows(LZ: np.ndarray, D: np.ndarray, factors: tuple[np.ndarray, ...
     :func:`_numpy_rows`."""
     from .compiled import factor, step_rows
 
-    small = tuple(factor(f) for f in factors)
+    AT, BT, ncKT, cKT = (factor(f) for f in factors)
     m = D.shape[1]
     agents = act.agents if act is not None else np.zeros(0, dtype=np.int64)
     no_values, no_u0 = np.zeros((0, m)), np.zeros(m)
 
     def rows(Z: np.ndarray, Z_next: np.ndarray, Z2: np.ndarray, Zn2: np.ndarray, active: bool,
              u0: np.ndarray | None, ua: np.ndarray | None) -> None:
-        step_rows(Z, LZ, D, Z_next, *small, theta, active, agents, no_values if ua is None else ua,
+        step_rows(Z, LZ, D, Z_next, AT, BT, ncKT, cKT, theta, active, agents, no_values if ua is None else ua,
                   no_u0 if u0 is None else u0, relays, leader)
 
     return rows
@@ -424,8 +431,8 @@ def simulate(case: Case) -> Trajectory:
 
     with np.errstate(over="ignore", invalid="ignore"):
         for first in range(0, run.steps + 1, size):
-            ua = next(act_blocks) if act is not None else None
-            xa = next(sen_blocks) if sen is not None else None
+            ua = next(act_blocks) if act_blocks is not None else None
+            xa = next(sen_blocks) if sen_blocks is not None else None
             r = next(reference) if leader is not None else None
             for j in range(min(size, run.steps + 1 - first)):
                 k = first + j
@@ -439,7 +446,7 @@ def simulate(case: Case) -> Trajectory:
                         gamma[slot] = np.einsum("ij,ij->", diff, diff)
                     if x_leader is not None:
                         x_leader[slot] = X[0]
-                if sen is not None:
+                if sen is not None and xa is not None:  # xa: sen's values in this block
                     clean = Z2[sen.index].copy()
                     Z2[sen.index] += xa[j]
                 product(Z, LZ)
@@ -461,7 +468,7 @@ def simulate(case: Case) -> Trajectory:
                     break
 
                 rows(Z, Z_next, Z2, Zn2, comp is not None and k >= active_from,
-                     (K0 @ X[0] + r[j]).reshape(m) if leader is not None else None, ua[j] if act is not None else None)
+                     (K0 @ X[0] + r[j]).reshape(m) if r is not None else None, ua[j] if ua is not None else None)
                 Z, Z_next, Z2, Zn2 = Z_next, Z, Zn2, Z2
 
     return Trajectory(

@@ -20,9 +20,10 @@ float later. The limits, all named below, are far beyond any control design:
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from decimal import Decimal
 from fractions import Fraction
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -89,6 +90,7 @@ def check_nesting(value: Any, field: str, limit: int = MAX_NESTING) -> None:
     stack = [(value, 1)]
     while stack:
         node, depth = stack.pop()
+        children: Iterable[Any]
         if isinstance(node, dict):
             children = node.values()
         elif isinstance(node, (list, tuple)):
@@ -129,12 +131,20 @@ def exact_scalar(value: Any, field: str) -> Fraction:
         return Fraction(check_int(int(value), field))
     if isinstance(value, Fraction) and abs(value) >= _MAGNITUDE_LIMIT:
         raise CaseError(field, f"expected a magnitude below 1e{MAX_EXPONENT + 1}; found a larger fraction")
-    return Fraction(value)
+    return Fraction(float(value) if isinstance(value, np.floating) else value)  # a float32 is no float: exactly one
 
 
 def real_scalar(value: Any, field: str) -> float:
     """Return ``value`` as a finite float (see :func:`exact_scalar`)."""
     return float(exact_scalar(value, field))
+
+
+@overload
+def matrix(value: Any, field: str, *, exact: Literal[True]) -> tuple[np.ndarray, ExactMatrix]: ...
+
+
+@overload
+def matrix(value: Any, field: str, *, exact: Literal[False] = ...) -> tuple[np.ndarray, None]: ...
 
 
 def matrix(value: Any, field: str, *, exact: bool = False) -> tuple[np.ndarray, ExactMatrix | None]:

@@ -28,6 +28,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, Future
 from dataclasses import dataclass, replace
+from functools import partial
 from typing import Any
 
 from hypothesis import HealthCheck, Phase, given, seed, settings, target
@@ -103,12 +104,12 @@ def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None) -> Outcome
     failed = claim.failed_hypotheses(data)
     if failed:
         return Outcome(Status.INCONCLUSIVE, f"a counterexample breaks the hypothesis '{failed[0]}' on its printed values",
-                       0.0, {"first_found": outcome.summary}, printed, HYPOTHESES)
+                       0.0, {"first_found": outcome.summary}, HYPOTHESES, case=printed)
     same = claim.identity is not None and checked is not None and claim.identity(data) == claim.identity(checked)
     again = outcome if same else claim.check(data)
     if again.status is not Status.REFUTED:
         return Outcome(Status.INCONCLUSIVE, f"a counterexample did not re-verify on its printed values: {again.summary}",
-                       0.0, {"first_found": outcome.summary, "recheck": again.evidence}, printed, again.decided_by)
+                       0.0, {"first_found": outcome.summary, "recheck": again.evidence}, again.decided_by, case=printed)
     outside = claim.outside_setting(data)
     if not again.decisions:
         return replace(again, case=printed, outside=outside)
@@ -122,7 +123,7 @@ def confirm(claim: Claim[Any], outcome: Outcome, checked: Any = None) -> Outcome
     evidence = {**again.evidence, "simulation": check.to_dict()}
     if check.disagreements:
         return Outcome(Status.INCONCLUSIVE, "the exact decision and the simulator disagree on a counterexample: "
-                       + "; ".join(check.disagreements), 0.0, evidence, printed, again.basis.cross_checked(False))
+                       + "; ".join(check.disagreements), 0.0, evidence, again.basis.cross_checked(False), case=printed)
     return replace(again, case=printed, evidence=evidence, decided_by=again.basis.cross_checked(True), outside=outside)
 
 
@@ -475,9 +476,9 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
     shard_f = [[shard_task(claim, shard) for shard in layout] if s else [] for claim, s in zip(claims, searched)]
     known_f = [[known_task(claim, part) for part in known_parts(claim)] for claim in claims]
     for claim, kf, sf in zip(claims, known_f, shard_f):  # progress as the parts finish, not in catalogue order
-        _tell_when_all_done(kf, lambda claim=claim: tell(f"{claim.id}: known cases"))
+        _tell_when_all_done(kf, partial(tell, f"{claim.id}: known cases"))
         for i, f in enumerate(sf):
-            f.add_done_callback(lambda _, claim=claim, i=i, n=len(sf): tell(f"{claim.id}: shard {i + 1}/{n}"))
+            f.add_done_callback(partial(_told, tell, f"{claim.id}: shard {i + 1}/{len(sf)}"))
     try:
         for claim, kf, sf in zip(claims, known_f, shard_f):
             known = _joined([f.result() for f in kf])
@@ -492,9 +493,15 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
             verdicts.append(_assemble(claim, known, done, examples, rng_seed))
             close(verdicts[-1])
     except KeyboardInterrupt:
-        for f in [f for kf in known_f for f in kf] + [f for sf in shard_f for f in sf]:
-            f.cancel()
+        submitted: list[Future[Any]] = [f for kf in known_f for f in kf]
+        for part in submitted + [f for sf in shard_f for f in sf]:
+            part.cancel()
     return verdicts
+
+
+def _told(tell: Callable[[str], None], note: str, _: Future[Any]) -> None:
+    """A done callback that tells ``note``."""
+    tell(note)
 
 
 def _tell_when_all_done(futures: Sequence[Future[Any]], tell: Callable[[], None]) -> None:

@@ -29,7 +29,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 import time
-from types import SimpleNamespace
+from types import ModuleType
 
 from hypothesis.internal.conjecture import engine, providers
 
@@ -39,8 +39,9 @@ HOOKED = (hasattr(providers, "_get_local_constants") and hasattr(providers, "CON
           and getattr(engine, "time", None) is time)
 
 #: The engine's ``time`` module with a monotonic clock that stands still (every other function as it is).
-_STILL_CLOCK = SimpleNamespace(**{name: getattr(time, name) for name in dir(time) if not name.startswith("_")})
-_STILL_CLOCK.monotonic = lambda: 0.0
+_STILL_CLOCK = ModuleType("time")
+_STILL_CLOCK.__dict__.update({name: getattr(time, name) for name in dir(time) if not name.startswith("_")})
+_STILL_CLOCK.__dict__["monotonic"] = lambda: 0.0
 
 
 def _empty_pool() -> "providers.Constants":

@@ -149,12 +149,13 @@ def plain_number(v: Any) -> int | Fraction:
 
 def _canonical(n: int, edges: Iterable[tuple[int, int]], fixed: int) -> tuple[tuple[int, int], ...]:
     """The least relabelling of `edges` over permutations of the nodes ``fixed..n-1``."""
-    best = None
-    for perm in itertools.permutations(range(fixed, n)):
+    pairs = list(edges)
+
+    def relabelled(perm: tuple[int, ...]) -> tuple[tuple[int, int], ...]:
         p = list(range(fixed)) + list(perm)
-        key = tuple(sorted((p[j], p[i]) for j, i in edges))
-        best = key if best is None or key < best else best
-    return best
+        return tuple(sorted((p[j], p[i]) for j, i in pairs))
+
+    return min(relabelled(perm) for perm in itertools.permutations(range(fixed, n)))
 
 
 def _shapes(n: int, pairs: list[tuple[int, int]], leader: bool) -> list[GraphShape]:

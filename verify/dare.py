@@ -311,8 +311,8 @@ def solve_riccati(A: Any, B: Any, Q: Any, R: Any) -> RiccatiSolution:
         When a matrix is not a finite real matrix.
     """
     Ax, Bx, Qx, Rx = (to_fmpq_mat(X, name) for X, name in ((A, "A"), (B, "B"), (Q, "Q"), (R, "R")))
-    floats = [_finite_float(X) for X in (Ax, Bx, Qx, Rx)]
-    if any(X is None for X in floats):
+    floats = [X for X in (_finite_float(X) for X in (Ax, Bx, Qx, Rx)) if X is not None]
+    if len(floats) < 4:
         raise ValueError("A, B, Q or R has an entry beyond the float range; expected floats scipy can propose P1 from")
     gain: DareGain = riccati_gain(*floats)
     P, K = gain.P, gain.K
@@ -358,8 +358,10 @@ def design_riccati(design: Design) -> RiccatiSolution:
     if design.dare is None:
         raise ValueError("design.dare is None; expected a DARE design (Q, R given)")
     values = design_values(design)
-    key = tuple(X.str() for X in (values.A, values.B, values.Q, values.R))
-    return _SOLUTIONS.get(key, lambda: solve_riccati(values.A, values.B, values.Q, values.R))
+    Q, R = values.Q, values.R
+    assert Q is not None and R is not None, "a DARE design's exact values hold its weights"
+    key = tuple(X.str() for X in (values.A, values.B, Q, R))
+    return _SOLUTIONS.get(key, lambda: solve_riccati(values.A, values.B, Q, R))
 
 
 def _relative(q: Fraction | None) -> float:
@@ -381,12 +383,13 @@ def dare_verdict(sol: RiccatiSolution) -> Verdict:
     cl = sol.closed_loop
     enc = sol.enclosure
     problems = []
+    # scipy's P's proved relative distance from P*: there when P* is enclosed
+    lo, hi = sol.relative_error if sol.relative_error is not None else (None, None)
     if not sol.weights_positive_definite:
         problems.append("Q1 or R1 is not symmetric positive definite, as (d7)-(d8) assume")
     elif enc is None:
         problems.append("the exact DARE solution could not be enclosed around scipy's P (refined by Newton steps)")
     else:
-        lo, hi = sol.relative_error
         if not sol.p_positive_definite:
             problems.append("P1* > 0 could not be proved on the enclosure's lower end")
         if not sol.residual_ok:
@@ -406,13 +409,13 @@ def dare_verdict(sol: RiccatiSolution) -> Verdict:
     else:
         status = Status.PROVED
         summary = (
-            f"The exact P1* is enclosed, with scipy's P1 within {_relative(sol.relative_error[1]):.2g} of it (relative, "
+            f"The exact P1* is enclosed, with scipy's P1 within {_relative(hi):.2g} of it (relative, "
             f"proved); P1* > 0 and stabilizing, and A - BK Schur (spectral radius <= {cl.radius_upper:.6g}), all certified exactly."
         )
     enclosure = None if enc is None else {
         "t": _float_up(enc.t), "residual_of_centre": enc.residual, "newton_steps": enc.newton_steps,
         "radius_upper": _float_up(enc.radius),
-        "scipy_relative_error": [_relative(sol.relative_error[0]), _relative(sol.relative_error[1])],
+        "scipy_relative_error": [_relative(lo), _relative(hi)],
         "centre": _finite_float(enc.P),
     }
     return Verdict(

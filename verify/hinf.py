@@ -390,7 +390,7 @@ def _sup_over(family: AffineFamily, pieces: list[_Piece]) -> _Sup:
         bound = box_hinf_upper(family, piece.box)
         done += 1
         best = max(best, bound.estimate)
-        key = -float(bound.gamma_upper) if bound.certified else -math.inf
+        key = -float(bound.gamma_upper) if bound.gamma_upper is not None else -math.inf  # certified: a bound
         heapq.heappush(heap, (key, done, piece, bound))
         return bound
 
@@ -405,7 +405,7 @@ def _sup_over(family: AffineFamily, pieces: list[_Piece]) -> _Sup:
             break
     while heap:
         _, _, piece, bound = heap[0]
-        if bound.certified and bound.gamma_upper <= (1 + GAIN_TOLERANCE) * Fraction(best):
+        if bound.gamma_upper is not None and bound.gamma_upper <= (1 + GAIN_TOLERANCE) * Fraction(best):
             break
         if done + 2 > MAX_GAIN_PIECES or not piece.splittable or hopeless(piece, bound):
             break

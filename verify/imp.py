@@ -44,6 +44,7 @@ from flint import fmpq, fmpq_mat, fmpq_poly
 from sim import Signal
 
 from .exact import block, block_diagonal, column, eye, hstack, to_float, to_fmpq, to_fmpq_mat, vstack, zeros
+from .kernel import complex_roots
 from .memo import Memo, array_key
 
 #: An attack eigenvalue this close to an eigenvalue of A counts as ``imp-to-tolerance``.
@@ -236,6 +237,7 @@ def classify_signal(signal: Signal, A: np.ndarray, A_exact: object | None = None
         what = "sin(0 k + phase) is the constant sin(phase) amplitude vector; " if signal.kind == "sin" else ""
     else:
         W = to_fmpq_mat(signal.W if signal.W_exact is None else signal.W_exact, "W")
+        assert signal.f0 is not None, "an imp signal has its f0"
         w0 = column(list(signal.f0 if signal.f0_exact is None else signal.f0_exact), "f0")
         C = signal.C if signal.C_exact is None else signal.C_exact
         H = (eye(W.nrows()) if C is None else to_fmpq_mat(C, "C")) * amp
@@ -244,7 +246,7 @@ def classify_signal(signal: Signal, A: np.ndarray, A_exact: object | None = None
     if mu.degree() == 0:
         return ImpClassification("non-imp", True, (), float("inf"), what + "the signal is identically zero (exact): no attack")
     inside = generator_inside(mu, Ax)
-    eig = tuple(complex(z) for z, _ in mu.complex_roots())
+    eig = tuple(complex(z) for z, _ in complex_roots(mu))
     return ImpClassification(
         "imp" if inside else "non-imp", True, eig, 0.0 if inside else _distance(list(eig), A),
         what + ("every eigenvalue of the signal's minimal generator is one of A's (exact: the squarefree part of its "

@@ -73,7 +73,7 @@ from sim import Case, augmented_graph
 
 from .enclosure import circle_box
 from .exact import block, eye, fraction
-from .kernel import schur_certificate, to_fmpq_mat
+from .kernel import complex_roots, schur_certificate, to_fmpq_mat
 from .longrun import Location
 from .modes import _ball, _schur_cohn
 from .parametric import critical_factors, locate
@@ -658,7 +658,7 @@ def _eigenvalue_balls(factors: Sequence[ModeFactor]) -> list[tuple[acb, Fraction
             continue
         p = fmpq_poly([fmpq(x.numerator, x.denominator) for x in mf.coefficients])
         with ctx.workprec(BOX_PREC * 2):
-            out += [(z, None) for z, _ in p.complex_roots() if float(z.imag.mid()) >= 0]
+            out += [(z, None) for z, _ in complex_roots(p) if float(z.imag.mid()) >= 0]
     return out
 
 

@@ -21,10 +21,10 @@ import numbers
 from dataclasses import asdict, dataclass
 from decimal import Decimal
 from fractions import Fraction
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
-from flint import acb, acb_mat, arb, ctx, fmpq, fmpq_mat, fmpz, fmpz_mat
+from flint import acb, acb_mat, arb, ctx, fmpq, fmpq_mat, fmpq_poly, fmpz, fmpz_mat, fmpz_poly
 
 __all__ = [
     "SCHUR_MARGIN",
@@ -32,6 +32,7 @@ __all__ = [
     "KernelError",
     "SchurCertificate",
     "ball_endpoints",
+    "complex_roots",
     "eigenvalue_enclosures",
     "is_lyapunov_certificate",
     "is_positive_definite_exact",
@@ -88,11 +89,15 @@ def to_fmpq(x: Any, where: str = "x") -> fmpq:
             raise KernelError(f"{where} is {x!r}; expected a decimal or p/q rational") from None
         return fmpq(q.numerator, q.denominator)
     if isinstance(x, (numbers.Real, Decimal)):
+        ratio = getattr(x, "as_integer_ratio", None)  # float, numpy's floats, Fraction, Decimal: not every Real
+        if ratio is None:
+            raise KernelError(f"{where} is {x!r} of type {type(x).__name__}; expected a real number with an exact "
+                              "ratio (as_integer_ratio)")
         try:
-            p, q = x.as_integer_ratio()
+            p, d = ratio()
         except (ValueError, OverflowError):
             raise KernelError(f"{where} is {x!r}; expected a finite number") from None
-        return fmpq(p, q)
+        return fmpq(p, d)
     raise KernelError(f"{where} is {x!r} of type {type(x).__name__}; expected a real number")
 
 
@@ -336,6 +341,14 @@ class EigenvalueEnclosure:
     method: str
 
 
+def complex_roots(p: fmpz_poly | fmpq_poly) -> list[tuple[acb, int]]:
+    """The roots of ``p``: ball enclosures (:class:`flint.acb`), each with its multiplicity.
+
+    python-flint's ``complex_roots`` gives these pairs; its 0.9 stubs say ``list[acb]``.
+    """
+    return cast(list[tuple[acb, int]], p.complex_roots())
+
+
 def eigenvalue_enclosures(M: Any, prec: int = 53, name: str = "M") -> EigenvalueEnclosure:
     """Enclose every eigenvalue of a real rational matrix in a rigorous complex ball.
 
@@ -381,7 +394,7 @@ def eigenvalue_enclosures(M: Any, prec: int = 53, name: str = "M") -> Eigenvalue
             E = None
         if E is not None and all(e.is_finite() for e in E):
             return EigenvalueEnclosure(tuple(E), prec, "acb_mat.eig")
-        roots = Q.charpoly().numer().complex_roots()
+        roots = complex_roots(Q.charpoly().numer())
         return EigenvalueEnclosure(tuple(z for z, k in roots for _ in range(k)), prec, "exact charpoly roots")
 
 

@@ -48,7 +48,7 @@ import numpy as np
 from flint import acb, acb_mat, arb, ctx, fmpq, fmpq_mat, fmpq_poly, fmpz, fmpz_mat, nmod_mat
 
 from .exact import block, column, eye, hstack, submatrix, to_fmpq, vstack, zeros
-from .kernel import to_fmpq_mat
+from .kernel import complex_roots, to_fmpq_mat
 
 
 class Behaviour(StrEnum):
@@ -138,6 +138,7 @@ def _primitive(X: fmpz_mat) -> tuple[fmpz_mat, list[fmpz]]:
 
 def _pivot_columns(X: fmpz_mat | nmod_mat) -> list[int]:
     """The columns of ``X`` at the pivots of its reduced row echelon form: a basis of its column space."""
+    R: fmpz_mat | nmod_mat
     if isinstance(X, nmod_mat):
         R, rank = X.rref()
     else:
@@ -282,7 +283,7 @@ def _krylov_modular(M: fmpq_mat, start: fmpq_mat, p: int) -> tuple[fmpq_mat, fmp
     if targets:
         BP = fmpz_mat(r, r, [columns[c][i] for i in rows for c in range(r)])
         TP = fmpz_mat(r, len(targets), [col[i] for i in rows for col in targets])
-        X = fmpq_mat(BP).solve(fmpq_mat(TP), algorithm="dixon")  # nonsingular: det BP is nonzero mod p
+        X = fmpq_mat(BP).solve(fmpq_mat(TP), "dixon")  # nonsingular: det BP is nonzero mod p
         Xn, xd = X.numer_denom()
         if B * Xn != T * xd:
             return None
@@ -477,7 +478,7 @@ def _located_modes(mu: fmpq_poly, prec: int) -> tuple[Mode, ...]:
     with ctx.workprec(prec):
         _, factors = mu.factor()
         monic = [(f / f.coeffs()[-1], e) for f, e in factors]
-        all_roots = [(z, f, e, j) for f, e in monic for j, (z, _) in enumerate(f.complex_roots())]
+        all_roots = [(z, f, e, j) for f, e in monic for j, (z, _) in enumerate(complex_roots(f))]
         for k, (z, f, e, j) in enumerate(all_roots):
             others = [w for i, (w, _, _, _) in enumerate(all_roots) if i != k]
             where, lo, hi = _modulus_location(z, f, others)
@@ -512,7 +513,7 @@ def _augmented(Mx: fmpq_mat, E: Any, W: Any, w0: Any, Cx: fmpq_mat, x0: Any | No
     n = Mx.nrows()
     Wx = None if W is None else _exact(W, "W")
     q = 0 if Wx is None else Wx.nrows()
-    Ma = Mx if not q else block([[Mx, _exact(E, "E")], [zeros(q, n), Wx]])
+    Ma = Mx if Wx is None or not q else block([[Mx, _exact(E, "E")], [zeros(q, n), Wx]])
     columns = [vstack([eye(n) if x0 is None else column(x0, "x0"), zeros(q, n if x0 is None else 1)])]
     if q:
         columns.append(vstack([zeros(n, 1), column(w0, "w0")]))
@@ -699,7 +700,7 @@ def _factor_roots(factor: tuple[str, ...], prec: int) -> tuple[acb, ...]:
     """The roots of the monic factor with these coefficients (degree 0 up), as balls at ``prec`` bits."""
     def compute() -> tuple[acb, ...]:
         with ctx.workprec(prec):
-            return tuple(z for z, _ in fmpq_poly([fmpq(c) for c in factor]).complex_roots())
+            return tuple(z for z, _ in complex_roots(fmpq_poly([fmpq(c) for c in factor])))
     return _remember(_ROOT_BALLS, (factor, prec), compute, MODES_CACHE_SIZE)
 
 
@@ -1091,7 +1092,7 @@ def superposed_response(
     missing = [f"{name}: {how}" for name, value, how in parts_sup if value is None]
     if missing:
         return LongRun(behaviour, tuple(roots), dim, "; ".join(parts), None, "no rigorous bound (" + "; ".join(missing) + ")")
-    bound = _float_up(sum((value for _, value, _ in parts_sup), arb(0)))
+    bound = _float_up(sum((value for _, value, _ in parts_sup if value is not None), arb(0)))
     how = "; ".join(f"{name} by {how}" for name, _, how in parts_sup)
     return LongRun(behaviour, tuple(roots), dim, "; ".join(parts), bound,
                    f"sup ||y|| <= {bound:.6g} (rigorous: the sum of the parts' bounds; {how})")

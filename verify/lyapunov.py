@@ -122,6 +122,7 @@ def lyapunov_lmi(
     if not outcome.usable:
         detail = f"solver status {outcome.solver_status} is not OPTIMAL, so no certificate was checked"
     else:
+        assert P.value is not None, "a usable (optimal) solve gives P its value"
         candidate = rationalize_symmetric(P.value)
         margin_found = float(np.linalg.eigvalsh(candidate - Mf.T @ candidate @ Mf)[0])
         if is_lyapunov_certificate(Mf, candidate, check_margin):

@@ -159,7 +159,7 @@ class Disk:
     @property
     def radius_bounds(self) -> tuple[float, float] | None:
         """Proved ``(lower, upper)`` bounds on the radius ``1 / sqrt(mu*)``, rounded outward."""
-        if not self.rigorous:
+        if self.mu_lower is None or self.mu_upper is None:  # not rigorous
             return None
         lo = 0.0 if self.mu_upper == 0 else math.nextafter(1 / math.sqrt(float(self.mu_upper)), 0.0)
         hi = math.inf if self.mu_lower == 0 else math.nextafter(1 / math.sqrt(float(self.mu_lower)), math.inf)
@@ -209,7 +209,7 @@ def guaranteed_disk(sol: RiccatiSolution, Q: Any, R: Any, B: Any, A: Any = None,
         if est is not None:
             mu_hi = _upper_bound(MP + G, Qx, est, "mu Q1 - (A^T P A - P + Q1 + G)")
             mu_lo = _lower_bound(MP - G, Qx, est, "mu Q1 - (A^T P A - P + Q1 - G)")
-        if mu_hi is None:
+        if mu_hi is None or mu_lo is None:
             notes.append("mu of the exact DARE solution could not be bounded above")
             mu_lo = None
         else:
@@ -400,7 +400,8 @@ def sync_region_verdict(design: Design, spectrum: LaplacianModes, sol: RiccatiSo
         disk_radius=disk.radius,
         disk_radius_method="float estimate 1/sqrt(mu) from scipy's P and K (not a certificate)",
         disk_radius_bounds=None if bounds is None else list(bounds),
-        disk_mu_bounds=None if not disk.rigorous else [float(disk.mu_lower), float(disk.mu_upper)],
+        disk_mu_bounds=None if disk.mu_lower is None or disk.mu_upper is None else [float(disk.mu_lower),
+                                                                                    float(disk.mu_upper)],
         design_disk_mu_upper=None if disk.design_mu_upper is None else float(disk.design_mu_upper),
         riccati_bracket_t=None if disk.bracket is None else float(disk.bracket),
         residual_bound_e=None if disk.residual_bound is None else float(disk.residual_bound),

@@ -121,7 +121,7 @@ class Tolerance:
     def __post_init__(self) -> None:
         for name in ("atol", "rtol"):
             value = getattr(self, name)
-            if not (isinstance(value, numbers.Real) and math.isfinite(value) and value >= 0):
+            if not (isinstance(value, numbers.Real) and math.isfinite(value) and float(value) >= 0):
                 raise ValueError(f"Tolerance {name}={value!r}; expected a finite real number >= 0")
             object.__setattr__(self, name, float(value))
 

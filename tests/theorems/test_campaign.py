@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from hypothesis import strategies as st
 
@@ -334,3 +336,19 @@ def test_in_process_the_parts_run_claim_by_claim_each_verdict_before_the_next_cl
                finished=lambda v: events.append(f"{v.id}: verdict"))
     assert events == [f"{c.id}: {part}" for c in claims
                       for part in ("known cases", "shard 1/3", "shard 2/3", "shard 3/3", "verdict")]
+
+
+def test_a_printed_case_that_breaks_a_hypothesis_is_inconclusive_and_keeps_that_case() -> None:
+    from theorems import confirm
+    from theorems.claim import HYPOTHESES
+
+    paper = [Instance("n = 600", {"n": 600})]
+    rounded = Claim(id="planted-printed", where="planted", statement="every n other than 601 is below 500",
+                    hypotheses=(Hypothesis("n is not 601", lambda n: n != 601),), check=_below_500,
+                    paper_instances=lambda: paper, strategy=None, method="comparison",
+                    prepare=lambda c: int(c["n"]), to_case=lambda n: {"n": n + 1})  # printed: 601
+    found = _below_500(600)
+    assert found.status is Status.REFUTED
+    o = confirm(rounded, replace(found, case={"n": 601}))
+    assert o.status is Status.INCONCLUSIVE and "breaks the hypothesis 'n is not 601'" in o.summary
+    assert o.case == {"n": 601} and o.decided_by == HYPOTHESES and o.kind == "refuted"

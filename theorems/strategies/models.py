@@ -56,7 +56,8 @@ _FAMILIES = {
     "stable": _families("1/2", "3/4"),
     "unstable": _families("2", "3/2", "5/4"),
 }
-_FAMILIES["any"] = tuple(sum((_FAMILIES[k][size] for k in ("marginal", "stable", "unstable")), ()) for size in (0, 1))
+_FAMILIES["any"] = (tuple(b for k in ("marginal", "stable", "unstable") for b in _FAMILIES[k][0]),
+                    tuple(b for k in ("marginal", "stable", "unstable") for b in _FAMILIES[k][1]))
 
 
 def agent_models(
