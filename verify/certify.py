@@ -217,7 +217,7 @@ def compensator_verdict(case: Case, spectrum: LaplacianModes | None = None) -> V
         summary = (f"The resilient loop is not Schur: its exact minimal polynomial has the root "
                    f"{describe_root(witnesses[0])}; x - xhat "
                    + ("does not tend to 0 from some initial state" if seen else "never shows it (unobservable there)")
-                   + (f", and the attack ({'; '.join(excited)}) excites it." if excited
+                   + (f", and the attack ({'; '.join(map(str, excited))}) excites it." if excited
                       else ", and no attack of the case excites it." if gains else "."))
     else:
         status = Status.INCONCLUSIVE
@@ -286,7 +286,7 @@ def certify(case: Case) -> list[Verdict]:
             verdicts.append(Verdict(Status.INCONCLUSIVE, "theorem-5-conditions", "check",
                                     f"not decided: {problem}.", {"float_range": problem}, cases=0,
                                     tolerance={"max_float_magnitude": MAX_FLOAT_MAGNITUDE}))
-        elif design.dare is not None and graph.n > MAX_DENSE_CHECK_AGENTS:
+        elif design.dare is not None and spectrum is not None and graph.n > MAX_DENSE_CHECK_AGENTS:
             centres = [m.center for m in spectrum.modes]  # the floats sync-region scans
             verdicts.append(theorem5_verdict(design, None, admissible_c(design.model.A, design.BK, centres),
                                              spectrum=spectrum))

@@ -239,15 +239,11 @@ def circle_box(centre: Fraction, radius: Fraction, q_lo: Fraction, q_hi: Fractio
     prec : int
         Working precision of the end values.
     """
-    cos_lo = cos_hi = sin_lo = sin_hi = None
     with ctx.workprec(prec):
-        for q in {q_lo, q_hi}:
-            s, c = arb.sin_cos_pi_fmpq(fmpq(q.numerator, q.denominator))
-            (c_lo, c_hi), (s_lo, s_hi) = ball_endpoints(c), ball_endpoints(s)
-            cos_lo = c_lo if cos_lo is None else min(cos_lo, c_lo)
-            cos_hi = c_hi if cos_hi is None else max(cos_hi, c_hi)
-            sin_lo = s_lo if sin_lo is None else min(sin_lo, s_lo)
-            sin_hi = s_hi if sin_hi is None else max(sin_hi, s_hi)
+        ends = [tuple(ball_endpoints(x) for x in arb.sin_cos_pi_fmpq(fmpq(q.numerator, q.denominator)))
+                for q in {q_lo, q_hi}]  # ((sin_lo, sin_hi), (cos_lo, cos_hi)) at each end
+    sin_lo, sin_hi = min(s[0] for s, _ in ends), max(s[1] for s, _ in ends)
+    cos_lo, cos_hi = min(c[0] for _, c in ends), max(c[1] for _, c in ends)
     for k in range(math.floor(q_lo), math.floor(q_hi) + 1):  # integers in [q_lo, q_hi]
         if q_lo <= k <= q_hi:
             cos_lo, cos_hi = (min(cos_lo, Fraction(-1)), cos_hi) if k % 2 else (cos_lo, max(cos_hi, Fraction(1)))

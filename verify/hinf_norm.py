@@ -290,7 +290,7 @@ def hinf_norm_brl(
         raise ValueError(f"margin is {margin!r}; expected a number in (0, 1)")
     if not (math.isfinite(inflation) and inflation >= 0):
         raise ValueError(f"inflation is {inflation!r}; expected a finite number >= 0")
-    checked = (A, B, C, D) if exact is None else _exact_system(*exact)
+    checked: tuple[Any, Any, Any, Any] = (A, B, C, D) if exact is None else _exact_system(*exact)  # floats or exact
     if exact is not None:
         for name, X, Y in zip("ABCD", (A, B, C, D), checked):
             if (Y.nrows(), Y.ncols()) != X.shape:
@@ -328,7 +328,7 @@ def hinf_norm_brl(
         del proposals[2]
     for coordinates, t, gain, weight in proposals:
         outcome, gamma, P_cert = _brl_proposal(A, B, C, D, t, gain, weight, margin, inflation, solver_settings)
-        if gamma is None:
+        if gamma is None or P_cert is None:  # both or neither
             tried.append(f"{coordinates}: solver status {outcome.solver_status} is not OPTIMAL")
         elif not (math.isfinite(gamma) and np.all(np.isfinite(P_cert))
                   and is_brl_certificate(*checked, P_cert, gamma)):
@@ -393,8 +393,8 @@ def _brl_proposal(
     """
     n, m = B.shape
     As, Bt, Ct = A * t / t[:, None], B / t[:, None], C * t
-    beta = _power_of_two(np.linalg.norm(Bt, 2))
-    kappa = _power_of_two(np.linalg.norm(np.hstack([Ct, D / beta]), 2))
+    beta = _power_of_two(float(np.linalg.norm(Bt, 2)))
+    kappa = _power_of_two(float(np.linalg.norm(np.hstack([Ct, D / beta]), 2)))
     if gain > 0:
         beta = _power_of_two(gain / kappa)
     Bs, Cs, Ds = Bt / beta, Ct / kappa, D / (beta * kappa)
@@ -406,7 +406,7 @@ def _brl_proposal(
     problem = cp.Problem(cp.Minimize(g + weight * (gain / (beta * kappa)) ** 2 * cp.trace(P) / n),
                          [(L + L.T) / 2 << -margin * scale, P >> margin * g * np.eye(n)])
     outcome = solve_clarabel(problem, settings)
-    if not outcome.usable:
+    if not outcome.usable or g.value is None or P.value is None:  # a usable (optimal) solve has both values
         return outcome, None, None
     gamma = (math.sqrt(max(float(g.value), 0.0)) * (1 + inflation) + _GAMMA_ATOL) * beta * kappa
     return outcome, gamma, rationalize_symmetric(P.value) * kappa**2 / np.outer(t, t)
@@ -495,8 +495,8 @@ class AffineFamily:
 
     def floats(self, s: complex) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(M(s), E(s), C(s))`` as complex floats (the sweep's data)."""
-        return tuple(to_float(X0) + s * to_float(X1)  # type: ignore[return-value]
-                     for X0, X1 in ((self.M0, self.M1), (self.E0, self.E1), (self.C0, self.C1)))
+        M, E, C = (to_float(X0) + s * to_float(X1) for X0, X1 in ((self.M0, self.M1), (self.E0, self.E1), (self.C0, self.C1)))
+        return M, E, C
 
 
 @dataclass(frozen=True)
@@ -634,7 +634,7 @@ def box_hinf_upper(family: AffineFamily, box: Box, margin: float = 1e-7, inflati
     if max(box.re_hi - box.re_lo, box.im_hi - box.im_lo) >= _NARROW:  # nearly equal corners: a degenerate problem
         corners = [tuple(to_float(X) for X in family.at(re, im, real_form)) for re, im in box_corners(box)]
         n, m, p = corners[0][0].shape[0], corners[0][1].shape[1], corners[0][2].shape[0]
-        kappa = _power_of_two(max(np.linalg.norm(Cv, 2) for _, _, Cv in corners))
+        kappa = _power_of_two(max(float(np.linalg.norm(Cv, 2)) for _, _, Cv in corners))
         beta = _power_of_two(estimate / kappa) if estimate > 0 else 1.0
         for relative in (margin, margin * _MARGIN_RETRY):  # a wider margin survives rounding P near the circle
             problem, P, g, params = _box_problem(n, m, p, len(corners), not real_form, relative)
@@ -655,14 +655,14 @@ def box_hinf_upper(family: AffineFamily, box: Box, margin: float = 1e-7, inflati
     M, E, C = (to_float(X) for X in family.at((box.re_lo + box.re_hi) / 2, (box.im_lo + box.im_hi) / 2, real_form))
     D = np.zeros((C.shape[0], E.shape[1]))
     for coordinates, t in (("given", np.ones(M.shape[0])), ("balanced", _balance_states(M, E, C))):
-        outcome, gamma, P_cert = _brl_proposal(M, E, C, D, t, estimate, 0.0, margin, inflation, solver_settings)
-        if gamma is None:
+        outcome, found, P_cert = _brl_proposal(M, E, C, D, t, estimate, 0.0, margin, inflation, solver_settings)
+        if found is None or P_cert is None:  # both or neither
             tried.append(f"centre, {coordinates} coordinates: solver status {outcome.solver_status}")
-        elif math.isfinite(gamma) and np.all(np.isfinite(P_cert)) and is_box_brl_certificate(family, box, P_cert, gamma):
-            return BoxBound(box, True, Fraction(gamma), estimate, f"bounded real lemma at the centre ({coordinates} "
+        elif math.isfinite(found) and np.all(np.isfinite(P_cert)) and is_box_brl_certificate(family, box, P_cert, found):
+            return BoxBound(box, True, Fraction(found), estimate, f"bounded real lemma at the centre ({coordinates} "
                             f"coordinates), checked exactly at the {len(box_corners(box))} corner(s)")
         else:
-            tried.append(f"centre, {coordinates} coordinates: the {RATIONAL_BITS}-bit P with gamma = {gamma!r} "
+            tried.append(f"centre, {coordinates} coordinates: the {RATIONAL_BITS}-bit P with gamma = {found!r} "
                          "failed the exact check at the corners")
     return BoxBound(box, False, None, estimate, "; ".join(tried))
 

@@ -361,7 +361,7 @@ class CMargin:
 
     def describe(self) -> str:
         """``the design's c = 1 lies in it, at least 1 from its lower end and 4.4641 from its upper end``."""
-        if not self.inside:
+        if not self.inside or self.below is None or self.above is None:  # inside: both distances
             return f"the design's c = {self.c} is not in it"
         ends = []
         for name, d, edge in (("lower", self.below, self.at_window_edge[0]), ("upper", self.above, self.at_window_edge[1])):
@@ -403,7 +403,7 @@ class CRegion:
             elif proved:
                 runs.append([piece.low, piece.is_point, piece.high, piece.is_point])
             previous = proved
-        return [tuple(r) for r in runs]  # type: ignore[misc]
+        return [tuple(r) for r in runs]
 
     def margin(self, c: Fraction) -> CMargin:
         """How far ``c`` (a design's, exact) is from the boundary of the proved set, rigorously.
@@ -527,9 +527,9 @@ def c_region(case: Case, low: Fraction, high: Fraction, resilient: bool, zero_mo
             factors.append(_Factor(g, fixed))
     if notes:
         return _ball_c_region(case, low, high, resilient, include_zero, (check, modes), "; ".join(notes))
-    fixed = [f.fixed for f in factors if f.fixed is not None]
-    fixed_status = _status(set().union(*fixed)) if fixed else Status.PROVED
-    if fixed_status is Status.REFUTED or len(fixed) == len(factors):
+    fixed_roots = [f.fixed for f in factors if f.fixed is not None]
+    fixed_status = _status(set().union(*fixed_roots)) if fixed_roots else Status.PROVED
+    if fixed_status is Status.REFUTED or len(fixed_roots) == len(factors):
         detail = ("every root is free of c" if fixed_status is not Status.REFUTED else
                   "a fixed root (free of c) lies on or outside the unit circle: not Schur for any c"
                   + (" (the eigenvalue 0 of Lhat keeps A's eigenvalues in the loop)" if include_zero else ""))
@@ -871,7 +871,7 @@ def _decide_box(values: DesignValues, lams: Sequence[BoxMode], c_lo: Fraction, c
         if not off:
             proved = False
             continue
-        centre = _point_status(values, lam, exact, (c_lo + c_hi) / 2, None if theta is None else sum(theta) / 2)
+        centre = _point_status(values, lam, exact, (c_lo + c_hi) / 2, None if theta is None else (theta[0] + theta[1]) / 2)
         if centre is Status.REFUTED:
             return Status.REFUTED
         proved = proved and centre is Status.PROVED
@@ -897,7 +897,10 @@ def _ball_c_region(case: Case, low: Fraction, high: Fraction, resilient: bool, i
     ``reason``): segments halved, the longest undecided first, until the undecided length is at most
     :data:`BALL_TOLERANCE` of the window or :data:`MAX_SEGMENTS` were decided."""
     values = design_values(case.design)
-    theta = (values.theta, values.theta) if resilient else None
+    theta = None
+    if resilient:
+        assert values.theta is not None, "a resilient loop's design has its theta"
+        theta = (values.theta, values.theta)
     check, modes = labels
     balls, method = _ball_modes(case, include_zero)
     lams = _with_polynomials(values, balls, resilient)
@@ -994,9 +997,9 @@ def box_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window: tu
     if not lams:
         box = Box(c_lo, c_hi, t_lo, t_hi, Status.INCONCLUSIVE)
         return BoxRegion(check, modes, c_window, theta_window, (box,), tolerance, False, f"not decided: {method}")
-    lams = _with_polynomials(values, lams, True)
+    box_modes = _with_polynomials(values, lams, True)
     total = (c_hi - c_lo) * (t_hi - t_lo)
-    first = Box(c_lo, c_hi, t_lo, t_hi, _decide_box(values, lams, c_lo, c_hi, (t_lo, t_hi)))
+    first = Box(c_lo, c_hi, t_lo, t_hi, _decide_box(values, box_modes, c_lo, c_hi, (t_lo, t_hi)))
     done: list[Box] = []
     heap: list[tuple[Fraction, int, Box]] = []
     undecided = Fraction(0)
@@ -1014,13 +1017,13 @@ def box_region(case: Case, c_window: tuple[Fraction, Fraction], theta_window: tu
     while heap and undecided > tolerance * total and counter + 2 <= max_boxes:
         _, _, b = heapq.heappop(heap)
         undecided -= b.area
-        for cl, ch, tl, th in _halves(b, lams, c_window, theta_window):
+        for cl, ch, tl, th in _halves(b, box_modes, c_window, theta_window):
             counter += 1
-            place(Box(cl, ch, tl, th, _decide_box(values, lams, cl, ch, (tl, th))))
+            place(Box(cl, ch, tl, th, _decide_box(values, box_modes, cl, ch, (tl, th))))
     boxes = tuple(done + [b for _, _, b in heap])
     reached = undecided <= tolerance * total
     return BoxRegion(check, modes, c_window, theta_window, boxes, tolerance, reached,
-                     f"{counter} boxes decided by ball arithmetic ({BOX_PREC} bits) over {len(lams)} eigenvalue "
+                     f"{counter} boxes decided by ball arithmetic ({BOX_PREC} bits) over {len(box_modes)} eigenvalue "
                      f"enclosure(s) ({method}); undecided share {float(undecided / total):.4g}"
                      + ("" if reached else f", above the tolerance {float(tolerance):g} (MAX_BOXES = {max_boxes})"),
                      counter)

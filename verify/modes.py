@@ -184,6 +184,10 @@ class _Piece:
     lower: Fraction | None
     upper: Fraction | None
 
+    def certified_upper(self) -> Fraction | None:
+        """The proved bound ``rho < upper`` when the box is certified; None otherwise."""
+        return self.upper if self.certified else None
+
 
 def _schur_cohn(M: acb_mat, radius: Fraction) -> bool:
     """Proved: every eigenvalue of every matrix in the ball matrix ``M`` has modulus < ``radius``.
@@ -238,6 +242,7 @@ class _Edge:
 
     def box(self, prec: int) -> Box:
         if self.segment:
+            assert self.disc.re_max is not None, "a segment is the cut of a cut disc"
             return Box(self.disc.re_max, self.disc.re_max, self.lo, self.hi)
         return circle_box(self.disc.centre, self.disc.radius, self.lo, self.hi, prec)
 
@@ -247,7 +252,7 @@ class _Edge:
 
     def where(self) -> str:
         d, t = self.disc, (self.lo + self.hi) / 2
-        z = (complex(float(d.re_max), float(t)) if self.segment
+        z = (complex(float(d.re_max or 0), float(t)) if self.segment  # a segment's disc is cut at re_max
              else float(d.centre) + float(d.radius) * complex(math.cos(math.pi * t), math.sin(math.pi * t)))
         return f"{z.real:.6g}{z.imag:+.6g}j"
 
@@ -256,6 +261,7 @@ def _cut_angle(disc: Disc) -> Fraction:
     """A rational ``q0`` with ``centre + radius cos(pi q0) >= re_max`` (so the arc
     ``q0 <= q <= 1`` holds the part of the upper half circle left of the cut), from the float
     ``arccos``, checked in arb; 0 (the whole half circle) when the check fails."""
+    assert disc.re_max is not None, "only a cut disc has a cut angle"
     kappa = (disc.re_max - disc.centre) / disc.radius
     q0 = Fraction(math.acos(max(-1.0, min(1.0, float(kappa)))) / math.pi).limit_denominator(2**40) - Fraction(1, 2**40)
     if q0 <= 0:
@@ -287,8 +293,8 @@ def _disc_schur(pencil: Pencil, mode: Mode, disc: Disc, m: Fraction) -> ModeChec
         edge = edges.pop()
         piece = _decide_piece(pencil, edge.box, m, (53,))
         done += 1
-        if piece.certified:
-            upper = max(upper, piece.upper)
+        if (bound := piece.certified_upper()) is not None:
+            upper = max(upper, bound)
             continue
         blocked = piece.refuted or (piece.lower is not None and piece.lower >= 1 - m)
         if blocked or edge.hi - edge.lo < 2 * MIN_DISC_PIECE or done + len(edges) + 2 > MAX_PIECES:
@@ -316,10 +322,10 @@ def _cover_schur(pencil: Pencil, mode: Mode, disc: Disc, m: Fraction) -> ModeChe
         box = boxes.pop()
         if not disc.meets(box):
             continue
-        piece = _decide_piece(pencil, lambda _, b=box: b, m, (53,))
+        piece = _decide_piece(pencil, lambda _: box, m, (53,))  # called at once, on this box
         done += 1
-        if piece.certified:
-            upper = max(upper, piece.upper)
+        if (bound := piece.certified_upper()) is not None:
+            upper = max(upper, bound)
             continue
         if disc.block.excludes(box):
             excluded += 1
@@ -362,9 +368,9 @@ def _arc_schur(pencil: Pencil, mode: Mode, arc: CircleArc, m: Fraction) -> ModeC
         single = part.count == 1
         piece = _decide_piece(pencil, part.box, m, (53, 106, 212) if single else (53,))
         done += 1
-        if piece.certified:
-            upper = max(upper, piece.upper)
-        elif piece.refuted:
+        if (bound := piece.certified_upper()) is not None:
+            upper = max(upper, bound)
+        elif piece.refuted and piece.lower is not None and piece.upper is not None:  # refuted: both bounds
             return ModeCheck(mode, False, True, float(piece.lower), float(piece.upper),
                              f"closed-form eigenvalues, refuted on a box of {part.count} of them by ball arithmetic",
                              witness=_arc_mode(mode, part, part.box()), pieces=done)
@@ -449,7 +455,7 @@ def pencil_schur(pencil: Pencil, mode: Mode, margin: float = SCHUR_MARGIN) -> Mo
     disc = _disc_schur(pencil, mode, mode.shape, m) if isinstance(mode.shape, Disc) else None
     if disc is not None and disc.certified:
         return disc
-    cover = _cover_schur(pencil, mode, mode.shape, m) if disc is not None else None
+    cover = _cover_schur(pencil, mode, mode.shape, m) if disc is not None and isinstance(mode.shape, Disc) else None
     if cover is not None and cover.certified:
         return cover
     if _vertex_lyapunov(pencil, mode, margin):

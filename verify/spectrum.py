@@ -32,7 +32,7 @@ the zero is removed by the exact deflation, never by a threshold.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -174,13 +174,9 @@ def deflated(block: fmpq_mat) -> fmpq_mat:
 def _gershgorin_box(rows: list[dict[int, Fraction]], agents: tuple[int, ...], root: bool) -> Mode:
     """One box over the Gershgorin discs of ``Lhat[S, S]``, holding its eigenvalues (the
     root block's ``|S| - 1`` other than the zero; its discs touch 0)."""
-    lo = hi = im = None
-    for i, row in enumerate(rows):
-        centre = row[i]
-        radius = sum((-x for j, x in row.items() if j != i), Fraction(0))
-        lo = centre - radius if lo is None else min(lo, centre - radius)
-        hi = centre + radius if hi is None else max(hi, centre + radius)
-        im = radius if im is None else max(im, radius)
+    discs = [(row[i], sum((-x for j, x in row.items() if j != i), Fraction(0))) for i, row in enumerate(rows)]
+    lo, hi = min(c - r for c, r in discs), max(c + r for c, r in discs)
+    im = max(r for _, r in discs)
     return Mode(lo, hi, -im, im, len(rows) - (1 if root else 0), None, agents)
 
 
@@ -214,7 +210,7 @@ def _perron_modes(rows: list[dict[int, Fraction]], agents: tuple[int, ...]) -> l
 
 def _ball_modes(block: fmpq_mat, agents: tuple[int, ...]) -> tuple[list[Mode], str]:
     enc = eigenvalue_enclosures(block)
-    boxes: Counter[tuple[Fraction, ...]] = Counter()
+    boxes: Counter[tuple[Fraction, Fraction, Fraction, Fraction]] = Counter()
     for e in enc.eigenvalues:
         re_lo, re_hi = ball_endpoints(e.real)
         im_lo, im_hi = ball_endpoints(e.imag)
@@ -293,7 +289,7 @@ def laplacian_modes(graph: Digraph) -> LaplacianModes:
                           graph.components[0], tuple(notes))
 
 
-def _uniform_values(block: UniformBlock, root: bool) -> list[complex]:
+def _uniform_values(block: UniformBlock, root: bool) -> Sequence[complex]:
     """The closed-form eigenvalues of a uniform block as floats, the root's zero left out."""
     m, beta, d = block.size, float(block.beta), block.in_degree
     if block.kind == "complete":
