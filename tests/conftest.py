@@ -21,6 +21,7 @@ settings.register_profile(
     max_examples=40,
     deadline=None,
     print_blob=True,
+    # one example is often an exact decision or a simulation: seconds, not the microseconds hypothesis expects
     suppress_health_check=[HealthCheck.too_slow],
 )
 settings.register_profile("dev", max_examples=200, deadline=None, print_blob=True)

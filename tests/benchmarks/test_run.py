@@ -59,6 +59,7 @@ def _numbers(obj: Any, path: str = "") -> list[tuple[str, Any]]:
     return found
 
 
+@pytest.mark.slow
 def test_every_section_is_there(quick: tuple[dict[str, Any], str, Path]) -> None:
     results, _, _ = quick
     assert {"meta", "targets", "report", "certification", "simulation", "campaign"} <= set(results)
@@ -69,6 +70,7 @@ def test_every_section_is_there(quick: tuple[dict[str, Any], str, Path]) -> None
     assert set(results["campaign"]) == {"campaign", "sweep"}
 
 
+@pytest.mark.slow
 def test_every_time_and_ratio_present_is_finite_and_positive(quick: tuple[dict[str, Any], str, Path]) -> None:
     results, _, _ = quick
     numbers = _numbers(results)
@@ -79,6 +81,7 @@ def test_every_time_and_ratio_present_is_finite_and_positive(quick: tuple[dict[s
         assert isinstance(value, (int, float)) and math.isfinite(value) and value > 0, (where, value)
 
 
+@pytest.mark.slow
 def test_simulation_rows_compare_honestly(quick: tuple[dict[str, Any], str, Path], bench: Any) -> None:
     results, _, _ = quick
     rows = results["simulation"]["vs_plain"]
@@ -96,6 +99,7 @@ def test_simulation_rows_compare_honestly(quick: tuple[dict[str, Any], str, Path
     assert all(r["max_rel_difference"] < 1e-9 for r in results["simulation"]["vs_dlsim"])
 
 
+@pytest.mark.slow
 def test_certification_rows_cover_the_families_and_agree_with_floats(quick: tuple[dict[str, Any], str, Path],
                                                                      bench: Any) -> None:
     results, _, _ = quick
@@ -113,6 +117,7 @@ def test_certification_rows_cover_the_families_and_agree_with_floats(quick: tupl
     assert all(c["status"] in {"proved", "refuted", "inconclusive", "vacuous"} for c in every["checks"])
 
 
+@pytest.mark.slow
 def test_certify_at_scale_rows_time_every_check_and_agree_with_the_float_loop(quick: tuple[dict[str, Any], str, Path],
                                                                             bench: Any) -> None:
     """Past the dense limits (200 agents under --quick) no check is 'too large' (hinf runs per mode up to
@@ -135,6 +140,7 @@ def test_certify_at_scale_rows_time_every_check_and_agree_with_the_float_loop(qu
     assert "`certify` at scale" in markdown and "| certify / float loop |" in markdown
 
 
+@pytest.mark.slow
 def test_report_and_campaign_rows(quick: tuple[dict[str, Any], str, Path], bench: Any) -> None:
     results, _, _ = quick
     split = results["report"]["split"]
@@ -164,6 +170,7 @@ def _cells(line: str) -> int:
     return len(re.findall(r"(?<!\\)\|", line)) - 1
 
 
+@pytest.mark.slow
 def test_markdown_has_every_section_ratio_column_and_the_plot(quick: tuple[dict[str, Any], str, Path]) -> None:
     results, markdown, out = quick
     for heading in ("## Targets", "## Report: time split by claim", "## Certification per graph family and N",
@@ -197,6 +204,7 @@ def test_interleaved_keeps_the_best_of_each(bench: Any) -> None:
     assert all(0 <= t < 1 for t in best.values())
 
 
+@pytest.mark.slow
 def test_from_json_renders_the_same_markdown(quick: tuple[dict[str, Any], str, Path], tmp_path: Path) -> None:
     results, markdown, _ = quick
     source = tmp_path / "results.json"
@@ -224,6 +232,7 @@ def test_the_report_wall_time_is_the_best_of_interleaved_runs(bench: Any, monkey
     assert rows[1]["target_s"] == bench.TARGETS["report_wall_2_workers_s"] and rows[0]["target_s"] is None
 
 
+@pytest.mark.slow
 def test_region_rows_shrink_the_undecided_share_with_more_boxes(quick: tuple[dict[str, Any], str, Path]) -> None:
     results, markdown, _ = quick
     regions = results["certification"]["regions"]

@@ -21,11 +21,15 @@ from case_files import CASE_FILES
 from reports.cli import main
 
 EXAMPLES = CASE_FILES
-#: Each example runs the whole CLI (too slow); capsys is function-scoped but read afresh per example
-#: (readouterr() empties it); the mutated documents are large draws.
-DOCUMENT_HEALTH_CHECKS = (HealthCheck.too_slow, HealthCheck.function_scoped_fixture, HealthCheck.data_too_large,
-                          HealthCheck.large_base_example)
+#: The health checks the document mutations suppress, each for its reason.
+DOCUMENT_HEALTH_CHECKS = (
+    HealthCheck.too_slow,  # each example runs the whole CLI on a document
+    HealthCheck.function_scoped_fixture,  # capsys is function-scoped, but read afresh per example (readouterr empties it)
+    HealthCheck.data_too_large,  # a mutated document is a large draw (whole files, deep nesting, huge numbers)
+    HealthCheck.large_base_example,  # the smallest draw is still a whole example file
+)
 TEXTS = [p.read_text() for p in EXAMPLES]
+pytestmark = pytest.mark.slow  # hundreds of documents through the whole CLI
 
 
 def _json(text: str) -> str:

@@ -45,6 +45,8 @@ import pytest
 
 from case_files import CASE_FILES
 from reports.cli import main
+
+pytestmark = pytest.mark.slow  # a sample of the campaign through the whole CLI: a minute
 from sim import case_to_toml
 from sim.case import MEMORY_BUDGET_BYTES
 

@@ -192,6 +192,7 @@ def test_save_keeps_one_search_counterexample_per_new_kind(tmp_path: Path) -> No
 CLAIMS_FILE = EXAMPLES / "claims" / "consensus_claims.py"
 
 
+@pytest.mark.slow
 def test_a_users_claims_file_goes_through_claims_check_and_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """examples/claims end to end: the true claim holds (no counterexample), the false one is refuted with a
     minimal case that check --case refutes again; the report is written for that paper."""
@@ -232,6 +233,7 @@ def test_a_claims_file_that_fails_to_import_is_one_line(tmp_path: Path, capsys: 
     assert "ModuleNotFoundError" in _one_error_line(capsys.readouterr().err)
 
 
+@pytest.mark.slow
 def test_bare_and_namespaced_ids_of_this_paper_agree(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["check", "lemma-1", "mustafa-modares/lemma-1", "--examples", "0", "--json"]) == 0
     bare, namespaced = json.loads(capsys.readouterr().out)["claims"]
@@ -375,6 +377,7 @@ _INSERTS = ["seed = 3", "agents = 4", "frequency = 2", "phase = 1", "vector = [1
             "weights = [1e30]", 'record = ["Gamma"]', "colour = 1", "[extra]", "\u00e9 = 1", "x = " + "[" * 3000]
 
 
+@pytest.mark.slow
 def test_mutated_case_files_never_give_a_traceback(tmp_path_factory: pytest.TempPathFactory) -> None:
     """Mutated examples through the CLI entry point: exit 0, or exit 2 with one line and no file."""
     import contextlib
@@ -459,6 +462,7 @@ def test_publish_together_undoes_the_first_rename_when_the_second_fails(tmp_path
 
 
 # ----------------------------------------------------------------- issue 12: check on Dask
+@pytest.mark.slow
 def test_check_on_a_dask_cluster_gives_the_serial_verdicts_even_when_a_worker_dies(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """A scheduler and two worker processes started here; one worker is killed once the first

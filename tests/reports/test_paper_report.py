@@ -24,6 +24,7 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_markdown_has_the_summary_table_and_valid_relative_images(report: Path) -> None:
     text = (report / "paper-verification.md").read_text()
     assert "| claim | where | status | cases (proved) | evidence |" in text
@@ -39,12 +40,14 @@ def test_markdown_has_the_summary_table_and_valid_relative_images(report: Path) 
     assert not re.search(r"<[a-zA-Z_.]+ object at|Fraction\(|np\.float64|Status\.", text)  # no raw Python reprs
 
 
+@pytest.mark.slow
 def test_verdicts_json_holds_every_claim(report: Path) -> None:
     doc = json.loads((report / "verdicts.json").read_text())
     assert [c["claim"] for c in doc["claims"]] == list(IDS)
     assert doc["provenance"]["seed"] == 3
 
 
+@pytest.mark.slow
 def test_same_seed_writes_the_same_bytes_and_the_timings_go_to_the_untracked_run_log(report: Path, tmp_path: Path) -> None:
     """The tracked files (Markdown, JSON, figures) are byte-identical from run to run; the date, run time,
     seconds per claim and versions are only in run-log.json, which git ignores."""
@@ -66,6 +69,7 @@ def test_same_seed_writes_the_same_bytes_and_the_timings_go_to_the_untracked_run
     assert ignored.returncode == 0
 
 
+@pytest.mark.slow
 def test_an_interrupted_run_leaves_the_old_report_whole(report: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     before = {p.relative_to(report): p.read_bytes() for p in report.rglob("*") if p.is_file()}
 
@@ -115,6 +119,7 @@ def test_the_committed_statuses_do_not_depend_on_the_seed(seed: int) -> None:
         assert run_claim(get_claim(v["claim"]), examples=examples, rng_seed=seed).status.value == v["status"], v["claim"]
 
 
+@pytest.mark.slow
 def test_the_figures_are_drawn_as_tasks_and_the_same_as_here(report: Path, tmp_path: Path) -> None:
     from reports.paper_report import figure_jobs, render_report
     from theorems import DEFAULT_PAPER, get_paper

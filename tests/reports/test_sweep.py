@@ -143,6 +143,7 @@ def swept(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     return outs[0], outs[1]
 
 
+@pytest.mark.slow
 def test_a_sweep_writes_one_row_per_point_in_grid_order(swept: tuple[Path, Path]) -> None:
     out, _ = swept
     rows = _rows(out)
@@ -172,12 +173,14 @@ def _real_png(path: Path) -> None:
     assert np.unique(pixels[..., 0] << 16 | pixels[..., 1] << 8 | pixels[..., 2]).size > 50  # colours, not a flat image
 
 
+@pytest.mark.slow
 def test_the_figure_is_a_real_png(swept: tuple[Path, Path]) -> None:
     out, _ = swept
     assert sorted(p.name for p in (out / "figures").iterdir()) == ["region-01-path-4.png"]
     _real_png(out / "figures" / "region-01-path-4.png")
 
 
+@pytest.mark.slow
 def test_two_workers_write_the_same_tables(swept: tuple[Path, Path]) -> None:
     one, two = swept
     assert (one / "points.csv").read_bytes() == (two / "points.csv").read_bytes()
@@ -185,6 +188,7 @@ def test_two_workers_write_the_same_tables(swept: tuple[Path, Path]) -> None:
     assert "workers: 2" in (two / "summary.md").read_text()
 
 
+@pytest.mark.slow
 def test_a_running_cluster_that_loses_a_worker_writes_the_same_tables(swept: tuple[Path, Path], tmp_path: Path) -> None:
     """The sweep on a scheduler and two worker processes started here, one killed once the first
     chunk is back: the tables of one worker (the killed worker's chunk runs again)."""
@@ -199,6 +203,7 @@ def test_a_running_cluster_that_loses_a_worker_writes_the_same_tables(swept: tup
     assert (one / "points.json").read_bytes() == (out / "points.json").read_bytes()
 
 
+@pytest.mark.slow
 def test_the_paper_ranges_are_computed_for_each_graph(swept: tuple[Path, Path]) -> None:
     out, _ = swept
     doc = json.loads((out / "points.json").read_text())

@@ -36,6 +36,7 @@ def test_an_unreachable_scheduler_is_one_line_and_quick() -> None:
     assert "\n" not in text
 
 
+@pytest.mark.slow
 def test_a_local_cluster_runs_tasks_in_other_processes() -> None:
     import os
 
@@ -62,6 +63,7 @@ def _profiling() -> bool:
     return bool(dask.config.get("distributed.worker.profile.enabled"))
 
 
+@pytest.mark.slow
 def test_local_workers_do_not_sample_their_tasks_stacks() -> None:
     with executor(2) as pool:
         assert pool is not None

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 from hypothesis import strategies as st
 
 from theorems import Claim, Hypothesis, Instance, Outcome, Paper, check_case, run_claim
@@ -213,6 +214,7 @@ def test_a_sharded_search_lists_each_shards_counterexample_by_its_seed() -> None
     assert all(c["case"] == {"n": 500} for c in v.evidence["counterexamples"])  # each shard shrinks to the boundary
 
 
+@pytest.mark.slow
 def test_a_process_pool_gives_the_verdicts_of_this_process(tmp_path) -> None:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
@@ -279,6 +281,7 @@ def test_a_printed_case_of_the_same_identity_is_not_checked_twice() -> None:
     assert run_claim(rounded, examples=0).status is Status.REFUTED and checks == [600, 601]
 
 
+@pytest.mark.slow
 def test_every_search_shard_is_submitted_before_the_known_cases(tmp_path) -> None:
     from theorems import load_paper, run_claims
 

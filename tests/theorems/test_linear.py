@@ -192,6 +192,7 @@ def _agreement(tally: dict[str, Any]) -> Any:
     return check
 
 
+@pytest.mark.slow
 def test_exact_decision_agrees_with_the_simulator_on_drawn_cases() -> None:
     """Every decided agent output agrees with the simulator; UNDECIDED (exact or simulated) is rare."""
     tally = _tally()

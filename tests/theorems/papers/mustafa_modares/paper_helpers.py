@@ -13,10 +13,13 @@ from theorems.linear import cross_check
 from theorems.symbolic import GraphShape, spanning_tree_shapes
 
 RNG_SEED = 20240611
-#: The cross-checks draw whole cases and decide each exactly (too slow, large draws), from the claims'
-#: own strategies, whose filters reject many draws; test_theorem_5's cross-checks also assume().
-CROSS_CHECK_HEALTH_CHECKS = (HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.large_base_example,
-                             HealthCheck.filter_too_much)
+#: The health checks the simulator cross-checks suppress, each for its reason.
+CROSS_CHECK_HEALTH_CHECKS = (
+    HealthCheck.too_slow,  # each draw is a whole case decided exactly and simulated: seconds, not microseconds
+    HealthCheck.data_too_large,  # a whole case (graph, design, attack tables) is a large draw by design
+    HealthCheck.large_base_example,  # even the smallest case of the claims' strategies is a full design
+    HealthCheck.filter_too_much,  # the claims' strategies filter (a spanning tree, a Schur design); theorem 5's assume()
+)
 DRAWS = 25
 SHAPES = spanning_tree_shapes(3)
 

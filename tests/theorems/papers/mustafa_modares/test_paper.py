@@ -45,6 +45,7 @@ def test_every_executable_claim_has_a_catalogue_id_and_a_statement() -> None:
         assert c.check is not None or c.extra is not None
 
 
+@pytest.mark.slow
 def test_check_cli_is_deterministic_and_rejects_unknown_ids(capsys: pytest.CaptureFixture[str]) -> None:
     runs = []
     for _ in range(2):

@@ -32,7 +32,8 @@ def test_the_record_covers_the_catalogue() -> None:
     assert list(RECORDED) == list(CATALOGUE_IDS)
 
 
-@pytest.mark.parametrize("claim_id", [i for i in RECORDED if i not in SLOW])
+@pytest.mark.parametrize("claim_id", [pytest.param(i, marks=pytest.mark.slow) if i == "theorem-5" else i
+                                      for i in RECORDED if i not in SLOW])
 def test_statuses_and_failure_kinds_are_those_before_the_move(claim_id: str) -> None:
     assert _recomputed(claim_id) == RECORDED[claim_id]
 

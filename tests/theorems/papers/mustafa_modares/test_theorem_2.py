@@ -73,7 +73,7 @@ def test_sum_bound_and_theorem_2_3() -> None:
     assert v.status is Status.REFUTED  # Example 1: ||x(k)|| grows, the bound (15b) is a constant
 
 
-@pytest.mark.parametrize("claim_id", ["theorem-2.2", "theorem-2.3"])
+@pytest.mark.parametrize("claim_id", ["theorem-2.2", pytest.param("theorem-2.3", marks=pytest.mark.slow)])
 def test_every_exact_decision_of_a_claim_agrees_with_the_simulator(claim_id: str) -> None:
     assert_decisions_agree_with_simulator(claim_id)
 

@@ -38,7 +38,7 @@ def test_random_attack_on_a_root_destabilizes_single_integrators() -> None:
     assert check_theorem32(CaseInstance.parse(spec)).status is Status.REFUTED  # a bounded input drives a random walk
 
 
-@pytest.mark.parametrize("claim_id", ["theorem-3.1", "theorem-3.2"])
+@pytest.mark.parametrize("claim_id", ["theorem-3.1", pytest.param("theorem-3.2", marks=pytest.mark.slow)])
 def test_every_exact_decision_of_a_claim_agrees_with_the_simulator(claim_id: str) -> None:
     assert_decisions_agree_with_simulator(claim_id)
 

@@ -140,6 +140,7 @@ def test_two_opposite_tables_cancel() -> None:
 # ------------------------------------------------------------- property: exact against the simulator
 
 
+@pytest.mark.slow
 def test_exact_decision_agrees_with_the_simulator_on_the_claims_draws() -> None:
     """The claim's own strategy (one to three tables), each exact decision of x - xhat against the simulator.
 
