@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -231,7 +231,10 @@ def _leader(spec: Any, model: AgentModel, graph: Digraph, seed: int) -> Leader:
     return leader
 
 
-def _used_signal_keys(spec: Any, field: str) -> Any:
+T = TypeVar("T")
+
+
+def _used_signal_keys(spec: T, field: str) -> T:
     """Reject a signal key that the table's kind would ignore (e.g. ``frequency`` of a const)."""
     if not isinstance(spec, dict):
         return spec

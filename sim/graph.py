@@ -15,12 +15,12 @@ whose float is 0 is refused (the simulator would drop its edge), never stored as
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from decimal import Decimal, localcontext
 from fractions import Fraction
 from functools import cached_property
-from typing import Any
+from typing import Any, SupportsInt
 
 import numpy as np
 import scipy.sparse as sp
@@ -32,7 +32,7 @@ from .values import exact_scalar, matrix
 ExactWeights = Mapping[tuple[int, int], Fraction]
 
 
-def _exact_entries(pairs: Any) -> ExactWeights | None:
+def _exact_entries(pairs: Iterable[tuple[tuple[SupportsInt, SupportsInt], Fraction]]) -> ExactWeights | None:
     """The ``(i, j) -> Fraction`` entries whose exact value is not their float's, or None."""
     kept = {(int(i), int(j)): q for (i, j), q in pairs if Fraction(float(q)) != q}
     return kept or None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -34,9 +35,7 @@ _NAMED: dict[str, dict[str, Any]] = {
 NAMED_MODELS = tuple(_NAMED)
 
 
-def _exact_entries(rows: list[list[str]]) -> list[list[Any]]:
-    from fractions import Fraction
-
+def _exact_entries(rows: list[list[str]]) -> list[list[Fraction]]:
     return [[Fraction(v) for v in row] for row in rows]
 
 

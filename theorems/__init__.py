@@ -14,8 +14,6 @@ on first use.
 
 from __future__ import annotations
 
-from typing import Any
-
 from .campaign import SHARD_EXAMPLES, check_case, confirm, interrupted, parts, run_claim, run_claims, shards
 from .claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviour_status
 from .instances import CaseInstance
@@ -64,7 +62,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> tuple[str, ...]:
     if name == "CATALOGUE_IDS":
         return get_paper(DEFAULT_PAPER).catalogue
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -493,13 +493,13 @@ def run_claims(claims: Sequence[Claim[Any]], examples: int = 100, rng_seed: int 
             verdicts.append(_assemble(claim, known, done, examples, rng_seed))
             close(verdicts[-1])
     except KeyboardInterrupt:
-        submitted: list[Future[Any]] = [f for kf in known_f for f in kf]
+        submitted: list[Future[Decided] | Future[Searched]] = [f for kf in known_f for f in kf]
         for part in submitted + [f for sf in shard_f for f in sf]:
             part.cancel()
     return verdicts
 
 
-def _told(tell: Callable[[str], None], note: str, _: Future[Any]) -> None:
+def _told(tell: Callable[[str], None], note: str, _: Future[Searched]) -> None:
     """A done callback that tells ``note``."""
     tell(note)
 

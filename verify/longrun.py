@@ -42,7 +42,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from fractions import Fraction
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from flint import acb, acb_mat, arb, ctx, fmpq, fmpq_mat, fmpq_poly, fmpz, fmpz_mat, nmod_mat
@@ -409,7 +409,11 @@ _ROOTS_CACHE: OrderedDict[tuple[Any, ...], tuple[Mode, ...]] = OrderedDict()
 _POLY_CACHE: OrderedDict[tuple[Any, ...], tuple[Mode, ...]] = OrderedDict()
 
 
-def _remember(cache: OrderedDict[Any, Any], key: Any, compute: Any, size: int | None = None) -> Any:
+K = TypeVar("K")
+V = TypeVar("V")
+
+
+def _remember(cache: OrderedDict[K, V], key: K, compute: Callable[[], V], size: int | None = None) -> V:
     """``cache[key]``, computed by ``compute()`` on a miss; the least recently used entry goes beyond ``size``."""
     if key in cache:
         cache.move_to_end(key)

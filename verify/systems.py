@@ -36,7 +36,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
+from typing import Any, TypeVar
 
 from flint import fmpq_mat
 
@@ -109,7 +109,11 @@ class DesignValues:
         return self.B.ncols()
 
 
-def _written(exact: Any, value: Any) -> Any:
+E = TypeVar("E")
+V = TypeVar("V")
+
+
+def _written(exact: E | None, value: V) -> E | V:
     return exact if exact is not None else value
 
 
