@@ -65,3 +65,12 @@ def test_nesting_is_checked_without_recursion() -> None:
     with pytest.raises(CaseError, match=f"^case: expected tables and lists nested at most {MAX_NESTING} deep"):
         check_nesting({"x": deep}, "case")
     check_nesting({"a": {"b": [[1, 2], [3, 4]]}}, "case")
+
+
+def test_a_numpy_float32_is_read_as_its_exact_binary_value() -> None:
+    import numpy as np
+
+    from sim.values import exact_scalar
+
+    assert exact_scalar(np.float32(0.1), "x") == Fraction(float(np.float32(0.1)))  # not a TypeError from Fraction
+    assert exact_scalar(np.float64(0.5), "x") == Fraction(1, 2)
