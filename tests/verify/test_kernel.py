@@ -408,3 +408,15 @@ def test_ball_endpoints_enclose_the_ball_exactly(q: Fraction, prec: int) -> None
     assert lo <= q / 3 <= hi
     assert lo < hi or x.rad() == 0
     assert hi - lo <= Fraction(2) ** (8 - prec) * max(1, abs(q))  # about the working precision
+
+
+def test_a_real_without_an_exact_ratio_is_refused_in_one_line() -> None:
+    import numbers
+
+    class Opaque:
+        def __float__(self) -> float:
+            return 0.5
+
+    numbers.Real.register(Opaque)
+    with pytest.raises(KernelError, match=r"^x is .* of type Opaque; expected a real number with an exact ratio"):
+        to_fmpq(Opaque())
