@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -237,7 +237,10 @@ def _leader(spec: Any, model: AgentModel, graph: Digraph, seed: int, spanning_tr
     return leader
 
 
-def _used_signal_keys(spec: Any, field: str) -> Any:
+T = TypeVar("T")
+
+
+def _used_signal_keys(spec: T, field: str) -> T:
     """Reject a signal key that the table's kind would ignore (e.g. ``frequency`` of a const)."""
     if not isinstance(spec, dict):
         return spec
@@ -333,7 +336,7 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 

@@ -101,7 +101,7 @@ _LOOPS = (*_CORE, "verify.memo", "verify.systems", "verify.loop", "verify.enclos
 #: every module they import (a test reads the imports).
 RESTS_ON: dict[DecidedBy, tuple[str, ...]] = {
     DecidedBy.EXACT: (*_CORE, "verify.memo", "verify.systems", "verify.enclosure", "verify.spectrum", "verify.modes",
-                      "verify.imp", "verify.attacks"),
+                      "verify.longrun", "verify.imp", "verify.attacks"),
     DecidedBy.SYMBOLIC: (*_CORE, "verify.longrun", "verify.symbolic", "verify.parametric", "verify.theta"),
     DecidedBy.BALL_ARITHMETIC: (*_LOOPS, "verify.consensus", "verify.dare", "verify.region", "verify.interval_region",
                                 "verify.parametric"),

@@ -239,7 +239,7 @@ def compensator_verdict(case: Case, spectrum: LaplacianModes | None = None) -> V
         summary = (f"The resilient loop is not Schur: its exact minimal polynomial has the root "
                    f"{describe_root(witnesses[0])}; x - xhat "
                    + ("does not tend to 0 from some initial state" if seen else "never shows it (unobservable there)")
-                   + (f", and the attack ({'; '.join(excited)}) excites it." if excited
+                   + (f", and the attack ({'; '.join(map(str, excited))}) excites it." if excited
                       else ", and no attack of the case excites it." if gains else "."))
     else:
         status = Status.INCONCLUSIVE

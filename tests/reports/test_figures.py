@@ -386,3 +386,17 @@ def test_plot_figure_needs_a_panel() -> None:
 
     with pytest.raises(ValueError, match="figure 'empty': expected at least one panel"):
         plot_figure(Figure("empty", ()))
+
+
+def test_in_a_notebooks_kernel_the_figures_keep_its_backend() -> None:
+    """Importing the figures in a Jupyter kernel (a certificate displayed there) must not replace its inline backend;
+    anywhere else they draw with Agg."""
+    import subprocess
+    import sys
+
+    probe = ("import sys, types, matplotlib; {kernel}matplotlib.use('svg'); import reports.figures; "
+             "print(matplotlib.get_backend())")
+    seen = [subprocess.run([sys.executable, "-c", probe.format(kernel=kernel)], capture_output=True, text=True,
+                           check=True).stdout.strip()
+            for kernel in ("sys.modules['ipykernel'] = types.ModuleType('ipykernel'); ", "")]
+    assert [b.lower() for b in seen] == ["svg", "agg"]

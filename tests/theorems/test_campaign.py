@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from hypothesis import strategies as st
@@ -250,6 +252,7 @@ def test_a_sharded_search_lists_each_shards_counterexample_by_its_seed() -> None
     assert all(c["case"] == {"n": 500} for c in v.evidence["counterexamples"])  # each shard shrinks to the boundary
 
 
+@pytest.mark.slow
 def test_a_process_pool_gives_the_verdicts_of_this_process(tmp_path) -> None:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
@@ -314,6 +317,7 @@ def test_a_printed_case_of_the_same_identity_is_not_checked_twice() -> None:
     assert run_claim(rounded, examples=0).status is Status.REFUTED and checks == [600, 601]
 
 
+@pytest.mark.slow
 def test_every_search_shard_is_submitted_before_the_known_cases(tmp_path) -> None:
     from theorems import load_paper, run_claims
 
@@ -415,3 +419,33 @@ def test_check_case_leaves_a_bad_case_files_case_error_to_the_user() -> None:
         check_case(_planted_error(prepare=strict), {"n": "x"}, "case.json")
     with pytest.raises(PaperCodeError, match="claim 'planted-error', prepare: CaseError"):
         run_claim(_planted_error(prepare=strict), examples=0)  # the paper's own instance: the paper's error
+
+
+def test_in_process_the_parts_run_claim_by_claim_each_verdict_before_the_next_claims_parts(tmp_path) -> None:
+    """With no pool the parts go to an :class:`InlineExecutor`: the same code, each claim's known cases, then its
+    shards, then its verdict, before anything of the next claim runs."""
+    from theorems import load_paper, run_claims
+
+    paper = load_paper(planted_paper(tmp_path))
+    claims = list(paper.claims().values())
+    events: list[str] = []
+    run_claims(claims, examples=600, rng_seed=2, paper=paper, progress=events.append,
+               finished=lambda v: events.append(f"{v.id}: verdict"))
+    assert events == [f"{c.id}: {part}" for c in claims
+                      for part in ("known cases", "shard 1/3", "shard 2/3", "shard 3/3", "verdict")]
+
+
+def test_a_printed_case_that_breaks_a_hypothesis_is_inconclusive_and_keeps_that_case() -> None:
+    from theorems import confirm
+    from theorems.claim import HYPOTHESES
+
+    paper = [Instance("n = 600", {"n": 600})]
+    rounded = Claim(id="planted-printed", where="planted", statement="every n other than 601 is below 500",
+                    hypotheses=(Hypothesis("n is not 601", lambda n: n != 601),), check=_below_500,
+                    paper_instances=lambda: paper, strategy=None, method="comparison",
+                    prepare=lambda c: int(c["n"]), to_case=lambda n: {"n": n + 1})  # printed: 601
+    found = _below_500(600)
+    assert found.status is Status.REFUTED
+    o = confirm(rounded, replace(found, case={"n": 601}))
+    assert o.status is Status.INCONCLUSIVE and "breaks the hypothesis 'n is not 601'" in o.summary
+    assert o.case == {"n": 601} and o.decided_by == HYPOTHESES and o.kind == "refuted"
