@@ -44,3 +44,13 @@ def test_the_marker_is_used_and_every_source_modules_tests_keep_a_fast_one() -> 
         if module.parts[0] in PACKAGES and (ROOT / module).is_file() and tests:
             assert len(slow) < len(tests), f"{path.relative_to(ROOT)}: every test is slow; {module} is not in the fast subset"
     assert marked >= 10
+
+
+def test_no_two_test_modules_share_a_file_name() -> None:
+    """The test folders are rootdir-less (no ``__init__.py``): two ``test_x.py`` in different folders stop the whole
+    collection with an import file mismatch, so a source module whose name another package already uses gets a
+    test module of its own name."""
+    names: dict[str, Path] = {}
+    for path in sorted((ROOT / "tests").rglob("test_*.py")):
+        assert path.name not in names, f"{path.relative_to(ROOT)} and {names[path.name].relative_to(ROOT)}"
+        names[path.name] = path

@@ -26,7 +26,7 @@ from verify.spectrum import exact_normalized_laplacian
 from verify.verdict import DecidedBy
 
 from .checks import graph_claim
-from .figures import lemma_2_spectrum
+from .claim_figures import lemma_2_spectrum
 
 
 def _quadratic(x: Sequence[fmpq], M: fmpq_mat) -> fmpq:

@@ -33,7 +33,7 @@ from verify.spectrum import exact_normalized_laplacian
 from verify.systems import Loop
 from verify.verdict import DecidedBy
 
-from .figures import attack_free_beside_attacked, binomial_gap, sum_against_bound
+from .claim_figures import attack_free_beside_attacked, binomial_gap, sum_against_bound
 from .checks import NON_DEGENERATE, check_theorem1, outcome_by_reading, symbolic_outcome
 from .fixtures import attacked_designs, design_specs, example_1_case, oscillator_case, oscillator_kernel_case, paper_designs
 from .hypotheses import (
