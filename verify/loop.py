@@ -1,4 +1,4 @@
-"""The resilient loop's size limit and its DC gains from an attack.
+"""The resilient loop's size limit, its DC gains from an attack, and steady responses to a sinusoid.
 
 The loop itself, ``z+ = M z + E u`` on ``z = (x - xhat, d)``, is built once, exactly, by
 :func:`verify.systems.resilient_loop` (see :mod:`verify.systems` for its equations); the
@@ -8,7 +8,9 @@ the gains), and reports the DC gains of :func:`dc_gain` beside it: decided exact
 attack-to-output map, a pole that the input reaches and the output sees), their finite
 values the rounded norm of the exact matrix ``C (I - M)^-1 E``. :func:`circle_roots` decides
 exactly which eigenvalues of a rational matrix lie on or outside the unit circle, for the
-Schur checks whose balls straddle it.
+Schur checks whose balls straddle it. :func:`steady_sizes` gives the size of each block of
+the steady response ``(zI - M)^-1 E`` to an input ``e^{i omega k}``: exactly at ``omega = 0``,
+as balls (flint ``acb``) on the unit circle.
 
 ``exact_loop_laplacian`` and ``exact_resilient_loop`` are :func:`verify.systems.loop_laplacian`
 and :func:`verify.systems.resilient_loop` under the names that theorems/ imports from here.
@@ -20,7 +22,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from flint import fmpq_mat
+from flint import acb, acb_mat, arb, ctx, fmpq, fmpq_mat
 
 from sim import Design
 
@@ -32,19 +34,22 @@ from .systems import resilient_loop as exact_resilient_loop
 __all__ = [
     "MAX_EXACT_LOOP_STATES",
     "DcGain",
+    "SteadySizes",
     "circle_roots",
     "dc_gain",
     "describe_root",
     "exact_loop_laplacian",
     "exact_resilient_loop",
     "loop_states",
+    "steady_sizes",
 ]
 
 #: Loops with more states than this are not decided whole (the exact eigenvalue enclosure of
 #: the kernel would not finish quickly); the ``compensator`` check then decides them per
 #: Laplacian mode (:func:`verify.certify.compensator_mode_verdict`), without DC gains.
 MAX_EXACT_LOOP_STATES = 60
-
+#: Working precision (bits) of the ball solve of :func:`steady_sizes` on the unit circle.
+STEADY_PREC = 256
 
 def circle_roots(M: fmpq_mat, start: fmpq_mat | None = None, C: fmpq_mat | None = None) -> tuple[Root, ...]:
     """The eigenvalues of ``M`` on or outside the unit circle, decided exactly.
@@ -193,3 +198,72 @@ def dc_gain(M: fmpq_mat, E: fmpq_mat, C: fmpq_mat) -> DcGain:
     T = submatrix(W, rows=rows).solve(submatrix(N * W, rows=rows))
     return DcGain(False, _norm2(-(C * W * T.solve(b))),
                   "M has the eigenvalue 1, which the input does not reach or the output does not see")
+
+
+@dataclass(frozen=True)
+class SteadySizes:
+    """The squared sizes ``|G_i|^2`` of the blocks of a steady response ``G = (zI - M)^-1 E``.
+
+    Attributes
+    ----------
+    exact : tuple of fmpq or None
+        Each block's squared Euclidean norm, exactly, at ``z = 1``; None on the rest of the
+        unit circle (there only the balls exist).
+    balls : tuple of arb
+        Enclosures of the same squared norms (at ``z = 1``, of the exact values).
+    """
+
+    exact: tuple[fmpq, ...] | None
+    balls: tuple[arb, ...]
+
+    def compare(self, i: int, j: int) -> int | None:
+        """The sign of ``|G_j|^2 - |G_i|^2``: exact at ``z = 1``; elsewhere from the balls, None where they overlap
+        (equality is never concluded from balls)."""
+        if self.exact is not None:
+            d = self.exact[j] - self.exact[i]
+            return (d > 0) - (d < 0)
+        a, b = self.balls[i], self.balls[j]
+        return 1 if b > a else -1 if b < a else None
+
+    def size(self, i: int) -> float:
+        """``|G_i|`` rounded, for the evidence and the summaries (never for a decision)."""
+        return math.sqrt(float(self.exact[i])) if self.exact is not None else math.sqrt(max(float(self.balls[i].mid()), 0.0))
+
+
+def steady_sizes(M: fmpq_mat, E: fmpq_mat, block: int, omega: fmpq) -> SteadySizes:
+    """The size of each ``block``-row block of the steady response ``(zI - M)^-1 E``, ``z = e^{i omega}``.
+
+    At ``omega = 0`` (a constant input) the exact solve of ``(I - M) G = E`` and the exact
+    squared norms; otherwise a ball solve at :data:`STEADY_PREC` bits of the exact matrices
+    with ``z`` enclosed, and the squared moduli as balls.
+
+    Parameters
+    ----------
+    M, E : fmpq_mat
+        ``s x s`` and ``s x p`` exact matrices, ``s`` a multiple of ``block``.
+    block : int
+        The rows of one block (an agent's states).
+    omega : fmpq
+        The input's frequency, exactly.
+
+    Raises
+    ------
+    ZeroDivisionError
+        When ``zI - M`` is singular (exactly, at ``z = 1``) or the ball solve cannot certify
+        it nonsingular.
+    """
+    s = M.nrows()
+    blocks = range(s // block)
+    if omega == 0:
+        G = (eye(s) - M).solve(E)
+        exact = tuple(sum((G[r, c] ** 2 for r in range(b * block, (b + 1) * block) for c in range(G.ncols())), fmpq(0))
+                      for b in blocks)
+        with ctx.workprec(STEADY_PREC):
+            return SteadySizes(exact, tuple(arb(q) for q in exact))
+    with ctx.workprec(STEADY_PREC):
+        z = acb(0, arb(omega)).exp()
+        shifted = acb_mat(eye(s)) * z - acb_mat(M)
+        G = shifted.solve(acb_mat(E))
+        balls = tuple(sum((abs(G[r, c]) ** 2 for r in range(b * block, (b + 1) * block) for c in range(G.ncols())),
+                          arb(0)) for b in blocks)
+    return SteadySizes(None, balls)

@@ -1,8 +1,8 @@
 """Remark 3 (eq. 2q): the closer an intact agent is to the attack source, the larger its deviation.
 
-Decided numerically from the exact loop: the steady-state deviation of each intact agent
-against its graph distance from the attacked agent, "the more" read two ways (weak and
-strict) and reported apart.
+Decided on the exact loop: the steady-state deviation of each intact agent against its graph
+distance from the attacked agent (:func:`verify.loop.steady_sizes`: exact for a constant attack,
+ball arithmetic for a sinusoid), "the more" read two ways (weak and strict) and reported apart.
 """
 
 from __future__ import annotations
@@ -14,22 +14,25 @@ from sim import Case
 from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome
 from theorems.instances import CaseInstance
 from theorems.plots import Figure, Panel, series
+from flint import fmpq
+
 from verify.attacks import model_marginally_stable
 from verify import Status
-from verify.exact import to_float
 from verify.kernel import schur_certificate
+from verify.loop import SteadySizes, steady_sizes
+from verify.response import exact_signal
 from verify.systems import consensus_projection
 from verify.verdict import DecidedBy
 
 from .fixtures import attacked_designs, example_1_case, oscillator_case
 from .checks import NON_DEGENERATE, UNIT_WEIGHTS
-from .figures import run
+from .claim_figures import run
 from .hypotheses import COMPROMISED, MARGINAL, PROTOCOL, SINGLE_ATTACK, s_nonzero
 
-#: Two steady deviations this close (relative) count as equal, for the strict reading of "more".
-REMARK3_RTOL = 1e-9
-#: The basis of every outcome: floating-point steady-state gains of the exact loop.
-STEADY_GAINS = Basis(DecidedBy.NUMERIC, words="numeric (steady-state gains of the exact loop)")
+#: The basis of an outcome on a constant attack: the exact steady-state gains of the exact loop (z = 1).
+EXACT_GAINS = Basis(DecidedBy.EXACT, words="exact steady-state gains of the exact loop (z = 1)")
+#: The basis of an outcome on a sinusoid: the steady-state gains at z = e^{i omega} enclosed by balls.
+BALL_GAINS = Basis(DecidedBy.BALL_ARITHMETIC, words="ball arithmetic (steady-state gains of the exact loop at z = e^{i omega})")
 
 
 #: A case in the remark's own setting (A = 1 marginally stable, unit weights, something coupled): each follower of
@@ -39,26 +42,30 @@ IN_SETTING_PATH = {"agents": {"A": [[1]], "B": [[1]]}, "graph": {"edges": [[1, 2
                    "gain": {"K": [[1]], "c": 3}, "attack": [{"agent": 2, "channel": "actuator", "signal": "sin"}]}
 
 
-def _steady(inst: CaseInstance, i: int) -> float:
-    """Steady size of agent i's deviation from the attack-free run, ``|G_i(z) f|``.
+def _steady(inst: CaseInstance) -> SteadySizes:
+    """Steady sizes of every agent's deviation from the attack-free run, ``|G_i(z) f|`` (squared), exactly or as balls.
 
     ``M' = M - (1 r^T) kron A`` equals ``A_c`` on the disagreement subspace and is 0 on
     the consensus direction (the projector ``1 r^T kron I`` commutes with ``A_c``): when
     the attack does not drive the consensus direction (``S(k) = 0``) or ``A`` is Schur, the
-    steady response is ``(z I - M')^-1 E``, defined for a marginally stable ``A`` too.
+    steady response is ``(z I - M')^-1 E``, defined for a marginally stable ``A`` too. ``E``
+    is the table's exact injection (amplitude and direction as written), ``z = 1`` for a
+    constant, ``e^{i omega}`` for a sinusoid of the written frequency ``omega``.
+
+    Raises
+    ------
+    ZeroDivisionError
+        When ``zI - M'`` is singular or its ball solve cannot certify it nonsingular.
     """
     case, loop = inst.case, inst.loop
     M = loop.M
     if not _schur_agent(case):
         M = M - consensus_projection(inst.left_null_vector, inst.values.A)
-    n, nn = M.nrows(), case.model.n
     atk = case.attacks[0]
-    s = atk.signal
-    vec = s.vector if s.vector is not None else np.ones(s.dim)
-    Mf, E = to_float(M), to_float(loop.injection(atk.channel, atk.agents, s.amplitude * vec))[:, 0]
-    z = 1.0 if s.kind == "const" else np.exp(1j * s.frequency)
-    G = np.linalg.solve(z * np.eye(n) - Mf, E)
-    return float(np.linalg.norm(G[i * nn : (i + 1) * nn]))
+    signal = exact_signal(atk.signal)
+    E = loop.injection(atk.channel, atk.agents, signal.vector)
+    omega = fmpq(0) if atk.signal.kind == "const" else fmpq(signal.frequency.numerator, signal.frequency.denominator)
+    return steady_sizes(M, E, case.model.n, omega)
 
 
 def _schur_agent(case: Case) -> bool:
@@ -95,36 +102,52 @@ def check_remark3(inst: CaseInstance) -> Outcome:
 
     Failure kinds: ``farther-deviates-more`` (against both readings of "the closer, the
     more") and ``equal-deviation`` (against the strict reading only: a closer agent
-    deviates as much, to a relative ``REMARK3_RTOL``; numeric, so never called exact).
+    deviates exactly as much, decided only where the sizes are exact, a constant attack).
+    Every comparison is decided exactly (z = 1) or by disjoint balls (a sinusoid); a pair
+    whose balls overlap leaves the instance inconclusive.
     """
     dist, pairs = _intact_by_distance(inst)
     intact = list(dist)
-    size = {i: _steady(inst, i) for i in intact}
-    more = [(i + 1, j + 1) for i, j in pairs if size[j] > size[i] * (1 + REMARK3_RTOL) + 1e-300]
-    equal = [(i + 1, j + 1) for i, j in pairs if abs(size[j] - size[i]) <= REMARK3_RTOL * max(size[i], size[j])]
+    try:
+        sizes = _steady(inst)
+    except ZeroDivisionError:
+        return Outcome(Status.INCONCLUSIVE, "no steady deviation decided: zI - M' is singular, or its ball solve could "
+                       "not certify it nonsingular", 0.0, {}, BALL_GAINS)
+    basis = EXACT_GAINS if sizes.exact is not None else BALL_GAINS
+    signs = {(i, j): sizes.compare(i, j) for i, j in pairs}
+    more = [(i + 1, j + 1) for (i, j), sign in signs.items() if sign == 1]
+    equal = [(i + 1, j + 1) for (i, j), sign in signs.items() if sign == 0]
+    open_pairs = [(i + 1, j + 1) for (i, j), sign in signs.items() if sign is None]
+    size = {i: sizes.size(i) for i in intact}
     evidence = {"distance": {str(i + 1): dist[i] for i in intact},
                 "steady_deviation": {str(i + 1): size[i] for i in intact},
-                "readings": {"weak (never less)": not more, "strict (always more)": not more and not equal}}
+                "steady_deviation_squared": {str(i + 1): str(sizes.exact[i]) if sizes.exact is not None
+                                             else sizes.balls[i].str(10, radius=True) for i in intact},
+                "readings": {"weak (never less)": not more and not open_pairs,
+                             "strict (always more)": not more and not equal and not open_pairs}}
     if more:
         i, j = more[0]
         return Outcome(Status.REFUTED, f"agent {j} is farther from the attacked agent than agent {i} but deviates more "
                        f"({size[j - 1]:.4g} > {size[i - 1]:.4g}): false under both readings of 'the closer, the more'",
-                       -1.0, evidence, STEADY_GAINS, kind="farther-deviates-more")
+                       -1.0, evidence, basis, kind="farther-deviates-more")
     if equal:
         i, j = equal[0]
-        return Outcome(Status.REFUTED, f"agent {j} is farther from the attacked agent than agent {i} and deviates as much "
-                       f"({size[j - 1]:.4g}, equal to a relative {REMARK3_RTOL:g} in the numeric steady-state gains): false "
-                       "under the strict reading of 'the more', true under the weak one",
-                       -0.5, evidence, STEADY_GAINS, kind="equal-deviation")
+        return Outcome(Status.REFUTED, f"agent {j} is farther from the attacked agent than agent {i} and deviates exactly "
+                       f"as much ({size[j - 1]:.4g}): false under the strict reading of 'the more', true under the weak one",
+                       -0.5, evidence, basis, kind="equal-deviation")
+    if open_pairs:
+        i, j = open_pairs[0]
+        return Outcome(Status.INCONCLUSIVE, f"agents {i} and {j}: their steady deviations' balls overlap, so which is "
+                       "larger is not decided", 0.0, evidence, basis)
     return Outcome(Status.HOLDS, f"over the {len(pairs)} pair(s) of intact agents at different distances from the "
-                   "attacked agent, the closer one deviates more (numeric steady-state gains)", 1.0, evidence,
-                   STEADY_GAINS)
+                   "attacked agent, the closer one deviates more (" + basis.words + ")", 1.0, evidence, basis)
 
 
 def deviation_by_distance(inst: CaseInstance) -> Figure:
     """Remark 3's figure: each intact agent's steady deviation (what the check compares) against its graph distance
     from the attacked agent, and the simulated deviation from the attack-free run over k."""
     dist, _ = _intact_by_distance(inst)
+    sizes = _steady(inst)
     free, attacked = run(inst.without_attacks().spec, ("x",)), run(inst.spec, ("x",))
     deviation = np.linalg.norm(attacked.x - free.x, axis=2)
 
@@ -133,7 +156,7 @@ def deviation_by_distance(inst: CaseInstance) -> Figure:
 
     return Figure("remark-3: deviation against graph distance from the attacked agent", (
         Panel("steady deviation |G_i(z) f| of each intact agent reachable from the attacked one (the remark: "
-              "decreasing in distance)", tuple(series(label(i), [_steady(inst, i)], [dist[i]], points=True) for i in dist),
+              "decreasing in distance)", tuple(series(label(i), [sizes.size(i)], [dist[i]], points=True) for i in dist),
               x_label="graph distance from the attacked agent", y_label="steady deviation"),
         Panel("simulated deviation from the attack-free run", tuple(series(label(i), deviation[:, i], attacked.k)
                                                                    for i in dist), y_label="‖xᵢ − xᵢᶠʳᵉᵉ‖"),
@@ -158,8 +181,9 @@ REMARK_3 = Claim(
     strategy=lambda: attacked_designs(kinds=("const", "sin"), channels=("actuator",), marginal=False, max_tables=1),
     failure_kinds=("farther-deviates-more", "equal-deviation"),
     setting=(MARGINAL, UNIT_WEIGHTS, NON_DEGENERATE),
-    method="Steady-state deviation |G_i(z) f| of each intact agent (numeric gains of the exact loop, on the "
-           "disagreement subspace for a marginally stable A) against its graph distance from the attacked agent. "
+    method="Steady-state deviation |G_i(z) f| of each intact agent (the exact loop's gains, on the disagreement "
+           "subspace for a marginally stable A: exact at z = 1 for a constant attack, ball arithmetic at z = e^{i omega} "
+           "for a sinusoid) against its graph distance from the attacked agent. "
            "'The more' is read two ways, reported apart as failure kinds: weak (a farther agent never deviates more) "
            "and strict (a closer agent always deviates more). With a marginally stable A and an attack on a root the "
            "consensus direction is driven and no steady deviation exists to compare. Counterexamples are ranked by the "

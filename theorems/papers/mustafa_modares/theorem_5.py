@@ -52,7 +52,7 @@ from verify.symbolic import (
     sympy_rational,
 )
 from verify import Status
-from verify.dare import design_riccati, solve_riccati
+from verify.dare import design_riccati
 from verify.exact import eye, fraction, submatrix
 from verify.longrun import UNBOUNDED
 from verify.region import admissible_c
@@ -69,7 +69,7 @@ from verify.theta import (
 )
 from verify.verdict import DecidedBy
 
-from .figures import estimation_error, lyapunov_along_the_loop, q2_spectrum, riccati_residuals
+from .claim_figures import estimation_error, lyapunov_along_the_loop, q2_spectrum, riccati_residuals
 from .checks import check_theorem1, graph_claim
 from .fixtures import compensated_oscillator_case, design_specs, paper_designs
 from .hypotheses import ASSUMPTION_1, COMPROMISED, PROTOCOL
@@ -88,10 +88,10 @@ LEMMA_3 = Claim(
 
 # --- step-eq-d8 -------------------------------------------------------------------------------
 
-#: The refutation of (d8) as printed: the standard DARE's residual within tolerance (numeric),
-#: then the printed form needs ``-Q1 = Q1`` (exact algebra).
-D8_ALGEBRA = Basis(DecidedBy.EXACT, DecidedBy.NUMERIC,
-                   "exact algebra (the standard DARE holds; then the printed one needs Q1 = 0)")
+#: The refutation of (d8) as printed: the stabilizing solution of the standard DARE enclosed
+#: exactly (it solves the standard form, ``= -Q1``), then the printed form needs ``-Q1 = Q1``.
+D8_ALGEBRA = Basis(DecidedBy.EXACT, words="exact algebra (the standard DARE's stabilizing solution enclosed exactly; "
+                                          "then the printed form needs Q1 = 0)")
 
 
 def dare_assumptions(inst: CaseInstance) -> bool:
@@ -111,21 +111,24 @@ def dare_assumptions(inst: CaseInstance) -> bool:
 def check_d8(inst: CaseInstance) -> Outcome:
     """Does the P1 that (d7) uses satisfy (d8) as printed (``... = Q1``)?
 
-    For the stabilizing solution, ``A^T P A - P - A^T P B Rbar^-1 B^T P A = -Q1`` exactly,
-    so (d8) as printed would need ``-Q1 = Q1``, i.e. ``Q1 = 0``, which (d8) excludes
-    (``Q1 > 0``). The residuals of both forms are evidence.
+    The stabilizing solution ``P1`` exists and solves
+    ``A^T P A - P - A^T P B Rbar^-1 B^T P A = -Q1`` (its exact enclosure,
+    :class:`verify.dare.RiccatiBracket`, proves both), so (d8) as printed would need
+    ``-Q1 = Q1``, i.e. ``Q1 = 0``, which (d8) excludes (``Q1 > 0``, exact). The float
+    residuals of both forms at scipy's ``P`` are evidence only.
     """
     d = inst.case.design
-    sol = solve_riccati(d.model.A, d.model.B, d.dare.Q, d.dare.R)
+    sol = design_riccati(d)
     gap = sol.residual_as_printed
     evidence = {"residual_standard_form": sol.residual, "residual_as_printed": sol.residual_as_printed,
                 "two_norm1_Q1": 2 * float(np.linalg.norm(d.dare.Q, 1))}
-    if sol.residual_ok and gap > sol.residual:
+    if sol.enclosure is not None and sol.weights_positive_definite:
         return Outcome(Status.REFUTED,
                        "The P1 of (d7) solves A^T P A - P - A^T P B Rbar^-1 B^T P A = -Q1, not = Q1 as (d8) prints: "
                        f"the printed form is off by 2 Q1 (residual {gap:.4g}); the sign of Q1 in (d8) is a typo.",
                        -gap, evidence, D8_ALGEBRA)
-    return Outcome(Status.INCONCLUSIVE, "the DARE solution could not be confirmed", 0.0, evidence, DecidedBy.NUMERIC)
+    return Outcome(Status.INCONCLUSIVE, "the stabilizing DARE solution was not enclosed exactly, or Q1, R1 > 0 failed",
+                   0.0, evidence, DecidedBy.EXACT)
 
 
 @st.composite

@@ -56,3 +56,19 @@ def test_a_counterexample_in_the_remarks_own_setting() -> None:
     assert gain > 1 and np.isclose(out.evidence["steady_deviation"]["4"] / out.evidence["steady_deviation"]["3"], gain)
     weighted = {**IN_SETTING_PATH, "graph": {"edges": [[1, 2], [2, 3, 2.0], [3, 4]]}}
     assert REMARK_3.outside_setting(CaseInstance.parse(weighted)) == (REMARK_3.setting[1].name,)
+
+
+def test_every_comparison_is_decided_exactly_or_by_balls_never_by_floats() -> None:
+    """A constant attack: the steady sizes are exact rationals (z = 1) and equal sizes are found exactly; a sinusoid:
+    balls at z = e^{i omega}, and the outcome rests on ball arithmetic."""
+    from theorems.papers.mustafa_modares.remark_3 import IN_SETTING_PATH
+    from verify.verdict import DecidedBy
+
+    sin = check_remark3(CaseInstance.parse(IN_SETTING_PATH))
+    assert sin.basis.base is DecidedBy.BALL_ARITHMETIC and "+/-" in sin.evidence["steady_deviation_squared"]["4"]
+    const = {**IN_SETTING_PATH, "attack": [{"agent": 2, "channel": "actuator", "signal": "const"}]}
+    out = check_remark3(CaseInstance.parse(const))
+    assert out.basis.base is DecidedBy.EXACT
+    # single integrators under a constant: every follower downstream passes the DC level on at gain 1, exactly
+    assert len(set(out.evidence["steady_deviation_squared"].values())) == 1
+    assert out.status is Status.REFUTED and out.kind == "equal-deviation"

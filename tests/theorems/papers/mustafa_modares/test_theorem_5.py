@@ -204,6 +204,7 @@ def test_the_printed_d8_and_q2_are_refuted_on_every_paper_instance() -> None:
         v = run_claim(get_claim(claim_id), examples=0)
         assert v.status is Status.REFUTED
         assert all(p["status"] == "refuted" for p in v.evidence["paper_instances"])
+        assert not any("numeric" in p["decided_by"] for p in v.evidence["paper_instances"])  # no float decides
 
 
 @pytest.mark.parametrize(("agents", "gain", "holds"), [
