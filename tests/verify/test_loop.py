@@ -1,15 +1,17 @@
-"""verify.loop: the resilient loop's DC gains against the simulator, and its size."""
+"""verify.loop: the resilient loop's DC gains against the simulator, its size, and steady responses."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from flint import fmpq, fmpq_mat
 
 from sim import Case, simulate
 from verify.exact import to_float
 from verify.kernel import schur_certificate
 from verify.longrun import Location
-from verify.loop import DcGain, circle_roots, dc_gain, describe_root, exact_loop_laplacian, exact_resilient_loop, loop_states
+from verify.loop import (DcGain, circle_roots, dc_gain, describe_root, exact_loop_laplacian, exact_resilient_loop, loop_states,
+                         steady_sizes)
 from verify.systems import loop_laplacian, resilient_loop
 
 SPEC = {
@@ -83,3 +85,31 @@ def test_names_theorems_imports_are_the_builders() -> None:
     assert exact_loop_laplacian(case) == loop_laplacian(case)
     assert exact_resilient_loop(case.design, exact_loop_laplacian(case)).M == resilient_loop(
         case.design, loop_laplacian(case)).M
+
+
+M_STEADY = fmpq_mat([[fmpq(1, 2), 0, 0, 0], [fmpq(1, 4), fmpq(1, 3), 0, 0], [0, 0, fmpq(-1, 5), 1], [0, 1, 0, fmpq(1, 7)]])
+E_STEADY = fmpq_mat([[1], [0], [fmpq(1, 2)], [0]])
+
+
+def test_steady_sizes_are_exact_at_z_1_and_enclose_the_float_response_on_the_circle() -> None:
+    for omega in (fmpq(0), fmpq(1, 3), fmpq(3)):
+        sizes = steady_sizes(M_STEADY, E_STEADY, 2, omega)
+        z = np.exp(1j * float(omega))
+        G = np.linalg.solve(z * np.eye(4) - to_float(M_STEADY), to_float(E_STEADY))
+        floats = [float(np.linalg.norm(G[2 * b:2 * b + 2]) ** 2) for b in range(2)]
+        assert (sizes.exact is not None) == (omega == 0)
+        for b in range(2):
+            assert sizes.balls[b].contains(sizes.balls[b].mid()) and abs(float(sizes.balls[b].mid()) - floats[b]) < 1e-12
+            assert abs(sizes.size(b) ** 2 - floats[b]) < 1e-12
+        assert sizes.compare(0, 1) == (1 if floats[1] > floats[0] else -1)
+    exact = steady_sizes(M_STEADY, E_STEADY, 2, fmpq(0)).exact
+    assert exact is not None and all(isinstance(q, fmpq) for q in exact)
+
+
+def test_steady_sizes_decide_equality_only_exactly_and_refuse_a_pole() -> None:
+    twin = fmpq_mat([[fmpq(1, 2), 0], [0, fmpq(1, 2)]])
+    same = fmpq_mat([[1], [1]])
+    assert steady_sizes(twin, same, 1, fmpq(0)).compare(0, 1) == 0  # equal, exactly
+    assert steady_sizes(twin, same, 1, fmpq(1, 2)).compare(0, 1) is None  # equal balls overlap: never "equal"
+    with pytest.raises(ZeroDivisionError):  # z = 1 is an eigenvalue: no steady response
+        steady_sizes(fmpq_mat([[1]]), fmpq_mat([[1]]), 1, fmpq(0))
