@@ -135,6 +135,7 @@ def _horizon(loop: np.ndarray, attacks: Sequence[Attack]) -> int | None:
     for atk in attacks:
         s = atk.signal
         if s.kind == "imp":
+            assert s.W is not None, "an imp signal has its W"
             eig += list(np.linalg.eigvals(s.W))
         elif s.kind == "const" or (s.kind == "sin" and s.frequency == 0):
             algebraic.append(0.0)
@@ -166,6 +167,7 @@ def _run(case: Case, attacks: Sequence[Attack], x0: np.ndarray, steps: int) -> n
         leader = replace(leader, x0=np.zeros(case.model.n), reference=Signal("const", case.model.m, amplitude=0.0))
     run = replace(case.run, steps=steps, x0=x0, xhat0=x0, record=("x",), record_every=1)
     trajectory = simulate(replace(case, attacks=tuple(attacks), leader=leader, run=run))
+    assert trajectory.x is not None, "the run records x"
     X = trajectory.x.reshape(steps + 1, -1)
     if trajectory.x_leader is not None:
         X = X - np.tile(trajectory.x_leader, case.graph.n)
@@ -418,6 +420,7 @@ def _run_resilient(case: Case, attacks: Sequence[Attack], steps: int) -> np.ndar
     zero = np.zeros((case.graph.n, case.model.n))
     run = replace(case.run, steps=steps, x0=zero, xhat0=zero, record=("x", "xhat"), record_every=1)
     trajectory = simulate(replace(case, attacks=tuple(attacks), leader=leader, run=run))
+    assert trajectory.x is not None and trajectory.xhat is not None, "the run records x and xhat"
     return (trajectory.x - trajectory.xhat).reshape(steps + 1, -1)
 
 
@@ -436,7 +439,7 @@ def _grew_from_rounding(runs: list[np.ndarray], Cf: np.ndarray, trend: Trend, sc
     if ok.size < 2:
         return False
     k2 = int(ok[-1])
-    k1 = int(ok[max(0, np.searchsorted(ok, trend.start + (k2 - trend.start) // _LAST))]) if k2 > trend.start else k2
+    k1 = int(ok[max(0, int(np.searchsorted(ok, trend.start + (k2 - trend.start) // _LAST)))]) if k2 > trend.start else k2
     if k1 >= k2 or size[k2] <= size[k1]:
         return False
     rate = math.log(size[k2] / size[k1]) / (k2 - k1)

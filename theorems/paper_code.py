@@ -113,9 +113,10 @@ def call(claim: str, phase: ClaimPhase, fn: Callable[..., R], *args: Any, part: 
     ``KeyboardInterrupt`` and every other ``BaseException`` that is not an ``Exception``
     pass unchanged.
     """
+    passing: tuple[type[Exception], ...] = (PaperCodeError, *passes)
     try:
         return fn(*args)
-    except (PaperCodeError, *passes):
+    except passing:
         raise
     except Exception as exc:
         raise raised_in(exc, claim, phase, part, skip=1) from exc

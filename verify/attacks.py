@@ -203,10 +203,13 @@ def _coordinates(terms: list[Term]) -> _Coordinates:
     sines: dict[tuple[Fraction, Fraction], list[Part]] = {}
     random = False
     for t in terms:
+        if t.kind == "exo":
+            assert t.H is not None and t.W is not None and t.w0 is not None, "table_term gives an exo term its H, W and w0"
+            exo.append((t.start, t.H, t.W, t.w0))
+            continue
+        assert t.h is not None, "table_term gives a sin or random term its column h"
         if t.kind == "random":
             random = random or not _is_zero(t.h)
-        elif t.kind == "exo":
-            exo.append((t.start, t.H, t.W, t.w0))
         else:
             w_, phi, h = t.frequency, t.phase, t.h
             if w_ < 0:  # sin(-w k + phi) = -sin(w k - phi)

@@ -118,12 +118,14 @@ def _matrix(exact: Any, value: Any, name: str) -> fmpq_mat:
 def exact_signal(s: Signal) -> ExactSignal:
     """The exact values of ``s`` that every long-run decision reads (see :class:`ExactSignal`)."""
     amp = _number(s.amplitude_exact, s.amplitude)
+    vec: list[list[Fraction]] | np.ndarray
     if s.vector_exact is not None:
         vec = [[x] for x in s.vector_exact]
     else:
         vec = np.ones((s.dim, 1)) if s.vector is None else np.asarray(s.vector, dtype=float).reshape(-1, 1)
     W = f0 = C = None
     if s.kind == "imp":
+        assert s.f0 is not None, "an imp signal has its f0"
         W = _matrix(s.W_exact, s.W, "W")
         f0 = _matrix(None if s.f0_exact is None else [[x] for x in s.f0_exact], np.reshape(s.f0, (-1, 1)), "f0")
         C = (eye(W.nrows()) if s.C is None else _matrix(s.C_exact, s.C, "C")) * to_fmpq(amp)
@@ -142,6 +144,7 @@ def _exosystem(loop: Loop, atk: Attack) -> _Exosystem:
     s = atk.signal
     x = exact_signal(s)
     if x.W is not None:
+        assert x.f0 is not None and x.C is not None, "exact_signal gives an imp signal its W, f0 and C together"
         E = hstack([_injection(loop, atk, submatrix(x.C, cols=[j])) for j in range(x.C.ncols())])
         return _Exosystem(E, x.W, x.f0, s.start)
     return _Exosystem(_injection(loop, atk, x.vector), eye(1), eye(1), s.start)
@@ -215,10 +218,10 @@ def attack_response(case: Case, C: fmpq_mat, from_rest: bool) -> LongRun:
         elif s.kind == "random":
             random.append(atk)
         else:
-            x = exact_signal(s)
-            if x.frequency != 0:
-                sinusoids.append(Sinusoid(_injection(loop, atk, x.vector), x.frequency, x.phase, s.start))
-            elif x.amplitude != 0 and x.phase != 0:
+            values = exact_signal(s)
+            if values.frequency != 0:
+                sinusoids.append(Sinusoid(_injection(loop, atk, values.vector), values.frequency, values.phase, s.start))
+            elif values.amplitude != 0 and values.phase != 0:
                 constant_sines.append(atk)
     if constant_sines:
         if exos or len(constant_sines) > 1:
@@ -244,7 +247,14 @@ def attack_response(case: Case, C: fmpq_mat, from_rest: bool) -> LongRun:
                     x += e.E * state
         w = [e.W * state if state is not None else None for e, state in zip(exos, w)]
     return superposed_response(M, C, x if from_rest else None, hstack([e.E for e in exos]),
-                               block_diagonal([e.W for e in exos]), vstack(w), sinusoids, noise, earlier)
+                               block_diagonal([e.W for e in exos]), vstack(_started(w)), sinusoids, noise, earlier)
+
+
+def _started(w: list[fmpq_mat | None]) -> list[fmpq_mat]:
+    """The generators' states at the latest start, when every table has started (None: not yet)."""
+    states = [state for state in w if state is not None]
+    assert len(states) == len(w), "every table starts at or before the latest start"
+    return states
 
 
 @dataclass(frozen=True, eq=False)
@@ -340,6 +350,7 @@ def _with_theta(case: Case, theta: Any) -> Case:
     if theta is None:
         return case
     comp = case.design.compensator
+    assert comp is not None, "resilient_inputs calls it only for a case with a [compensator]"
     exact = theta if isinstance(theta, Fraction) else Fraction(repr(float(theta)))
     return replace(case, design=replace(case.design, compensator=replace(comp, theta=float(exact), theta_exact=exact)))
 
@@ -422,7 +433,9 @@ def resilient_response(case: Case, C: Any = None, theta: Any = None) -> LongRun:
     if constant_sines and (len(lifted.exosystems) > 1):
         return LongRun(UNDECIDED, (), 0, "constant sin tables (frequency 0) with transcendental values "
                        "beside other constant or imp tables: a cancellation cannot be excluded exactly")
-    s = case.design.compensator.start
+    comp = case.design.compensator
+    assert comp is not None, "resilient_inputs raised without a [compensator]"
+    s = comp.start
     early = [a for a, _ in lifted.sinusoids if a.signal.start < s]
     early += [a for a in case.attacks if a.signal.kind == "random" and a.signal.start < s]
     if early:
@@ -463,7 +476,7 @@ def _resilient_exosystems(M: fmpq_mat, Ca: fmpq_mat, lifted: ResilientInputs,
                 z += (on.E if k >= s else before.E) * state
         w = [on.W * state if state is not None else None for (on, _), state in zip(exos, w)]
     return superposed_response(M, Ca, z, hstack([on.E for on, _ in exos]), block_diagonal([on.W for on, _ in exos]),
-                               vstack(w), sinusoids, lifted.noise, earlier)
+                               vstack(_started(w)), sinusoids, lifted.noise, earlier)
 
 
 @dataclass(frozen=True, eq=False)

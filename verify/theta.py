@@ -125,6 +125,13 @@ def _order(entries: Sequence[Any], phi: fmpq_poly | None) -> int | None:
     return min(found) if found else None
 
 
+def _denominator_order(den: Any) -> int:
+    """:func:`_order` of a denominator as a polynomial: never None (a denominator is not zero)."""
+    order = _order([den], None)
+    assert order is not None, "a denominator is a nonzero polynomial"
+    return order
+
+
 def _divide(f: Any, phi: fmpq_poly) -> tuple[Any, int]:
     """``f = phi^k g`` with ``phi`` not dividing ``g`` (``phi`` a polynomial in ``s``): ``(g, k)``."""
     p = _in_s(phi)
@@ -241,6 +248,7 @@ def exosystem_limit(loop: AffineLoop, C: fmpq_mat, tables: Sequence[Exosystem], 
         shift = _S ** (latest - x.start)
         Y = [y * shift for y in Yj] if Y is None else [a * dj + b * den * shift for a, b in zip(Y, Yj)]
         den, vden = den * dj, vden * vd
+    assert Y is not None, "tables is not empty (max above raises on none), so the loop set Y"
     g = den
     for y in Y:
         g = g.gcd(y)
@@ -272,11 +280,14 @@ def exosystem_limit(loop: AffineLoop, C: fmpq_mat, tables: Sequence[Exosystem], 
                                   "many theta", poles=(den,)))
         else:
             a, b = _order(Y, phi), _order([D2], phi)
+            assert a is not None and b is not None, \
+                "phi divides den once: not D2 = den / phi, nor every entry of Y (Y and den are coprime)"
             order, amp = a - b, None
             if order == 0:
                 lead = _coefficients(D2)[b] * phi.derivative()
                 sizes = [_amplitude(Y, a, lead, complex(z)) for z in np.roots([complex(c) for c in reversed(phi.coeffs())])]
-                amp = None if None in sizes else max(sizes)
+                finite = [size for size in sizes if size is not None]
+                amp = max(finite) if len(finite) == len(sizes) else None
             out.append(ThetaLimit(source, text, _kind(order), order, schur,
                                   f"the residue there is of exact order theta^{order} as theta -> 0+", amp, (den,)))
     return out
@@ -298,10 +309,11 @@ def sinusoid_limit(loop: AffineLoop, C: fmpq_mat, columns: Sequence[tuple[fmpq_m
     for E0, E1, _ in columns:
         Y, den = _response(loop, C, _domain(E0) + _domain(E1) * _T)
         dens.append(den)
-        a, b = _order(Y, None), _order([den], None)
-        orders.append(None if a is None else a - b)
+        a, b = _order(Y, None), _denominator_order(den)
+        order = None if a is None else a - b
+        orders.append(order)
         schur.append(_limit_schur(den))
-        amps.append(_amplitude(Y, a, _coefficients(den)[b], z) if orders[-1] == 0 else None)
+        amps.append(_amplitude(Y, a, _coefficients(den)[b], z) if a is not None and order == 0 else None)
     found = [o for o in orders if o is not None]
     low = min(found, default=None)
     where = f"z = e^(+-{frequency} i)"
@@ -326,7 +338,7 @@ def noise_limit(loop: AffineLoop, C: fmpq_mat, N0: fmpq_mat, N1: fmpq_mat, sourc
     """
     Y, den = _response(loop, C, _domain(N0) + _domain(N1) * _T)
     a = _order(Y, None)
-    order = None if a is None else a - _order([den], None)
+    order = None if a is None else a - _denominator_order(den)
     return ThetaLimit(source, "every frequency (arbitrary bounded inputs)", _kind(order), order, _limit_schur(den),
                       f"the transfer function is of exact order theta^{order} at all but finitely many frequencies"
                       if order is not None else "the transfer function is identically 0", poles=(den,), marginal_ok=False)
