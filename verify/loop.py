@@ -263,7 +263,15 @@ def steady_sizes(M: fmpq_mat, E: fmpq_mat, block: int, omega: fmpq) -> SteadySiz
     with ctx.workprec(STEADY_PREC):
         z = acb(0, arb(omega)).exp()
         shifted = acb_mat(eye(s)) * z - acb_mat(M)
-        G = shifted.solve(acb_mat(E))
-        balls = tuple(sum((abs(G[r, c]) ** 2 for r in range(b * block, (b + 1) * block) for c in range(G.ncols())),
-                          arb(0)) for b in blocks)
+        response = shifted.solve(acb_mat(E))
+        balls = tuple(_squared_norm(response, range(b * block, (b + 1) * block)) for b in blocks)
     return SteadySizes(None, balls)
+
+
+def _squared_norm(G: acb_mat, rows: range) -> arb:
+    """The squared Frobenius norm of ``G``'s ``rows``, as a ball."""
+    total = arb(0)
+    for r in rows:
+        for c in range(G.ncols()):
+            total += abs(G[r, c]) ** 2
+    return total
