@@ -297,3 +297,33 @@ def test_a_claims_own_figure_is_a_job_of_its_claim_and_may_draw_nothing(tmp_path
         "          figure=lambda n: None)\n"
         "PAPER = Paper('nothing', 't', ('n',), lambda: {'n': C}, validate=lambda spec, source: None)\n")
     assert figure_png(FigureJob("counterexample-n.png", "", {"n": 1}, "n", str(paper))) == b""  # nothing helps: none
+
+
+#: The versions of the libraries that shape the committed report (``reports/paper``), as the report's run log
+#: names them, written when it was last regenerated: with these installed the main job writes it byte for byte.
+COMMITTED_VERSIONS = Path(__file__).with_name("committed_report_versions.json")
+
+
+@pytest.mark.slow
+def test_the_main_job_writes_the_committed_report_again(tmp_path: Path) -> None:
+    """``dmas-verify report`` at its default settings (a local cluster of 2 workers) writes the files git tracks under
+    ``reports/paper``: byte for byte where the libraries are the ones the committed report was made with, and the
+    same verdict for every claim under any others (a newer hypothesis draws other search cases)."""
+    import subprocess
+
+    from reports.cli import main
+
+    root = Path(__file__).resolve().parents[2]
+    out = tmp_path / "paper"
+    assert main(["report", "--out", str(out), "--quiet"]) == 0
+    listed = subprocess.run(["git", "ls-files", "reports/paper"], cwd=root, capture_output=True, text=True, check=True)
+    tracked = sorted(Path(line).relative_to("reports/paper") for line in listed.stdout.splitlines())
+    assert tracked == sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file() and p.name != paper_report.RUN_LOG)
+    made_with = json.loads(COMMITTED_VERSIONS.read_text())
+    here = {name: v for name, v in json.loads((out / paper_report.RUN_LOG).read_text())["versions"].items()
+            if name != "dmas-verify"}
+    if here == made_with:
+        for name in tracked:
+            assert (out / name).read_bytes() == (root / "reports" / "paper" / name).read_bytes(), name
+    ours, committed = (json.loads((folder / "verdicts.json").read_text())["claims"] for folder in (out, root / "reports" / "paper"))
+    assert [(v["claim"], v["status"]) for v in ours] == [(v["claim"], v["status"]) for v in committed]

@@ -22,10 +22,6 @@ ROOT = Path(verify.__file__).resolve().parent.parent
 VERDICTS = ROOT / "reports" / "paper" / "verdicts.json"
 #: What a trusted module may import besides the standard library and other trusted modules.
 ALLOWED_PACKAGES = frozenset({"flint", "numpy", "scipy", "sympy", "mpmath", "sim"})
-#: Claims whose refutations rest on floating point today, against :data:`verify.verdict.RIGOROUS` (a float
-#: computation never refutes): remark-3's steady-state gains and step-eq-d8's DARE residual (the secondary of its
-#: "exact algebra" basis). Named here so that a new one fails, and so does this list once one is made rigorous.
-NUMERIC_REFUTATIONS = frozenset({"remark-3", "step-eq-d8"})
 #: Minutes of simulated instances (hundreds of paper cases): their bases are read from the committed report.
 SLOW_CLAIMS = frozenset({"sim-leader-follower", "sim-leaderless"})
 _SIMULATED = (", simulation agrees", " vs simulation")
@@ -133,7 +129,7 @@ def test_every_proved_or_refuted_of_the_committed_report_names_only_the_trusted_
         assert text in known, f"{claim}: decided_by {text!r} names no known basis"
         if _outside(known[text]):
             numeric.add(claim)
-    assert numeric == NUMERIC_REFUTATIONS
+    assert not numeric, f"proved or refuted on floats or the simulator: {sorted(numeric)}"
 
 
 def _paper_outcomes(claim_id: str) -> list[Outcome]:
@@ -152,9 +148,6 @@ def test_every_proved_or_refuted_decided_in_process_rests_on_trusted_modules(cla
         if outcome.status not in RIGOROUS:
             continue
         outside = _outside(outcome.basis)
-        if claim_id in NUMERIC_REFUTATIONS:
-            assert outcome.status is Status.REFUTED and outside <= {DecidedBy.NUMERIC}, outcome.basis
-            continue
         assert not outside, f"{claim_id}: {outcome.status.value} on {outcome.basis}"
         assert all(set(RESTS_ON[b]) <= set(TRUSTED_MODULES) for b in _bases(outcome.basis))
 
