@@ -59,7 +59,8 @@ from sim import Case, simulate  # noqa: E402
 from sim.engine import runs_compiled  # noqa: E402
 from sim.graph import MAX_NAMED_EDGES  # noqa: E402
 import verify.certify as certify_module  # noqa: E402
-from verify.certify import case_graph, certify  # noqa: E402
+from verify.certify import certify  # noqa: E402
+from verify.systems import case_graph  # noqa: E402
 from verify.consensus import consensus_verdict  # noqa: E402
 from verify.interval_region import box_region, c_region  # noqa: E402
 from verify.kernel import schur_certificate  # noqa: E402

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from flint import fmpq_mat
 
-from sim import Case, CaseError, Design, Digraph, augmented_graph
+from sim import Case, CaseError, Design
 
 from .consensus import check_modes, check_pencil, consensus_verdict_from, describe_mode, mode_evidence
 from .dare import dare_verdict, design_riccati
@@ -29,7 +29,7 @@ from .kernel import SCHUR_MARGIN, schur_certificate
 from .loop import MAX_EXACT_LOOP_STATES, circle_roots, dc_gain, describe_root, loop_states
 from .region import sync_region_verdict
 from .spectrum import LaplacianModes, Mode, laplacian_modes
-from .systems import Loop, attack_inputs, loop_laplacian, resilient_loop, resilient_pencil
+from .systems import Loop, attack_inputs, case_graph, loop_laplacian, resilient_loop, resilient_pencil
 from .verdict import Status, Verdict
 
 #: Most agents for the spectrum enclosure that ``consensus`` and ``sync-region`` need
@@ -73,12 +73,6 @@ def _excitation(loop: Loop, E: fmpq_mat | None) -> bool:
     """Whether the loop's unit-circle (or outside) modes show in ``x - xhat`` from every
     initial state (``E`` None) or from the attack input ``E`` (decided exactly)."""
     return bool(circle_roots(loop.M, start=E, C=loop.C_state))
-
-
-def case_graph(case: Case) -> Digraph:
-    """The graph the checks run on: the case's, or with a leader its augmented graph (node 0
-    the leader), whose nonzero eigenvalues are those of the pinned Laplacian."""
-    return augmented_graph(case.graph, case.leader) if case.leader is not None else case.graph
 
 
 def loop_modes(case: Case, spectrum: LaplacianModes) -> tuple[Mode, ...]:

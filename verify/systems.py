@@ -123,6 +123,12 @@ E = TypeVar("E")
 V = TypeVar("V")
 
 
+def case_graph(case: Case) -> Digraph:
+    """The graph the checks run on: the case's, or with a leader its augmented graph (node 0
+    the leader), whose nonzero eigenvalues are those of the pinned Laplacian."""
+    return augmented_graph(case.graph, case.leader) if case.leader is not None else case.graph
+
+
 def _written(exact: E | None, value: V) -> E | V:
     return exact if exact is not None else value
 

@@ -30,7 +30,8 @@ from hypothesis import strategies as st
 
 from sim import Case, load_case
 from verify import Status, Verdict
-from verify.certify import CHECK_IDS, CheckedDesign, case_graph, certify, compensator_mode_verdict, compensator_verdict
+from verify.certify import CHECK_IDS, CheckedDesign, certify, compensator_mode_verdict, compensator_verdict
+from verify.systems import case_graph
 from verify.loop import MAX_EXACT_LOOP_STATES, loop_states
 
 REPRO = """[agents]

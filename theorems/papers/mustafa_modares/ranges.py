@@ -29,7 +29,7 @@ import numpy as np
 
 from sim import Case
 from theorems.stated_ranges import CRange, StatedRanges, ThetaBound
-from verify.certify import case_graph
+from verify.systems import case_graph
 from verify.interval_region import c_region
 from verify.region import admissible_c
 from verify.spectrum import nonzero_eigenvalues

@@ -24,7 +24,7 @@ from theorems.claim import Basis, Claim, Hypothesis, Instance, Outcome, behaviou
 from verify.response import agent_output, attack_response, error_outputs
 from theorems.instances import graph_of
 from verify import Status
-from verify.certify import case_graph
+from verify.systems import case_graph
 from verify.consensus import consensus_verdict
 from verify.exact import submatrix
 from verify.longrun import BOUNDED, CONVERGES, UNBOUNDED, Behaviour
@@ -90,7 +90,7 @@ def _word(behaviours: Sequence[Behaviour], ok: bool) -> str:
 def _proved_midpoint(intervals: Sequence[Interval], spec_at: Callable[[float], dict[str, Any]]) -> float | None:
     """The midpoint (6 decimals) of the first of ``intervals`` (a float scan's proposal) at which Theorem 1's
     condition is proved exactly on the case ``spec_at(c)`` (:func:`verify.consensus.consensus_verdict`, on
-    :func:`verify.certify.case_graph`: with a leader, its augmented graph)."""
+    :func:`verify.systems.case_graph`: with a leader, its augmented graph)."""
     for iv in intervals:
         high = iv.high if np.isfinite(iv.high) else 2 * iv.low + 1
         c = round(float(iv.low + high) / 2, 6)

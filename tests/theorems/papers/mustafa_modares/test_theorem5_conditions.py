@@ -24,7 +24,8 @@ from theorems.papers.mustafa_modares.theorem5_conditions import (
     theta_in_range,
 )
 from verify import Status
-from verify.certify import CheckedDesign, case_graph
+from verify.certify import CheckedDesign
+from verify.systems import case_graph
 from verify.kernel import to_fmpq_mat
 from verify.region import admissible_c
 from verify.spectrum import exact_normalized_laplacian, laplacian_modes
