@@ -14,7 +14,7 @@ from typing import Any
 from flint import fmpq, fmpq_mat
 
 from . import algebra
-from .rationals import Mismatch, describe, exact, matrix, show, vector
+from .rationals import Mismatch, describe, exact, integer, matrix, show, vector
 from .reading import Values
 
 #: Most agents of a graph the checker builds Lhat for.
@@ -135,8 +135,9 @@ def left_null_vector(state: State, record: dict[str, Any], verdict: str) -> str 
         raise Mismatch(f"sum r = {show(sum(r, fmpq(0)))}; expected 1")
     if "roots" in record:
         own = [a + 1 for a in algebra.roots(n, state.values.edges)]
-        if record["roots"] != own:
-            raise Mismatch(f"roots: expected {own} (the agents every agent is reached from); found {describe(record['roots'])}")
+        listed = record["roots"]
+        if not isinstance(listed, list) or [integer(a, "roots", 1) for a in listed] != own:
+            raise Mismatch(f"roots: expected {own} (the agents every agent is reached from); found {describe(listed)}")
         holds = all((x > 0) == (i + 1 in own) and x >= 0 for i, x in enumerate(r))
     else:
         holds = all(x > 0 for x in r)
