@@ -16,8 +16,8 @@ from typing import Any
 
 from flint import fmpq, fmpq_mat, fmpz
 
-#: Longest number string read (characters): far beyond any certificate, a bound on work.
-MAX_CHARS = 20_000
+#: Longest number string read (characters): a bound on work (a Schur-Cohn coefficient of degree 60 has ~20,000).
+MAX_CHARS = 1_000_000
 #: Largest |exponent| and most significant digits of a case decimal (the case schema's limits).
 MAX_EXPONENT = 300
 MAX_DIGITS = 300

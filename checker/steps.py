@@ -43,6 +43,10 @@ def _keys(record: dict[str, Any], required: tuple[str, ...], optional: tuple[str
 
 
 def _equal(mine: fmpq_mat, record: Any, name: str) -> None:
+    if mine.nrows() == 0:  # one agent: Ltilde is 0 x 0
+        if record != []:
+            raise Mismatch(f"{name}: expected [] (0 x 0); found {describe(record)}")
+        return
     given = matrix(record, name, shape=(mine.nrows(), mine.ncols()))
     for i in range(mine.nrows()):
         for j in range(mine.ncols()):

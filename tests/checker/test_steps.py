@@ -116,3 +116,10 @@ def test_the_witness_and_psd_steps() -> None:
         assert message in checker.check(_step(proved, 1, ldl=bad)).reason
     eigenvalues = np.linalg.eigvalsh(-ind.floats(ind.lemma2(ind.lhat(4, ind.CYCLE4))) - ind.floats(ind.lemma2(ind.lhat(4, ind.CYCLE4))).T)
     assert eigenvalues.min() > -1e-9  # the proved one is: the oracle's float view agrees
+
+
+def test_one_agent_has_no_disagreement() -> None:
+    doc = {**ind.consensus(ind.SI, ("0.5",), "1", 1, []), "case": None}
+    assert doc["steps"][1]["Ltilde"] == [] and checker.check(doc).ok
+    wrong = _step(doc, 1, Ltilde=[["0"]])
+    assert "Ltilde: expected [] (0 x 0)" in checker.check(wrong).reason
