@@ -1,10 +1,11 @@
 """Exact numbers: the certificate's own (``values`` and ``steps``) and the case's as written.
 
 A certificate writes every number exactly: a JSON integer, or a string ``"p"`` or ``"p/q"``
-(flint's ``str(fmpq)``). The case keeps the user's numbers as written: a JSON integer, or a
+(flint's ``str(fmpq)``). The case keeps the user's numbers as written: a JSON integer, a
 decimal that :func:`checker.check_file` reads as a :class:`decimal.Decimal` (``0.65`` is
-13/20, the case schema's reading); a float given to :func:`checker.check` is read by its
-shortest decimal form (``repr``), which is the decimal written whenever it had at most 15
+13/20, the case schema's reading), or an exact string where no float carries the decimal
+(``"0.1000000000000000000001"``, ``"1/3"``); a float given to :func:`checker.check` is read
+by its shortest decimal form (``repr``), the decimal written whenever it had at most 15
 significant digits.
 """
 
@@ -23,6 +24,7 @@ MAX_EXPONENT = 300
 MAX_DIGITS = 300
 
 _RATIONAL = re.compile(r"-?[0-9]+(/[0-9]+)?")
+_DECIMAL = re.compile(r"-?[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?")
 
 
 class Mismatch(Exception):
@@ -57,10 +59,15 @@ def exact(value: Any, field: str) -> fmpq:
 
 
 def written(value: Any, field: str) -> fmpq:
-    """A case number as written: an integer, or a decimal (or float) as the decimal it writes."""
+    """A case number as written: an integer, a decimal (or float) as the decimal it writes, or an exact
+    string (a decimal no float carries, ``"0.1000000000000000000001"``, or ``"p/q"``)."""
     if isinstance(value, int) and not isinstance(value, bool):
         return fmpq(value)
-    if isinstance(value, float):
+    if isinstance(value, str) and _RATIONAL.fullmatch(value) and len(value) <= 2 * MAX_DIGITS:
+        return exact(value, field)
+    if isinstance(value, str) and _DECIMAL.fullmatch(value):
+        value = Decimal(value)
+    elif isinstance(value, float):
         value = Decimal(repr(value))
     if isinstance(value, Decimal) and value.is_finite():
         digits = len(value.as_tuple().digits)

@@ -124,10 +124,11 @@ def schur_cohn(state: State, record: dict[str, Any], verdict: str) -> str | None
 
 
 def left_null_vector(state: State, record: dict[str, Any], verdict: str) -> str | None:
-    """``r^T Lhat = 0``, ``sum r = 1`` and the sign condition: every ``r_i > 0``, or with ``roots``
-    (checked to be the root set) ``r_i > 0`` exactly on the roots. Where the sign condition fails,
-    or ``roots`` are given, ``rank Lhat = N - 1`` makes r the only such vector."""
-    _keys(record, ("r",), ("roots",))
+    """``r^T Lhat = 0``, ``sum r = 1`` and the sign condition: every ``r_i > 0``, or with ``positive``
+    and ``zero`` (Lemma 1; checked to be the root set and the other agents) ``r_i > 0`` on the
+    first and ``r_i = 0`` on the second. Where the sign condition fails, or the root set is
+    named, ``rank Lhat = N - 1`` makes r the only such vector."""
+    _keys(record, ("r",), ("positive", "zero"))
     L = _lhat(state)
     n = L.nrows()
     r = vector(record["r"], "r", n)
@@ -137,15 +138,18 @@ def left_null_vector(state: State, record: dict[str, Any], verdict: str) -> str 
         raise Mismatch(f"(r^T Lhat)[{i + 1}] = {show(residual[i])}; expected 0")
     if sum(r, fmpq(0)) != 1:
         raise Mismatch(f"sum r = {show(sum(r, fmpq(0)))}; expected 1")
-    if "roots" in record:
+    signs = "positive" in record or "zero" in record
+    if signs:
         own = [a + 1 for a in algebra.roots(n, state.values.edges)]
-        listed = record["roots"]
-        if not isinstance(listed, list) or [integer(a, "roots", 1) for a in listed] != own:
-            raise Mismatch(f"roots: expected {own} (the agents every agent is reached from); found {describe(listed)}")
-        holds = all((x > 0) == (i + 1 in own) and x >= 0 for i, x in enumerate(r))
+        for key, agents in (("positive", own), ("zero", [a for a in range(1, n + 1) if a not in own])):
+            listed = record.get(key)
+            if not isinstance(listed, list) or [integer(a, key, 1) for a in listed] != agents:
+                raise Mismatch(f"{key}: expected {agents} (the root set: the agents every agent is reached from, "
+                               f"and the others); found {describe(listed)}")
+        holds = all((x > 0) if i + 1 in own else (x == 0) for i, x in enumerate(r))
     else:
         holds = all(x > 0 for x in r)
-    if ("roots" in record or not holds) and L.rank() != n - 1:
+    if (signs or not holds) and L.rank() != n - 1:
         raise Mismatch(f"rank Lhat = {L.rank()}; expected {n - 1} (r the only left null vector of sum 1)")
     return "proved" if holds else "refuted"
 

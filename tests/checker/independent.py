@@ -178,8 +178,9 @@ def left_null(n: int, edges: list[tuple[int, int, str]], roots: bool = True) -> 
     assert r is not None
     step: dict[str, Any] = {"step": "left-null-vector", "r": [txt(x) for x in r]}
     if roots:
-        step["roots"] = reach_roots(n, edges)
-        ok = all((x > 0) == (i + 1 in step["roots"]) and x >= 0 for i, x in enumerate(r))
+        step["positive"] = reach_roots(n, edges)
+        step["zero"] = [a for a in range(1, n + 1) if a not in step["positive"]]
+        ok = all((x > 0) if i + 1 in step["positive"] else (x == 0) for i, x in enumerate(r))
     else:
         ok = all(x > 0 for x in r)
     case = {"graph": {"edges": [[j, i, Decimal(w)] for j, i, w in edges]}}
@@ -299,7 +300,7 @@ def true_certificate(doc: dict[str, Any]) -> bool:
                 return False
             step = doc["steps"][-1]
             holds = (all((x > 0) == (i + 1 in reach_roots(n, edges)) and x >= 0 for i, x in enumerate(r))
-                     if "roots" in step else all(x > 0 for x in r))
+                     if "positive" in step or "zero" in step else all(x > 0 for x in r))
             return verdict == ("proved" if holds else "refuted")
         if kind == "quadratic-form":
             M = lemma2(L)

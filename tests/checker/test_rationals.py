@@ -33,13 +33,14 @@ def test_anything_else_is_no_certificate_number(value: object) -> None:
 
 @pytest.mark.parametrize(("value", "expected"), [(Decimal("0.65"), fmpq(13, 20)), (Decimal("1.0"), fmpq(1)),
                                                  (Decimal("-2.5E-3"), fmpq(-1, 400)), (7, fmpq(7)), (0.1, fmpq(1, 10)),
-                                                 (Decimal("0E-999"), fmpq(0))])
+                                                 (Decimal("0E-999"), fmpq(0)), ("0.1000000000000000000001",
+                                                 fmpq(10**21 + 1, 10**22)), ("-1/3", fmpq(-1, 3)), ("2.5E-1", fmpq(1, 4))])
 def test_a_case_decimal_is_the_rational_it_writes(value: object, expected: fmpq) -> None:
     assert written(value, "case.gain.c") == expected
 
 
 @pytest.mark.parametrize("value", [Decimal("1e301"), Decimal("1e-301"), Decimal("NaN"), Decimal("Infinity"), float("inf"),
-                                   "0.5", True, None, Decimal("1." + "1" * 300)])
+                                   "0.5.1", "1e", "identity", True, None, Decimal("1." + "1" * 300), "1" * 700])
 def test_a_case_number_outside_the_schema_is_refused(value: object) -> None:
     with pytest.raises(Mismatch, match="^case.gain.c: expected a finite number"):
         written(value, "case.gain.c")

@@ -30,6 +30,7 @@ def test_explicit_values_are_rederived_exactly() -> None:
     adjacency = {**CASE, "graph": {"adjacency": [[0, 0, 0], [1, 0, 0], [0, Decimal("0.5"), 0]]}}
     assert _taken(adjacency) == ()
     assert _taken({**CASE, "graph": {"edges": [[2, 3, Decimal("0.5")], [1, 2, 1]], "agents": 3}}) == ()
+    assert _taken({**CASE, "gain": {**CASE["gain"], "c": "13/20"}}) == ()  # an exact string, as the engine writes one
 
 
 @pytest.mark.parametrize(("case", "taken"), [
@@ -53,7 +54,7 @@ def test_named_models_graphs_and_dare_gains_are_taken_and_said(case: Any, taken:
     ({**CASE, "graph": {"edges": [[1, 2], [1, 2]]}}, "repeats the edge 1 -> 2"),
     ({**CASE, "graph": {"edges": [[1, 2]], "name": "path:3"}}, "exactly one of"),
     ({**CASE, "gain": {**CASE["gain"], "K": [[1], [2]]}}, "case.gain.K: expected 1 rows"),
-    ({**CASE, "gain": {**CASE["gain"], "c": "0.65"}}, "case.gain.c: expected a finite number"),
+    ({**CASE, "gain": {**CASE["gain"], "c": "identity"}}, "case.gain.c: expected a finite number"),
     ({**CASE, "agents": [1]}, "case.agents: expected a table"),
     ([CASE], "case: expected an object or null"),
 ])

@@ -85,10 +85,13 @@ def test_a_disagreement_matrix_beyond_the_limit_is_not_built() -> None:
 def test_the_left_null_vector_step() -> None:
     doc = ind.left_null(4, ind.EXAMPLE1)
     assert checker.check(doc).ok
-    assert doc["steps"][1]["roots"] == [1, 2] and doc["steps"][1]["r"] == ["1/2", "1/2", "0", "0"]
+    assert doc["steps"][1]["positive"] == [1, 2] and doc["steps"][1]["zero"] == [3, 4]
+    assert doc["steps"][1]["r"] == ["1/2", "1/2", "0", "0"]
     for changes, message in [({"r": ["1", "0", "0", "0"]}, r"\(r\^T Lhat\)\[1\] = 1/2; expected 0"),
                              ({"r": ["1", "1", "0", "0"]}, "sum r = 2; expected 1"),
-                             ({"roots": [1]}, r"roots: expected \[1, 2\]")]:
+                             ({"positive": [1]}, r"positive: expected \[1, 2\] \(the root set"),
+                             ({"zero": [True, 4]}, r"zero: expected an integer >= 1; found True"),
+                             ({"zero": [4]}, r"zero: expected \[3, 4\]")]:
         result = checker.check(_step(doc, 1, **changes))
         assert (result.failed_step, result.failed_kind) == (2, "left-null-vector") and \
             re.search(message, result.reason), result.reason
