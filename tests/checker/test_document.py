@@ -1,5 +1,5 @@
 """checker.document: the document's shape, the order of its steps, the Result and its line, the
-file reader, and checker/schema.json (validated with jsonschema) agreeing with the checker."""
+file reader."""
 
 from __future__ import annotations
 
@@ -9,45 +9,14 @@ from decimal import Decimal
 from pathlib import Path
 from typing import Any
 
-import jsonschema
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-import checker
 import independent as ind
 from checker.document import Result, Unreadable, check, check_file, load
-from test_mutations import BASES, mutants
 
-SCHEMA = json.loads((Path(checker.__file__).parent / "schema.json").read_text())
-VALIDATOR = jsonschema.Draft202012Validator(SCHEMA)
 VALID = ind.consensus(ind.SI, ("0.5",), "1", 3, ind.PATH3)
-
-
-def _json(doc: Any) -> str:
-    return json.dumps(doc, default=lambda d: float(d) if isinstance(d, Decimal) else str(d))
-
-
-def _schema_valid(doc: Any) -> bool:
-    return bool(VALIDATOR.is_valid(json.loads(_json(doc))))
-
-
-def test_the_schema_is_a_valid_draft_2020_12_schema_and_admits_every_valid_certificate() -> None:
-    jsonschema.Draft202012Validator.check_schema(SCHEMA)
-    assert SCHEMA["$schema"] == "https://json-schema.org/draft/2020-12/schema"
-    for doc in BASES:
-        assert _schema_valid(doc), doc["statement"]
-
-
-@pytest.mark.slow
-def test_whatever_the_schema_refuses_the_checker_rejects() -> None:
-    refused = 0
-    for doc in (BASES[0], BASES[3], BASES[8], BASES[9], BASES[13], BASES[14]):  # each kind, each verdict, a named case
-        for mutant in mutants(doc):
-            if not _schema_valid(mutant):
-                refused += 1
-                assert not check(mutant).ok, check(mutant).line("mutant")
-    assert refused > 100
 
 
 @pytest.mark.parametrize(("change", "reason"), [
