@@ -39,6 +39,7 @@ from hypothesis import HealthCheck, Phase, given, seed, settings, target
 from hypothesis.errors import HypothesisDeprecationWarning
 
 from verify import Status, Verdict, combine_statuses
+from verify.certificates import document
 
 from sim import CaseError, case_to_toml
 
@@ -299,6 +300,35 @@ def _decide(claim: Claim[Any], data: Any, failed: list[str] | None = None, paper
     return confirm(claim, _checked(claim, data), data, paper)
 
 
+def certified(claim: Claim[Any], data: Any, outcome: Outcome, case: dict[str, Any], instance: str,
+              paper: Paper | None = None) -> Outcome:
+    """``outcome`` with the certificate document of a proved or refuted instance (:attr:`Claim.certificate`,
+    :func:`verify.certificates.document`); unchanged for any other status or a claim without the hook.
+
+    Parameters
+    ----------
+    claim, data, outcome
+        The claim, the typed instance and its outcome.
+    case : dict
+        The instance's case as written; ``instance`` its label (or the case file).
+    paper : Paper, optional
+        The claim's paper (default the default paper), whose id the statement names.
+    """
+    if claim.certificate is None or outcome.status not in (Status.PROVED, Status.REFUTED):
+        return outcome
+    witness = call(claim.id, ClaimPhase.CERTIFICATE, claim.certificate, data, outcome)
+    if witness is None:
+        return outcome
+    paper_id = (paper or get_paper(DEFAULT_PAPER)).id
+    return replace(outcome, certificate=document(witness, claim.id, outcome.status, case, instance, paper_id))
+
+
+def _decide_certified(claim: Claim[Any], case: dict[str, Any], label: str, paper: Paper) -> Outcome:
+    """A known instance typed, decided (:func:`_decide`) and, when proved or refuted, certified (:func:`certified`)."""
+    data = call(claim.id, ClaimPhase.PREPARE, claim.prepare, case)
+    return certified(claim, data, _decide(claim, data, paper=paper), case, label, paper)
+
+
 def _anyway(claim: Claim[Any], data: Any) -> dict[str, str] | None:
     """The conclusion on an instance outside the hypotheses, for the evidence of a vacuous verdict (None
     without a check). A check may presuppose its hypotheses (an attack table to read, a compensator);
@@ -336,7 +366,7 @@ def check_case(claim: Claim[Any], case: dict[str, Any], source: str, paper: Pape
         table.append({"hypothesis": h.name, "holds": holds})
         if not holds:
             failed = h.name
-    outcome = _decide(claim, data, [] if failed is None else [failed], paper)
+    outcome = certified(claim, data, _decide(claim, data, [] if failed is None else [failed], paper), case, source, paper)
     if failed is not None:
         summary = f"The hypothesis '{failed}' fails on this case: the claim says nothing here."
     else:
@@ -348,7 +378,8 @@ def check_case(claim: Claim[Any], case: dict[str, Any], source: str, paper: Pape
                    if claim.setting and failed is None else {}),
                 "seconds": round(time.perf_counter() - start, 3)}
     return Verdict(outcome.status, claim.id, "claim", summary, evidence, cases=1,
-                   counterexample=outcome.case if outcome.status is Status.REFUTED else None)
+                   counterexample=outcome.case if outcome.status is Status.REFUTED else None,
+                   certificates=() if outcome.certificate is None else (outcome.certificate,))
 
 
 def _size(case: dict[str, Any] | None) -> int:
@@ -451,11 +482,9 @@ def decide_known(claim: Claim[Any], paper: Paper | None = None, part: KnownPart 
     for entry in known:
         call(claim.id, ClaimPhase.PREPARE, paper.validate, entry.case, str(entry.path), passes=(CaseError,))
     instances = call(claim.id, ClaimPhase.PAPER_INSTANCES, claim.paper_instances)[part.start:part.stop]
-    paper_outcomes = tuple((inst.label, _portable(_decide(claim, call(claim.id, ClaimPhase.PREPARE, claim.prepare, inst.case),
-                                                          paper=paper)))
+    paper_outcomes = tuple((inst.label, _portable(_decide_certified(claim, inst.case, inst.label, paper)))
                            for inst in instances)
-    stored = tuple((e.label, _portable(_decide(claim, call(claim.id, ClaimPhase.PREPARE, claim.prepare, e.case), paper=paper)))
-                   for e in known)
+    stored = tuple((e.label, _portable(_decide_certified(claim, e.case, e.label, paper))) for e in known)
     families = tuple(_portable(confirm(claim, o, paper=paper)) for o in call(claim.id, ClaimPhase.EXTRA, claim.extra)) \
         if claim.extra and part.rest else ()
     return Decided(paper_outcomes, stored, families, time.perf_counter() - start)
@@ -739,4 +768,5 @@ def _assemble(claim: Claim[Any], known: Decided, done: Sequence[Searched], examp
         cases=len(paper_outcomes) + len(stored) + len(families) + found.tried,
         counterexample=counter.case if counter is not None else None,
         tolerance={},
+        certificates=tuple(o.certificate for _, o in paper_outcomes + stored if o.certificate is not None),
     )

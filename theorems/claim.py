@@ -21,6 +21,7 @@ from typing import Any, Generic, TypeVar
 from hypothesis.strategies import SearchStrategy
 
 from verify import Status
+from verify.certificates import Witness
 from verify.longrun import Behaviour
 from verify.verdict import DecidedBy
 
@@ -152,6 +153,9 @@ class Outcome:
         predicates its printed case does not meet (empty: in the text's own setting); None
         when not evaluated (a family refuted without a case). Set by the campaign; it ranks
         counterexamples and never filters them.
+    certificate : dict or None
+        The certificate document of a proved or refuted instance (docs/certificates.md), set by
+        the campaign from :attr:`Claim.certificate`; checks leave it None. Not part of the JSON.
     """
 
     status: Status
@@ -163,6 +167,7 @@ class Outcome:
     decisions: tuple[Any, ...] = ()
     case: dict[str, Any] | None = None
     outside: tuple[str, ...] | None = None
+    certificate: dict[str, Any] | None = None
 
     @property
     def basis(self) -> Basis:
@@ -259,6 +264,14 @@ class Claim(Generic[T]):
         (:func:`reports.figures.plot_figure`); returning None: no figure. None (the default):
         the engine's generic figure, the counterexample simulated by :mod:`sim` with the
         standard or resilient protocol when it is a case the simulator runs, else none.
+    certificate : callable or None
+        ``(T, Outcome) -> verify.certificates.Witness or None``: the exact witness data of a
+        proved or refuted instance (docs/certificates.md), from the claim's own exact
+        computation; the campaign wraps it into the certificate document of each proved or
+        refuted paper instance, corpus entry and ``check --case`` case
+        (:func:`verify.certificates.document`, which refuses a witness whose steps give another
+        verdict). None (the default), or a None returned: no certificate, and the report counts
+        the instance among those without a complete one.
     """
 
     id: str
@@ -278,6 +291,7 @@ class Claim(Generic[T]):
     identity: Callable[[T], Hashable] | None = None
     setting: tuple[Hypothesis[T], ...] = ()
     figure: Callable[[T], Figure | None] | None = None
+    certificate: Callable[[T, Outcome], Witness | None] | None = None
 
     def __post_init__(self) -> None:
         if not self.method and self.check is not None:

@@ -42,6 +42,7 @@ class ClaimPhase(enum.StrEnum):
     AGGREGATE = "aggregate"
     VALIDATE = "validate (the paper's schema)"
     FIGURE = "figure"
+    CERTIFICATE = "certificate"
 
 
 class PaperCodeError(Exception):

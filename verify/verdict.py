@@ -275,6 +275,10 @@ class Verdict:
         A Case in the case schema (docs/contracts.md, "Case schema"), or None.
     tolerance : Tolerance or dict
         The tolerance the decision used.
+    certificates : tuple of dict
+        The certificate documents of the verdict's proved and refuted instances
+        (:func:`verify.certificates.document`), which the reports write as files; not part of
+        the JSON, nor of equality.
     """
 
     status: Status
@@ -285,6 +289,7 @@ class Verdict:
     cases: int = 1
     counterexample: dict[str, Any] | None = None
     tolerance: dict[str, Any] = field(default_factory=dict)
+    certificates: tuple[dict[str, Any], ...] = field(default=(), compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.status, Status):

@@ -36,6 +36,7 @@ from theorems.plots import Figure
 from verify.response import Decision, agent_output, decide, edge_differences, resilient_response
 from theorems.families import SymbolicResult
 from verify import Status, schur_certificate
+from verify.certificates import Witness
 from verify.exact import eye, submatrix
 from verify.longrun import CONVERGES, Behaviour
 from verify.spectrum import exact_normalized_laplacian
@@ -203,7 +204,8 @@ def symbolic_outcome(result: SymbolicResult) -> Outcome:
 
 def graph_claim(id: str, where: str, statement: str, check: Callable[[Digraph], Outcome], max_agents: int,
                 method: str, family: Callable[[], SymbolicResult],
-                figure: Callable[[Digraph], Figure | None] | None = None) -> Claim[Digraph]:
+                figure: Callable[[Digraph], Figure | None] | None = None,
+                certificate: Callable[[Digraph, Outcome], Witness | None] | None = None) -> Claim[Digraph]:
     """A claim about the digraph alone: Assumption 1, the paper's graphs, drawn digraphs, a symbolic family.
 
     Its typed instance is the digraph (:func:`theorems.instances.graph_of` of a case dict), and a
@@ -221,9 +223,11 @@ def graph_claim(id: str, where: str, statement: str, check: Callable[[Digraph], 
         The decision over every small digraph (:mod:`verify.symbolic`), reported as a family.
     figure : callable, optional
         A counterexample's figure of the digraph (:attr:`theorems.claim.Claim.figure`).
+    certificate : callable, optional
+        The witness of a proved or refuted digraph (:attr:`theorems.claim.Claim.certificate`).
     """
     return Claim(id=id, where=where, statement=statement, hypotheses=(SPANNING_TREE,), check=check,
                  paper_instances=lambda: [Instance(label, digraph_case(g)) for label, g in paper_graphs()],
                  strategy=lambda: strategies.digraphs(min_agents=2, max_agents=max_agents).map(digraph_case),
                  method=method, extra=lambda: [symbolic_outcome(family())], prepare=graph_of, to_case=digraph_case,
-                 figure=figure)
+                 figure=figure, certificate=certificate)

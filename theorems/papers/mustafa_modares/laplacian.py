@@ -15,6 +15,7 @@ import sympy as sp
 from sim import Digraph
 from theorems.claim import Outcome
 from verify.attacks import exact_left_null_vector
+from verify.certificates import Witness, left_null_vector_witness
 from theorems.families import SymbolicResult, spanning_tree_family
 from verify.symbolic import (
     LAMBDA,
@@ -29,6 +30,7 @@ from verify.spectrum import laplacian_modes
 from verify.verdict import DecidedBy
 
 from .checks import graph_claim
+from .fixtures import digraph_case
 
 # --- laplacian-spectrum -----------------------------------------------------------------
 
@@ -248,6 +250,11 @@ def check_lemma1(g: Digraph) -> Outcome:
                    {"r": [str(x) for x in r], "roots": sorted(a + 1 for a in roots)}, DecidedBy.EXACT)
 
 
+def lemma1_certificate(g: Digraph, outcome: Outcome) -> Witness:
+    """The ``left-null-vector`` witness: the exact ``r`` and the root set its signs are compared with."""
+    return left_null_vector_witness(g, exact_left_null_vector(g), digraph_case(g))
+
+
 LEMMA_1 = graph_claim(
     id="lemma-1",
     where="Lemma 1 (Sec. II-B)",
@@ -258,6 +265,7 @@ LEMMA_1 = graph_claim(
     method="The left null vector solved exactly over the rationals and its signs compared with the root set; "
            "symbolically over every 2- and 3-node digraph.",
     family=lemma1_small,
+    certificate=lemma1_certificate,
 )
 
 

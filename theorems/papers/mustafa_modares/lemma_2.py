@@ -21,11 +21,14 @@ from theorems.claim import Outcome
 from theorems.families import SymbolicResult, matrix_text, spanning_tree_family, weight_grid
 from verify.symbolic import GraphShape, exact_lhat, plain_number, spanning_tree_shapes, sympy_matrix, sympy_rational
 from verify import Status, is_positive_semidefinite_exact
+from verify.certificates import (QUADRATIC_FORM_READING, Kind, Witness, engine_witness, graph_values,
+                                 quadratic_form_witness)
 from verify.exact import fraction, symmetric_part, to_float, to_fmpq
 from verify.spectrum import exact_normalized_laplacian
 from verify.verdict import DecidedBy
 
 from .checks import graph_claim
+from .fixtures import digraph_case
 from .claim_figures import lemma_2_spectrum
 
 
@@ -196,6 +199,21 @@ def check_lemma2(g: Digraph) -> Outcome:
                    -top, evidence, DecidedBy.EXACT)
 
 
+def lemma2_certificate(g: Digraph, outcome: Outcome) -> Witness:
+    """The ``quadratic-form`` witness: a refutation's exact ``x`` with ``x^T M x > 0``
+    (:func:`_witness_vector`, proposed by floats, its value exact); a proved instance's
+    certificate has no steps (its exact semidefiniteness test rests on the engine)."""
+    spec = digraph_case(g)
+    if outcome.status is Status.PROVED:
+        return engine_witness(Kind.QUADRATIC_FORM, graph_values(g),
+                              "the exact positive-semidefiniteness test of -(M + M^T)/2 (the kernel's charpoly signs)",
+                              "x^T (Lhat^T Lhat - 2 Lhat) x <= 0 for every x: -(M + M^T)/2 positive semidefinite",
+                              reading=QUADRATIC_FORM_READING)
+    L = exact_normalized_laplacian(g)
+    M = L.transpose() * L - 2 * L
+    return quadratic_form_witness(g, _witness_vector(symmetric_part(M), M), spec)
+
+
 LEMMA_2 = graph_claim(
     id="lemma-2",
     where="Lemma 2 (Sec. III-C), used in Theorem 4 (eq. Im_21)",
@@ -207,6 +225,7 @@ LEMMA_2 = graph_claim(
            "3-node digraph, with the proof's eigenvalue step checked too.",
     family=lemma2_small,
     figure=lemma_2_spectrum,
+    certificate=lemma2_certificate,
 )
 
 CLAIMS = (LEMMA_2,)

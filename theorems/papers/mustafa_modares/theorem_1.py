@@ -1,16 +1,31 @@
 """Theorem 1 (eq. 6): with every A - c lambda_i BK Schur, consensus on (r^T kron A^k) x(0).
 
 Decided exactly (:func:`.checks.check_theorem1`): the error ``A_c^k (I - 1 r^T kron I) x(0)``
-tends to 0 for every ``x(0)`` iff ``A_c (I - 1 r^T kron I)`` is Schur.
+tends to 0 for every ``x(0)`` iff ``A_c (I - 1 r^T kron I)`` is Schur. A proved or refuted instance
+carries a ``consensus`` certificate (:func:`theorem1_certificate`).
 """
 
 from __future__ import annotations
 
-from theorems.claim import Claim
+from theorems.claim import Claim, Outcome
+from theorems.instances import CaseInstance
+from verify.certificates import Witness, consensus_witness
 
 from .checks import check_theorem1
 from .fixtures import design_specs, paper_designs
 from .hypotheses import ASSUMPTION_1, PROTOCOL
+
+
+
+def theorem1_certificate(inst: CaseInstance, outcome: Outcome) -> Witness:
+    """The ``consensus`` witness of an instance (:func:`verify.certificates.consensus_witness`).
+
+    ``A_c`` commutes with ``Pi = 1 r^T kron I``, whose range ``1 kron R^n`` is invariant, so
+    ``A_c (I - Pi)`` is Schur iff ``A_c`` on ``R^(Nn) / (1 kron R^n)``, the disagreement dynamics
+    ``I kron A - c Ltilde kron BK``, is: Theorem 1's conclusion holds iff that is Schur.
+    """
+    return consensus_witness(inst.case)
+
 
 THEOREM_1 = Claim(
     id="theorem-1",
@@ -21,6 +36,7 @@ THEOREM_1 = Claim(
     check=check_theorem1,
     paper_instances=paper_designs,
     strategy=design_specs,
+    certificate=theorem1_certificate,
     method="Exact: the error A_c^k (I - 1 r^T kron I) x(0) tends to 0 iff A_c (I - 1 r^T kron I) is Schur; "
            "kernel certificate on exact rationals, simulation as cross-check.",
 )
