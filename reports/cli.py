@@ -79,6 +79,31 @@ def _output_path(value: str, option: str) -> Path:
     return path
 
 
+def _certificate_dir(value: str | None) -> Path | None:
+    """Check ``--certificates DIR`` before any work: a folder, or a new one in an existing writable folder."""
+    if value is None:
+        return None
+    path = Path(value)
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"--certificates: expected a folder; found {str(path)!r}, which is not a folder")
+    where = path if path.is_dir() else path.parent
+    if not where.is_dir() or not os.access(where, os.W_OK | os.X_OK):
+        raise UsageError(f"--certificates: expected a folder in an existing writable folder; found {str(where)!r} "
+                         "missing or not writable")
+    return path
+
+
+def _write_certificate_files(folder: Path | None, docs: list[Any]) -> None:
+    """Write ``docs`` (named, :func:`reports.certificate_files.named`) into ``folder`` and say where; nothing
+    without ``--certificates``."""
+    if folder is None:
+        return
+    from .certificate_files import write_certificates
+
+    paths = write_certificates(folder, docs)
+    print(f"{len(paths)} certificate(s) written to {folder}", file=sys.stderr)
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     plot = _output_path(args.plot, "--plot") if args.plot else None
     case = load_case(args.case)
@@ -172,6 +197,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         _output_path(str(figure_path(out)), "--out (its figure)")
         if windows is not None:
             _output_path(str(parameter_figure_path(out)), "--out (its region figure)")
+    certificates = _certificate_dir(args.certificates)
     case = load_case(args.design)
     if windows is not None and "theta" in windows and case.design.compensator is None:
         raise UsageError(f"--region: expected theta=LO:HI only for a design with a [compensator]; found none in "
@@ -190,6 +216,10 @@ def _cmd_certify(args: argparse.Namespace) -> int:
             raise UsageError(f"--region: {exc}") from None
     if out is not None:
         _write_certificate(case, checks, Path(args.design).name, out, paper, region)
+    if certificates is not None:
+        from .certificate_files import check_certificates, named
+
+        _write_certificate_files(certificates, named(check_certificates(case, checks, args.design)))
     if args.json:
         doc = {"design": case.spec, "checks": [v.to_json() for v in checks]}
         if region is not None:
@@ -278,6 +308,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     if args.examples < 0:
         raise UsageError(f"--examples: expected an integer >= 0; found {args.examples}")
+    certificates = _certificate_dir(args.certificates)
     if args.save and paper.corpus is None:
         raise UsageError(f"--save: expected a paper with a corpus folder; paper {paper.id!r} keeps none (Paper.corpus)")
     if args.case is not None:
@@ -304,6 +335,10 @@ def _cmd_check(args: argparse.Namespace) -> int:
             progress.close()
     stopped = interrupted(verdicts, len(claims))
     saved = _save_counterexamples(verdicts, paper) if args.save else []
+    if certificates is not None:
+        from .certificate_files import verdict_certificates
+
+        _write_certificate_files(certificates, verdict_certificates(verdicts))
     if args.json:
         json.dump({"claims": [v.to_json() for v in verdicts]}, sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
@@ -367,6 +402,12 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_recheck(args: argparse.Namespace) -> int:
+    from .certificate_files import recheck
+
+    return recheck(args.certificates, sys.stdout, sys.stderr)
+
+
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from theorems import paper_spec
 
@@ -428,6 +469,9 @@ def build_parser() -> argparse.ArgumentParser:
                   f"(default: {_DEFAULT_PAPER}, bare ids)")
     cert.add_argument("--paper", metavar="P", help=paper_help + "; its design checks join the paper-free ones, "
                       "its stated ranges the --region figure")
+    certificates_help = ("write a JSON certificate (docs/certificates.md) of each proved or refuted {what} into "
+                         "DIR (made if missing; existing files are replaced), for `dmas-verify recheck`")
+    cert.add_argument("--certificates", metavar="DIR", help=certificates_help.format(what="check (consensus)"))
     cert.set_defaults(run=_cmd_certify)
     lst = sub.add_parser("claims", help="list the paper's claims (fixed ids)")
     lst.add_argument("--paper", metavar="P", help=paper_help)
@@ -446,7 +490,12 @@ def build_parser() -> argparse.ArgumentParser:
                      "default 1: this process); the verdicts do not depend on W")
     chk.add_argument("--scheduler", metavar="ADDRESS", help="run them on the Dask cluster at ADDRESS (tcp://host:8786)")
     chk.add_argument("--quiet", action="store_true", help="no progress bar on stderr (there is none off a terminal)")
+    chk.add_argument("--certificates", metavar="DIR",
+                     help=certificates_help.format(what="instance (paper instances, corpus entries, the --case case)"))
     chk.set_defaults(run=_cmd_check)
+    rck = sub.add_parser("recheck", help="re-verify certificates with the separate checker (checker/), without the engine")
+    rck.add_argument("certificates", metavar="CERT", nargs="+", help="certificate files (JSON, docs/certificates.md)")
+    rck.set_defaults(run=_cmd_recheck)
     rep = sub.add_parser("report", help="decide every claim and write the paper's verification report")
     rep.add_argument("--paper", metavar="P", help=paper_help)
     rep.add_argument("--out", metavar="DIR",

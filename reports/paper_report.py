@@ -3,7 +3,9 @@
 The claims are decided by :mod:`theorems` (this module only runs and renders them); the
 paper's record (:class:`theorems.Paper`, default the default paper) gives its catalogue,
 title, figures and scenario files.
-Output: ``DIR/paper-verification.md``, ``DIR/verdicts.json``, ``DIR/figures/*.png``, the
+Output: ``DIR/paper-verification.md``, ``DIR/verdicts.json``, ``DIR/figures/*.png``,
+``DIR/certificates/*.json`` (the certificates of the proved and refuted instances,
+docs/certificates.md, linked from the Markdown, which counts the complete ones), the
 same bytes on every run of the same tree, settings and installed packages' outputs (so the
 committed report is what the main job writes on a fresh clone), and ``DIR/run-log.json``
 (:data:`RUN_LOG`, untracked): what differs from run to run (the date, the run time, the
@@ -37,6 +39,7 @@ from verify import Verdict
 from verify.verdict import markdown_cell
 
 from .figures import figure_writer, plot_figure, state_names, trajectory_figure
+from .certificate_files import REPORT_FOLDER, certificate_links, count_line, verdict_certificates, write_certificates
 from .files import make_staging, recover_folder, swap_folder
 from .progress import Progress
 from .workers import executor, run_in_order
@@ -223,7 +226,14 @@ def _paper_figures(verdicts: dict[str, Verdict], paper: Paper) -> list[str]:
     return lines
 
 
-def _claim_section(v: Verdict, paper: Paper, drawn: set[str]) -> list[str]:
+def _status_cell(v: Verdict, instance: dict[str, Any], links: dict[tuple[str, str], str]) -> str:
+    """An instance's status, linked to its certificate when it has one."""
+    name = links.get((v.id, instance["instance"]))
+    return instance["status"] if name is None else f"{instance['status']} ([certificate]({REPORT_FOLDER}/{name}))"
+
+
+def _claim_section(v: Verdict, paper: Paper, drawn: set[str],
+                   links: dict[tuple[str, str], str] | None = None) -> list[str]:
     claim = get_claim(v.id, paper)
     lines = [f"## `{v.id}`: **{v.status.value}**", "", f"*{claim.where}.* {claim.statement}.", ""]
     if claim.hypotheses:
@@ -238,8 +248,8 @@ def _claim_section(v: Verdict, paper: Paper, drawn: set[str]) -> list[str]:
     if paper:
         lines += ["| instance | status | decided by | summary |", "|---|---|---|---|"]
         shown = paper if len(paper) <= 12 else paper[:12]
-        lines += [f"| {markdown_cell(p['instance'])} | {p['status']} | {p['decided_by']} | {markdown_cell(p['summary'])} |"
-                  for p in shown]
+        lines += [f"| {markdown_cell(p['instance'])} | {_status_cell(v, p, links or {})} | {p['decided_by']} | "
+                  f"{markdown_cell(p['summary'])} |" for p in shown]
         if len(paper) > 12:
             lines.append(f"| ... {len(paper) - 12} more (see `verdicts.json`) | | | |")
         lines.append("")
@@ -310,9 +320,10 @@ def render_report(verdicts: list[Verdict], provenance: dict[str, Any], figures: 
         proved += sum(f["status"] == "proved" for f in v.evidence.get("families", []))
         lines.append(f"| [`{v.id}`](#{v.id.replace('.', '')}-{v.status.value}) | {markdown_cell(claim.where)} | "
                      f"**{v.status.value}** | {v.cases} ({proved}) | {markdown_cell(_one_line(v))} |")
-    lines.append("")
+    lines += ["", count_line(verdicts), ""]
+    links = certificate_links(verdicts)
     for v in verdicts:
-        lines += _claim_section(v, paper, drawn)
+        lines += _claim_section(v, paper, drawn, links)
     lines += _paper_figures(by_id, paper)
     lines += ["## Provenance", "", "| | |", "|---|---|"]
     lines += [f"| {k} | {markdown_cell(str(val))} |" for k, val in provenance.items()]
@@ -375,6 +386,7 @@ def write_report(out: Path, examples: int, seed: int, quiet: bool = False, ids: 
             finally:
                 drawing.close()
             (staging / "paper-verification.md").write_text(markdown, encoding="utf-8")
+            write_certificates(staging / REPORT_FOLDER, verdict_certificates(verdicts))
             doc = {"provenance": provenance, "claims": claims}
             (staging / "verdicts.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n", encoding="utf-8")
             run_log["run time (s)"] = round(time.perf_counter() - start, 1)

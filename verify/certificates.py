@@ -36,7 +36,7 @@ from sim import Case, Digraph
 from .exact import eye, kron, to_fmpq
 from .spectrum import exact_normalized_laplacian
 from .systems import deflation, design_values
-from .verdict import Status
+from .verdict import Status, to_jsonable
 
 #: The ``format`` field of every certificate.
 FORMAT = "dmas-verify certificate"
@@ -324,7 +324,8 @@ def document(witness: Witness, statement_id: str, verdict: Status, case: Mapping
     verdict : Status
         The engine's verdict, ``PROVED`` or ``REFUTED``.
     case : dict
-        The case as written.
+        The case as written (decimals become JSON numbers where a float carries them exactly, else
+        exact strings: :func:`verify.verdict.to_jsonable`, as in the verdicts' JSON).
     instance : str
         What the verdict is about: the case file as given, or the claim instance's label.
     paper : str or None
@@ -348,7 +349,7 @@ def document(witness: Witness, statement_id: str, verdict: Status, case: Mapping
         "statement": {"kind": str(witness.kind), "id": statement_id, "paper": paper, "instance": instance,
                       "reading": witness.reading},
         "verdict": verdict.value,
-        "case": dict(case),
+        "case": to_jsonable(dict(case), "case"),
         "values": witness.values,
         "derived_by": witness.derived_by,
         "method": witness.method,
