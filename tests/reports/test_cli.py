@@ -695,3 +695,30 @@ def test_certify_region_in_c_and_theta_prints_shares(capsys: pytest.CaptureFixtu
     undecided = float(region[0].split("inconclusive ")[1].split(" %")[0])
     assert 0 < undecided <= 5
     assert any(line.startswith("region consensus: c in (0, 5.464") for line in lines)
+
+
+def test_certify_and_check_write_certificates_into_the_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    folder = tmp_path / "certs"
+    assert main(["certify", str(EXAMPLES / "example-1.toml"), "--certificates", str(folder)]) == 0
+    (path,) = folder.iterdir()
+    assert path.name.startswith("consensus--") and path.name.endswith("-examples-example-1-toml.json")  # the slug
+    doc = json.loads(path.read_text())
+    assert doc["statement"]["id"] == "consensus" and doc["verdict"] == "proved" and doc["steps"]
+    assert "1 certificate(s) written" in capsys.readouterr().err
+    assert main(["check", "lemma-1", "--examples", "0", "--certificates", str(folder)]) == 0
+    names = sorted(p.name for p in folder.iterdir())
+    assert sum(n.startswith("lemma-1--") for n in names) == 3  # the paper's three digraphs, all proved
+    first = (folder / names[-1]).read_bytes()
+    assert main(["check", "lemma-1", "--examples", "0", "--certificates", str(folder)]) == 0
+    assert (folder / names[-1]).read_bytes() == first  # the same bytes again
+    assert not [p for p in folder.iterdir() if p.name.startswith(".")]  # no temporary files left
+
+
+def test_a_bad_certificates_folder_is_one_line_exit_2_before_any_work(tmp_path: Path,
+                                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    afile = tmp_path / "file"
+    afile.write_text("x")
+    assert main(["certify", str(EXAMPLES / "example-1.toml"), "--certificates", str(afile)]) == 2
+    assert main(["check", "lemma-1", "--certificates", str(tmp_path / "no" / "such")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2 and all(line.startswith("dmas-verify: error: --certificates: expected a folder") for line in err)

@@ -1,0 +1,243 @@
+"""verify.certificates: exact, float-free, deterministic certificate documents; the consensus
+certificate's polynomial agrees with an independent float eigenvalue picture."""
+
+from __future__ import annotations
+
+import json
+from decimal import Decimal
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+import pytest
+from flint import fmpq, fmpq_mat
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from case_files import EXAMPLES
+from sim import Case, load_case
+from sim.graph import Digraph
+from theorems import strategies
+from verify import Status
+from verify.attacks import exact_left_null_vector
+from verify.certificates import (
+    FORMAT,
+    MAX_WHOLE_STATES,
+    VERSION,
+    CertificateError,
+    Kind,
+    consensus_witness,
+    document,
+    edges,
+    exact_only,
+    file_name,
+    is_complete,
+    left_null_vector_witness,
+    quadratic_form_witness,
+    schur_cohn,
+    slug,
+    to_bytes,
+)
+from verify.certify import certify
+from verify.exact import to_float
+from verify.spectrum import exact_normalized_laplacian
+
+
+def _floats(value: Any, where: str = "") -> list[str]:
+    """Every place a float sits in a JSON value (an independent walk, not exact_only)."""
+    if isinstance(value, float):
+        return [where]
+    if isinstance(value, dict):
+        return [w for k, v in value.items() for w in _floats(v, f"{where}.{k}")]
+    if isinstance(value, list):
+        return [w for i, v in enumerate(value) for w in _floats(v, f"{where}[{i}]")]
+    return []
+
+
+def _case(spec: dict[str, Any]) -> Case:
+    return Case.from_dict(spec)
+
+
+def _integrators(edge_list: list[list[Any]], c: float, K: float = 1.0) -> Case:
+    return _case({"agents": {"model": "single-integrator"}, "graph": {"edges": edge_list},
+                  "gain": {"K": [[K]], "c": c}})
+
+
+# --- Schur-Cohn --------------------------------------------------------------------------------
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.fractions(min_value=-2, max_value=2, max_denominator=8), min_size=1, max_size=6))
+def test_schur_cohn_agrees_with_the_roots_away_from_the_circle(lower: list[Fraction]) -> None:
+    coeffs = [fmpq(x.numerator, x.denominator) for x in lower] + [fmpq(1)]  # monic
+    roots = np.roots([float(x) for x in reversed(lower + [Fraction(1)])])
+    top = max(abs(roots)) if len(roots) else 0.0
+    assume(abs(top - 1) > 1e-6)
+    schur, reflections = schur_cohn(coeffs)
+    assert schur == (top < 1)
+    assert len(reflections) <= len(lower)
+    assert all(abs(k) < 1 for k in reflections[:-1])
+    assert schur == all(abs(k) < 1 for k in reflections)
+
+
+def test_schur_cohn_stops_at_the_first_reflection_outside_and_refuses_a_zero_lead() -> None:
+    assert schur_cohn([fmpq(2), fmpq(0), fmpq(1)]) == (False, [fmpq(2)])  # z^2 + 2: roots of modulus sqrt 2
+    assert schur_cohn([fmpq(-1), fmpq(1)]) == (False, [fmpq(-1)])  # z - 1: a root on the circle
+    assert schur_cohn([fmpq(1, 4), fmpq(1)]) == (True, [fmpq(1, 4)])
+    with pytest.raises(ValueError, match="nonzero leading coefficient"):
+        schur_cohn([fmpq(1), fmpq(0)])
+
+
+# --- consensus ------------------------------------------------------------------------------------
+
+
+def test_example_1_certificate_is_complete_exact_and_proved() -> None:
+    case = load_case(EXAMPLES / "example-1.toml")
+    w = consensus_witness(case)
+    assert w.kind is Kind.CONSENSUS and w.shows is Status.PROVED and w.complete
+    assert [s["step"] for s in w.steps] == ["laplacian", "deflation", "charpoly", "schur-cohn"]
+    assert w.values["edges"] == [[1, 2, "1"], [1, 4, "1"], [2, 1, "1"], [2, 3, "1"]]  # [from, to, weight]
+    assert w.values["agents"] == 4 and w.values["c"] == "1"
+    assert set(w.derived_by) == {"A", "BK", "edges"}  # named model and graph
+    charpoly = w.steps[2]["coefficients"]
+    assert len(charpoly) == 3 * 1 + 1 and charpoly[-1] == "1"  # monic of degree (N - 1) n
+    verdict = next(v for v in certify(case) if v.id == "consensus")
+    doc = document(w, "consensus", verdict.status, case.spec, "examples/example-1.toml")
+    assert doc["format"] == FORMAT and doc["version"] == VERSION and doc["verdict"] == "proved"
+    assert list(doc) == ["format", "version", "statement", "verdict", "case", "values", "derived_by", "method",
+                         "steps", "rests_on_engine"]
+    assert _floats(doc["values"]) == [] and _floats(doc["steps"]) == []
+    assert is_complete(doc)
+    assert file_name(doc) == "consensus--examples-example-1-toml.json"
+
+
+def test_a_dare_gain_is_derived_by_the_engine_and_a_bad_c_is_refuted() -> None:
+    spec = {"agents": {"model": "oscillator"}, "graph": {"edges": [[2, 1], [2, 3], [3, 4], [4, 5]]},
+            "gain": {"Q": "identity", "R": "identity", "c": 7.0}}
+    case = _case(spec)
+    w = consensus_witness(case)
+    assert w.shows is Status.REFUTED and abs(Fraction(w.steps[-1]["reflection"][-1])) >= 1
+    assert "DARE" in w.derived_by["BK"] and "edges" not in w.derived_by  # edges as written
+    verdict = next(v for v in certify(case) if v.id == "consensus")
+    assert verdict.status is Status.REFUTED
+    assert document(w, "consensus", verdict.status, spec, "bad-c.toml")["verdict"] == "refuted"
+
+
+def _disagreement_float(case: Case) -> np.ndarray:
+    """I kron A - c Ltilde kron BK in floats, Ltilde by its own slicing (independent of verify.systems)."""
+    L = to_float(exact_normalized_laplacian(case.graph))
+    Lt = L[1:, 1:] - np.outer(np.ones(case.graph.n - 1), L[0, 1:])
+    A, B, K = case.model.A, case.model.B, case.design.K
+    return np.kron(np.eye(case.graph.n - 1), A) - case.design.c * np.kron(Lt, B @ K)
+
+
+@settings(max_examples=25, deadline=None)
+@given(strategies.digraphs(min_agents=2, max_agents=5), st.fractions(min_value=Fraction(1, 10), max_value=3,
+                                                                     max_denominator=10))
+def test_the_charpoly_and_the_reflections_agree_with_numpys_eigenvalues(g: Digraph, c: Fraction) -> None:
+    case = _case({"agents": {"model": "single-integrator"}, "graph": {"edges": g.edges(), "agents": g.n},
+                  "gain": {"K": [[1.0]], "c": float(c)}})
+    w = consensus_witness(case)
+    M = _disagreement_float(case)
+    eig = np.linalg.eigvals(M)
+    coeffs = [float(Fraction(x)) for x in w.steps[2]["coefficients"]]
+    assert np.allclose(np.poly(M)[::-1], coeffs, atol=1e-8)  # the same characteristic polynomial
+    top = float(np.max(np.abs(eig)))
+    assume(abs(top - 1) > 1e-6)
+    assert w.steps[3]["schur"] == (top < 1)
+    assert w.shows is (Status.PROVED if top < 1 else Status.REFUTED)
+
+
+def test_beyond_the_whole_matrix_limit_and_with_a_leader_the_decision_rests_on_the_engine() -> None:
+    n_agents = MAX_WHOLE_STATES + 2
+    ring = [[i, i % n_agents + 1] for i in range(1, n_agents + 1)]
+    w = consensus_witness(_integrators(ring, 0.5))
+    assert w.steps == () and w.shows is None and not w.complete
+    assert f"(N - 1) n = {n_agents - 1}" in w.rests_on_engine[0]
+    led = _case({"agents": {"model": "single-integrator"}, "graph": {"edges": [[1, 2]]}, "gain": {"K": [[1.0]], "c": 0.5},
+                 "leader": {"listeners": [1], "K0": [[0.5]]}})
+    w = consensus_witness(led)
+    assert w.steps == () and "leader" in w.rests_on_engine[0]
+    doc = document(w, "consensus", Status.PROVED, led.spec, "led.toml")  # no steps: nothing to contradict
+    assert not is_complete(doc) and doc["rests_on_engine"] == list(w.rests_on_engine)
+
+
+def test_document_refuses_another_verdict_than_the_steps_show_and_undecided_verdicts() -> None:
+    case = load_case(EXAMPLES / "example-1.toml")
+    w = consensus_witness(case)
+    with pytest.raises(CertificateError, match="steps of the certificate show proved"):
+        document(w, "consensus", Status.REFUTED, case.spec, "x")
+    with pytest.raises(CertificateError, match="expected proved or refuted"):
+        document(w, "consensus", Status.INCONCLUSIVE, case.spec, "x")
+
+
+def test_exact_weights_and_the_case_as_written() -> None:
+    spec = {"agents": {"model": "single-integrator"}, "graph": {"edges": [[1, 2, Fraction(1, 3)], [2, 1, Decimal("0.25")]]},
+            "gain": {"K": [[1.0]], "c": 0.5}}
+    case = _case(spec)
+    assert edges(case.graph) == [[1, 2, "1/3"], [2, 1, "1/4"]]
+    doc = document(consensus_witness(case), "consensus", Status.PROVED, spec, "w.toml")
+    assert doc["case"]["graph"]["edges"] == [[1, 2, "1/3"], [2, 1, 0.25]]  # the user's numbers, as written
+
+
+# --- exactness and bytes -------------------------------------------------------------------------------
+
+
+def test_exact_only_finds_a_float_anywhere() -> None:
+    exact_only({"a": [["1/2", 3]], "b": True, "c": None})
+    with pytest.raises(CertificateError, match=r"values\.a\[0\]\[1\]: .*float 0\.5"):
+        exact_only({"a": [["1/2", 0.5]]}, "values")
+    with pytest.raises(CertificateError, match="found Fraction"):
+        exact_only([Fraction(1, 2)])
+
+
+def test_the_same_certificate_gives_the_same_bytes() -> None:
+    case = load_case(EXAMPLES / "example-1.toml")
+    one = to_bytes(document(consensus_witness(case), "consensus", Status.PROVED, case.spec, "e.toml"))
+    again = load_case(EXAMPLES / "example-1.toml")
+    two = to_bytes(document(consensus_witness(again), "consensus", Status.PROVED, again.spec, "e.toml"))
+    assert one == two and one.endswith(b"\n")
+    assert json.loads(one)["statement"]["instance"] == "e.toml"
+
+
+@given(st.text(max_size=40))
+def test_slugs_are_lowercase_letters_digits_and_dashes(text: str) -> None:
+    s = slug(text)
+    assert s and all(ch in "abcdefghijklmnopqrstuvwxyz0123456789-" for ch in s)
+    assert not s.startswith("-") and "--" not in s
+
+
+# --- left null vector and quadratic form ---------------------------------------------------------------
+
+
+@settings(max_examples=20, deadline=None)
+@given(strategies.digraphs(min_agents=2, max_agents=6))
+def test_left_null_vector_witness_of_the_engines_r_is_proved_and_exact(g: Digraph) -> None:
+    spec = {"graph": {"edges": g.edges(), "agents": g.n}}
+    w = left_null_vector_witness(g, exact_left_null_vector(g), spec)
+    assert w.shows is Status.PROVED and w.derived_by == {}
+    step = w.steps[1]
+    r = [Fraction(x) for x in step["r"]]
+    L = exact_normalized_laplacian(g)
+    assert sum(r) == 1
+    assert all(sum(r[i] * Fraction(str(L[i, j])) for i in range(g.n)) == 0 for j in range(g.n))
+    assert sorted(step["positive"] + step["zero"]) == list(range(1, g.n + 1))
+    assert _floats(w.values) == [] and _floats(list(w.steps)) == []
+
+
+def test_a_wrong_left_null_vector_shows_refuted() -> None:
+    g = _integrators([[1, 2], [2, 1]], 1.0).graph
+    w = left_null_vector_witness(g, [fmpq(1), fmpq(0)], {"graph": {"edges": [[1, 2], [2, 1]]}})
+    assert w.shows is Status.REFUTED
+
+
+def test_quadratic_form_witness_has_the_exact_value() -> None:
+    g = _integrators([[1, 2]], 1.0).graph  # agent 2 listens to agent 1
+    w = quadratic_form_witness(g, [fmpq(-1), fmpq(-2, 9)], {"graph": {"edges": [[1, 2]]}})
+    assert w.steps[1] == {"step": "witness", "x": ["-1", "-2/9"], "value": "35/108"}
+    assert w.shows is Status.REFUTED and w.reading is not None
+    assert quadratic_form_witness(g, [fmpq(1), fmpq(1)], {}).shows is None  # x^T M x = 0: shows nothing
+    none = quadratic_form_witness(g, None, {})
+    assert none.steps == () and not none.complete
+    lhat = fmpq_mat([[0, 0], [fmpq(-1, 2), fmpq(1, 2)]])
+    assert exact_normalized_laplacian(g) == lhat
