@@ -16,6 +16,7 @@ from theorems.paper_code import PaperCodeError
 from inline_pool import InlineExecutor
 from planted_claims import planted_paper, without_seconds
 from verify import Status
+from verify.certificates import Kind, Witness
 
 
 def _trace_check(M: np.ndarray) -> Outcome:
@@ -384,6 +385,7 @@ def _planted_error(**fields) -> Claim:
     ({"strategy": lambda: st.integers(0, 9).map(lambda n: {"n": _fails(n)})}, "strategy"),
     ({"extra": lambda: [_fails(0)]}, "extra"),
     ({"aggregate": lambda outcomes: str(_fails(len(outcomes)))}, "aggregate"),
+    ({"check": lambda n: Outcome(Status.PROVED, "ok"), "certificate": lambda n, o: _fails(n)}, "certificate"),
 ])
 def test_an_exception_in_a_claims_own_code_names_the_claim_and_the_phase(fields: dict, phase: str) -> None:
     with pytest.raises(PaperCodeError) as info:
@@ -449,3 +451,35 @@ def test_a_printed_case_that_breaks_a_hypothesis_is_inconclusive_and_keeps_that_
     o = confirm(rounded, replace(found, case={"n": 601}))
     assert o.status is Status.INCONCLUSIVE and "breaks the hypothesis 'n is not 601'" in o.summary
     assert o.case == {"n": 601} and o.decided_by == HYPOTHESES and o.kind == "refuted"
+
+
+def _parity(n: int) -> Outcome:
+    return Outcome(Status.PROVED if n % 2 == 0 else Status.HOLDS if n % 3 == 0 else Status.REFUTED, f"n = {n}")
+
+
+def _parity_witness(n: int, outcome: Outcome) -> Witness:
+    return Witness(Kind.LEFT_NULL_VECTOR, {"n": n}, "planted", ({"step": "planted", "n": n},), outcome.status)
+
+
+CERTIFIED = Claim(id="planted-certified", statement="n is even", check=_parity, certificate=_parity_witness,
+                  paper_instances=lambda: [Instance(f"n = {n}", {"n": n}) for n in (2, 3, 5)], **NUMBERS)
+
+
+def test_proved_and_refuted_instances_carry_their_certificate_documents() -> None:
+    v = run_claim(CERTIFIED, examples=0, rng_seed=0)
+    assert [(d["statement"]["instance"], d["verdict"]) for d in v.certificates] == [("n = 2", "proved"), ("n = 5", "refuted")]
+    doc = v.certificates[0]
+    assert doc["statement"] == {"kind": "left-null-vector", "id": "planted-certified", "paper": "mustafa-modares",
+                                "instance": "n = 2", "reading": None}
+    assert doc["case"] == {"n": 2} and doc["steps"] == [{"step": "planted", "n": 2}]
+    assert "certificates" not in v.to_json()
+    one = check_case(CERTIFIED, {"n": 4}, "four.toml")
+    assert [d["statement"]["instance"] for d in one.certificates] == ["four.toml"]
+    assert check_case(CERTIFIED, {"n": 3}, "three.toml").certificates == ()  # holds: no certificate
+    assert run_claim(replace(CERTIFIED, certificate=None), examples=0, rng_seed=0).certificates == ()
+
+
+def test_a_witness_that_shows_another_verdict_is_refused() -> None:
+    lying = replace(CERTIFIED, certificate=lambda n, o: _parity_witness(n, Outcome(Status.REFUTED, "no")))
+    with pytest.raises(PaperCodeError, match="certificate"):
+        run_claim(lying, examples=0, rng_seed=0)

@@ -85,3 +85,13 @@ def test_the_claims_hold_without_a_search() -> None:
         v = run_claim(get_claim(claim_id), examples=0)
         assert v.status is Status.HOLDS and all(p["status"] == "proved" for p in v.evidence["paper_instances"])
         assert [f["status"] for f in v.evidence["families"]] == ["proved"]
+
+
+def test_lemma_1_paper_graphs_have_complete_left_null_vector_certificates() -> None:
+    v = run_claim(get_claim("lemma-1"), examples=0)
+    assert len(v.certificates) == len(v.evidence["paper_instances"])
+    for doc in v.certificates:
+        assert doc["statement"]["kind"] == "left-null-vector" and doc["verdict"] == "proved"
+        (step,) = [s for s in doc["steps"] if s["step"] == "left-null-vector"]
+        assert sum(Fraction(x) for x in step["r"]) == 1 and step["positive"]
+        assert doc["derived_by"] == {}  # the edges are written in the case: the checker compares them

@@ -77,3 +77,23 @@ def test_the_spectral_reading_prints_an_exact_zero_not_a_rounding_error() -> Non
         spectrum = out.evidence["spectrum"]
         assert spectrum["zero_eigenvalue_multiplicity"] == 1 and spectrum["max_real_part"] == "0"
         assert spectrum["max_real_part_of_nonzero_eigenvalues_upper"] < 0
+
+
+def test_lemma_2_refutation_certificates_carry_an_exact_witness_and_a_proof_rests_on_the_engine() -> None:
+    from theorems.papers.mustafa_modares.lemma_2 import lemma2_certificate
+
+    v = run_claim(get_claim("lemma-2"), examples=0)
+    refuted = [d for d in v.certificates if d["verdict"] == "refuted"]
+    assert refuted and all(d["rests_on_engine"] == [] for d in refuted)
+    for doc in refuted:
+        (step,) = [s for s in doc["steps"] if s["step"] == "witness"]
+        x = np.array([float(Fraction(c)) for c in step["x"]])
+        g = Digraph.from_edges([e[:2] + [float(Fraction(e[2]))] for e in doc["values"]["edges"]],
+                               n_agents=doc["values"]["agents"])
+        L = g.normalized_laplacian(sparse=False)
+        assert Fraction(step["value"]) > 0 and np.isclose(x @ (L.T @ L - 2 * L) @ x, float(Fraction(step["value"])))
+    balanced = Digraph.from_edges([[1, 2], [2, 1]], n_agents=2)  # a doubly stochastic I - Lhat: the form is <= 0
+    outcome = check_lemma2(balanced)
+    assert outcome.status is Status.PROVED
+    w = lemma2_certificate(balanced, outcome)
+    assert w.steps == () and w.rests_on_engine and w.reading is not None
