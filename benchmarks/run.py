@@ -60,6 +60,7 @@ from sim.engine import runs_compiled  # noqa: E402
 from sim.graph import MAX_NAMED_EDGES  # noqa: E402
 import verify.certify as certify_module  # noqa: E402
 from verify.certify import case_graph, certify  # noqa: E402
+from verify.certificates import consensus_witness, document, to_bytes  # noqa: E402
 from verify.consensus import consensus_verdict  # noqa: E402
 from verify.interval_region import box_region, c_region  # noqa: E402
 from verify.kernel import schur_certificate  # noqa: E402
@@ -382,6 +383,30 @@ def certification_vs_monolithic(sizes: Sequence[int]) -> list[dict[str, Any]]:
         t_mono, cert = _best_of(1, lambda: schur_certificate(mono))
         rows.append({"agents": n_agents, "modes_s": t_modes, "monolithic_s": t_mono, "ratio_monolithic_over_modes": t_mono / t_modes,
                      "modes_status": verdict.status.value, "monolithic_certified": bool(cert.certified)})
+    return rows
+
+
+def certificate_writing(sizes: Sequence[int], repeats: int = 3) -> list[dict[str, Any]]:
+    """The ``consensus`` check's decision against writing its certificate (format 1, whole up to
+    :data:`verify.certificates.MAX_WHOLE_STATES` states): oscillators on ``random:N:2``, c = 0.8,
+    the two interleaved (:func:`interleaved`). The certificate is built from the engine's exact
+    values (the exact characteristic polynomial and Schur-Cohn reflections), not from the decision."""
+    rows = []
+    for n_agents in sizes:
+        case = _consensus_case(f"random:{n_agents}:2", "oscillator", 0.8)
+
+        def write() -> dict[str, Any]:
+            doc = document(consensus_witness(case), "consensus", verdict.status, case.spec, f"random:{n_agents}:2")
+            to_bytes(doc)
+            return doc
+
+        verdict = consensus_verdict(case.design)
+        best, out = interleaved(repeats, {"decision": lambda: consensus_verdict(case.design), "certificate": write})
+        doc = out["certificate"]
+        rows.append({"agents": n_agents, "states": (n_agents - 1) * case.model.n, "status": verdict.status.value,
+                     "complete": bool(doc["steps"]) and not doc["rests_on_engine"], "decision_s": best["decision"],
+                     "certificate_s": best["certificate"],
+                     "ratio_certificate_over_decision": _ratio(best["certificate"], best["decision"])})
     return rows
 
 
@@ -984,6 +1009,15 @@ def _render_certification(r: dict[str, Any]) -> list[str]:
                     ("modes verdict", "<"), ("monolithic certified", "<")],
                    [(x["agents"], f"{x['modes_s']:.3f}", f"{x['monolithic_s']:.3f}", f"{x['ratio_monolithic_over_modes']:.1f}x",
                      x["modes_status"], _fmt(x["monolithic_certified"])) for x in r["vs_monolithic"]])
+    if "certificates" in r:
+        lines += ["", "Certificate writing (docs/certificates.md) against the decision: the same `consensus` check, "
+                  "oscillators on `random:N:2`, c = 0.8; the certificate's exact characteristic polynomial of the whole "
+                  "disagreement dynamics and its Schur-Cohn reflections, written to bytes.", ""]
+        lines += table([("agents", ">"), ("states", ">"), ("verdict", "<"), ("complete", "<"), ("decision (s)", ">"),
+                        ("certificate (s)", ">"), ("certificate / decision", ">")],
+                       [(x["agents"], x["states"], x["status"], _fmt(x["complete"]), f"{x['decision_s']:.3f}",
+                         f"{x['certificate_s']:.3f}", _fmt(x["ratio_certificate_over_decision"], ".3g"))
+                        for x in r["certificates"]])
     if "scale" in r:
         ids = [c["id"] for c in r["scale"][0]["checks"]] if r["scale"] else []
         lines += ["", "`certify` at scale: a compensator (theta = 0.3), c = 1, Q = R = I, without a leader and (up to "
@@ -1218,6 +1252,7 @@ def measure(quick: bool, only: Sequence[str] = SECTIONS) -> dict[str, Any]:
             "families": certification_families([20, 50] if quick else [100, 1_000, 10_000]),
             "certify_all": certify_all("path:1000"),
             "vs_monolithic": certification_vs_monolithic([8, 16] if quick else [8, 16, 32, 48]),
+            "certificates": certificate_writing([8] if quick else [8, 16, 31]),
             "scale": certify_scale([200] if quick else [1_000, 10_000, 100_000]),
             "regions": certified_regions([200, 800] if quick else [1_000, 4_000, 16_000]),
         }

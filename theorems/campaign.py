@@ -316,11 +316,14 @@ def certified(claim: Claim[Any], data: Any, outcome: Outcome, case: dict[str, An
     """
     if claim.certificate is None or outcome.status not in (Status.PROVED, Status.REFUTED):
         return outcome
-    witness = call(claim.id, ClaimPhase.CERTIFICATE, claim.certificate, data, outcome)
-    if witness is None:
-        return outcome
-    paper_id = (paper or get_paper(DEFAULT_PAPER)).id
-    return replace(outcome, certificate=document(witness, claim.id, outcome.status, case, instance, paper_id))
+    hook, paper_id = claim.certificate, (paper or get_paper(DEFAULT_PAPER)).id
+
+    def certificate() -> dict[str, Any] | None:  # the paper's witness, refused here if its steps show another verdict
+        witness = hook(data, outcome)
+        return None if witness is None else document(witness, claim.id, outcome.status, case, instance, paper_id)
+
+    doc = call(claim.id, ClaimPhase.CERTIFICATE, certificate)
+    return outcome if doc is None else replace(outcome, certificate=doc)
 
 
 def _decide_certified(claim: Claim[Any], case: dict[str, Any], label: str, paper: Paper) -> Outcome:

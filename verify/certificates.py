@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
-from flint import fmpq, fmpq_mat
+from flint import fmpq, fmpq_mat, fmpq_poly, fmpz_poly
 
 from sim import Case, Digraph
 
@@ -166,8 +166,9 @@ def schur_cohn(coefficients: Sequence[fmpq]) -> tuple[bool, list[fmpq]]:
 
     With ``p`` of degree ``m``, ``k = p(0) / lead(p)``; ``|k| >= 1`` means not Schur (the
     reflections end with that ``k``); otherwise ``p <- (lead(p) p - p(0) p*) / z`` (``p*`` the
-    reversed polynomial, degree ``m - 1``) and on. Each new ``p`` is divided by its leading
-    coefficient (positive scaling changes no ``k``), which keeps the rationals small.
+    reversed polynomial, degree ``m - 1``) and on. The recursion runs on integer coefficients
+    (the polynomial times its denominator), each new ``p`` divided by its content (scaling
+    changes no ``k``), in flint's polynomial arithmetic.
     The ball version on a matrix's characteristic polynomial is :func:`verify.modes._schur_cohn`.
 
     Parameters
@@ -180,18 +181,20 @@ def schur_cohn(coefficients: Sequence[fmpq]) -> tuple[bool, list[fmpq]]:
     (bool, list of fmpq)
         Schur or not, and the reflections ``k_1, k_2, ...`` computed.
     """
-    p = [to_fmpq(c) if not isinstance(c, fmpq) else c for c in coefficients]
-    if not p or p[-1] == 0:
+    if not coefficients or coefficients[-1] == 0:
         raise ValueError("coefficients: expected a polynomial with a nonzero leading coefficient (lowest degree first)")
+    p = fmpq_poly([to_fmpq(c) if not isinstance(c, fmpq) else c for c in coefficients]).numer()  # the same roots, integer coefficients; each step is divided by its content
     reflections: list[fmpq] = []
-    while len(p) > 1:
-        k = p[0] / p[-1]
+    while p.degree() > 0:
+        m = p.degree()
+        a = p.coeffs()
+        k = fmpq(a[0], a[m])
         reflections.append(k)
         if abs(k) >= 1:
             return False, reflections
-        m = len(p) - 1
-        q = [p[-1] * p[j] - p[0] * p[m - j] for j in range(1, m + 1)]
-        p = [c / q[-1] for c in q]
+        p = (a[m] * p - a[0] * fmpz_poly(a[::-1])).right_shift(1)
+        g = p.content()
+        p = fmpz_poly([c // g for c in p.coeffs()]) if g > 1 else p
     return True, reflections
 
 

@@ -215,6 +215,18 @@ def test_from_json_renders_the_same_markdown(quick: tuple[dict[str, Any], str, P
     assert (tmp_path / "again" / "performance.md").read_text() == markdown
 
 
+def test_the_certificate_row_times_decision_and_writing_of_one_verdict(bench: Any) -> None:
+    (row,) = bench.certificate_writing([4], repeats=1)  # only this function, not the whole benchmark
+    assert row["agents"] == 4 and row["states"] == 3 * 2 and row["status"] in ("proved", "refuted")
+    assert row["complete"] is True and row["decision_s"] > 0 and row["certificate_s"] > 0
+    assert row["ratio_certificate_over_decision"] == row["certificate_s"] / row["decision_s"]
+    lines = bench._render_certification({"families": [], "vs_monolithic": [], "certificates": [row],
+                                         "certify_all": {"graph": "g", "seconds": 1.0, "target_s": 1.0, "float_s": 1.0,
+                                                         "float_margin": 1.0, "ratio_certify_over_float": 1.0,
+                                                         "checks": []}})
+    assert "| agents | states | verdict | complete | decision (s) | certificate (s) | certificate / decision |" in lines
+
+
 def test_the_report_wall_time_is_the_best_of_interleaved_runs(bench: Any, monkeypatch: pytest.MonkeyPatch) -> None:
     calls: list[str] = []
     clock = iter([0.0, 50.0, 0.0, 40.0, 0.0, 45.0, 0.0, 44.0])  # run 1: 50 s, 40 s; run 2: 45 s, 44 s

@@ -41,6 +41,21 @@ def test_markdown_has_the_summary_table_and_valid_relative_images(report: Path) 
 
 
 @pytest.mark.slow
+def test_the_report_writes_links_and_counts_its_certificates(report: Path) -> None:
+    text = (report / "paper-verification.md").read_text()
+    files = sorted((report / "certificates").iterdir())
+    assert files and all(f.name.startswith("lemma-2--") for f in files)  # of IDS, only lemma-2 has a hook
+    linked = re.findall(r"\[certificate\]\((certificates/[^)]+)\)", text)
+    assert linked and all((report / link).is_file() for link in linked)
+    docs = [json.loads(f.read_text()) for f in files]
+    complete = sum(bool(d["steps"]) and not d["rests_on_engine"] for d in docs)
+    claims = json.loads((report / "verdicts.json").read_text())["claims"]
+    decided = sum(e["status"] in ("proved", "refuted") for c in claims for key in ("paper_instances", "corpus")
+                  for e in c["evidence"].get(key, []))
+    assert f"**Certificates:** {complete} of {decided} proved and refuted instances" in text
+
+
+@pytest.mark.slow
 def test_verdicts_json_holds_every_claim(report: Path) -> None:
     doc = json.loads((report / "verdicts.json").read_text())
     assert [c["claim"] for c in doc["claims"]] == list(IDS)
