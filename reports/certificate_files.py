@@ -114,10 +114,15 @@ def count_line(verdicts: Sequence[Verdict]) -> str:
 
 
 def result_line(path: str, result: Any) -> str:
-    """One line of ``recheck`` from the checker's Result (fields ``ok``, ``kind``, ``verdict``, ``failed_step``,
-    ``reason``, ``complete``, ``values_rederived``)."""
+    """One line of ``recheck`` from the checker's Result: its own ``line(path)`` where it has one (the
+    words of ``python -m checker``), else from the fields ``ok``, ``kind``, ``verdict``, ``failed_step``
+    (None: the document itself), ``reason``, ``complete``, ``values_rederived``."""
+    line = getattr(result, "line", None)
+    if callable(line):
+        return str(line(path))
     if not result.ok:
-        return f"{path}: REJECTED at step {result.failed_step}: {result.reason}"
+        where = "(document)" if result.failed_step is None else f"at step {result.failed_step}"
+        return f"{path}: REJECTED {where}: {result.reason}"
     notes = []
     if not result.values_rederived:
         notes.append("values: taken from the engine (named model / DARE gain)")

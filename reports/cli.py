@@ -2,7 +2,8 @@
 
 Exit status:
 
-- 0 when a command ran (whatever its verdicts);
+- 0 when a command ran (whatever its verdicts); for ``recheck``, when every certificate is
+  verified, 1 when one is rejected (and 2 for an unreadable one);
 - 2 for bad input (command line, case file, output path), with one line on stderr,
   ``dmas-verify: error: <file or field>: expected ...; found ...``, and nothing written;
 - 3 for an internal error (a bug: any other exception), also in one line that names the

@@ -140,6 +140,17 @@ def test_recheck_prints_one_line_each_and_exits_by_the_worst(tmp_path: Path, sta
     assert len(err.getvalue().splitlines()) == 2 and "Traceback" not in err.getvalue()
 
 
+def test_the_checkers_own_line_is_used_where_its_result_has_one() -> None:
+    @dataclass(frozen=True)
+    class WithLine(_Result):
+        def line(self, path: str) -> str:
+            return f"{path}: the checker's words"
+
+    assert cf.result_line("c.json", WithLine(True, "consensus", "proved", None, "", True, True)) == "c.json: the checker's words"
+    malformed = _Result(False, None, None, None, "no statement", True, True)  # type: ignore[arg-type]
+    assert cf.result_line("c.json", malformed) == "c.json: REJECTED (document): no statement"
+
+
 def test_recheck_without_the_checker_package_is_one_line_exit_2(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
                                                                  capsys: pytest.CaptureFixture[str]) -> None:
     monkeypatch.setitem(sys.modules, "checker", None)  # import fails

@@ -4,8 +4,10 @@ certificate's polynomial agrees with an independent float eigenvalue picture."""
 from __future__ import annotations
 
 import json
+import re
 from decimal import Decimal
 from fractions import Fraction
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -241,3 +243,79 @@ def test_quadratic_form_witness_has_the_exact_value() -> None:
     assert none.steps == () and not none.complete
     lhat = fmpq_mat([[0, 0], [fmpq(-1, 2), fmpq(1, 2)]])
     assert exact_normalized_laplacian(g) == lhat
+
+
+# --- the checker's JSON Schema (checker/schema.json, written on the checker's side) -----------------
+
+SCHEMA = Path(__file__).resolve().parents[2] / "checker" / "schema.json"
+
+
+def _schema_errors(value: Any, schema: dict[str, Any], root: dict[str, Any], where: str = "$") -> list[str]:
+    """A tiny validator for the JSON Schema keywords a certificate schema uses (no jsonschema dependency)."""
+    if "$ref" in schema:
+        target: Any = root
+        for part in schema["$ref"].removeprefix("#/").split("/"):
+            target = target[part]
+        return _schema_errors(value, target, root, where)
+    errors: list[str] = []
+    kinds = {"object": dict, "array": list, "string": str, "boolean": bool, "null": type(None)}
+    if "type" in schema:
+        wanted = schema["type"] if isinstance(schema["type"], list) else [schema["type"]]
+        ok = any((t == "integer" and isinstance(value, int) and not isinstance(value, bool))
+                 or (t == "number" and isinstance(value, (int, float)) and not isinstance(value, bool))
+                 or (t in kinds and isinstance(value, kinds[t]) and not (t != "boolean" and isinstance(value, bool)))
+                 for t in wanted)
+        if not ok:
+            return [f"{where}: expected {wanted}; found {type(value).__name__}"]
+    if "const" in schema and value != schema["const"]:
+        errors.append(f"{where}: expected {schema['const']!r}")
+    if "enum" in schema and value not in schema["enum"]:
+        errors.append(f"{where}: expected one of {schema['enum']}")
+    if isinstance(value, str) and len(value) < schema.get("minLength", 0):
+        errors.append(f"{where}: shorter than {schema['minLength']}")
+    if "pattern" in schema and isinstance(value, str) and not re.search(schema["pattern"], value):
+        errors.append(f"{where}: {value!r} does not match {schema['pattern']}")
+    if isinstance(value, dict):
+        errors += [f"{where}: missing {k}" for k in schema.get("required", []) if k not in value]
+        props = schema.get("properties", {})
+        for k, v in value.items():
+            if k in props:
+                errors += _schema_errors(v, props[k], root, f"{where}.{k}")
+            elif isinstance(schema.get("additionalProperties"), dict):
+                errors += _schema_errors(v, schema["additionalProperties"], root, f"{where}.{k}")
+            elif schema.get("additionalProperties") is False:
+                errors.append(f"{where}: unexpected {k}")
+    if isinstance(value, list):
+        if not schema.get("minItems", 0) <= len(value) <= schema.get("maxItems", len(value)):
+            errors.append(f"{where}: {len(value)} items, outside [{schema.get('minItems', 0)}, {schema.get('maxItems')}]")
+        if isinstance(schema.get("items"), dict):
+            for i, v in enumerate(value):
+                errors += _schema_errors(v, schema["items"], root, f"{where}[{i}]")
+    for key in ("oneOf", "anyOf"):
+        if key in schema:
+            passing = [s for s in schema[key] if not _schema_errors(value, s, root, where)]
+            if not passing or (key == "oneOf" and len(passing) > 1):
+                errors.append(f"{where}: {key} not met")
+    for sub in schema.get("allOf", []):
+        errors += _schema_errors(value, sub, root, where)
+    return errors
+
+
+def test_the_tiny_schema_validator_finds_what_it_should() -> None:
+    schema = {"type": "object", "required": ["a"], "properties": {"a": {"type": "array", "items": {"type": "string",
+                                                                                                   "pattern": "^-?[0-9]+(/[0-9]+)?$"}}}}
+    assert _schema_errors({"a": ["1/2", "3"]}, schema, schema) == []
+    assert _schema_errors({"a": ["1/2", 0.5]}, schema, schema) and _schema_errors({}, schema, schema)
+
+
+@pytest.mark.skipif(not SCHEMA.is_file(), reason="checker/schema.json is written on the checker's side (its own branch)")
+def test_every_kind_of_certificate_meets_the_checkers_schema() -> None:
+    schema = json.loads(SCHEMA.read_text())
+    case = load_case(EXAMPLES / "example-1.toml")
+    g = _integrators([[1, 2]], 1.0).graph
+    spec = {"agents": {"model": "single-integrator"}, "graph": {"edges": [[1, 2]]}, "gain": {"K": [[1.0]], "c": 1.0}}
+    docs = [document(consensus_witness(case), "consensus", Status.PROVED, case.spec, "example-1.toml"),
+            document(left_null_vector_witness(g, exact_left_null_vector(g), spec), "lemma-1", Status.PROVED, spec, "g", "p"),
+            document(quadratic_form_witness(g, [fmpq(-1), fmpq(-2, 9)], spec), "lemma-2", Status.REFUTED, spec, "g", "p")]
+    for doc in docs:
+        assert _schema_errors(json.loads(to_bytes(doc)), schema, schema) == [], file_name(doc)
