@@ -1,7 +1,8 @@
 """Conclusions that several of the paper's claims share, so that no claim module imports another.
 
 - :func:`check_theorem1`: Theorem 1's consensus, which Theorem 2 part 1, Corollary 2 part 1
-  and Lemma 3 (the predictor is the attack-free protocol) conclude too;
+  and Lemma 3 (the predictor is the attack-free protocol) conclude too, and
+  :func:`theorem1_certificate`, the ``consensus`` certificate of the instances it decides;
 - :func:`eps_and_gamma`, :func:`state_decisions`, :func:`outcome_by_reading`, :func:`exact_outcome`,
   :func:`distinct_decisions`, :func:`eps_rows`: the long-run decisions of the local errors
   ``eps_i`` (eq. 2) and of the edge differences behind ``Gamma`` (eq. d71), and the outcome
@@ -36,7 +37,7 @@ from theorems.plots import Figure
 from verify.response import Decision, agent_output, decide, edge_differences, resilient_response
 from theorems.families import SymbolicResult
 from verify import Status, schur_certificate
-from verify.certificates import Witness
+from verify.certificates import Witness, consensus_witness
 from verify.exact import eye, submatrix
 from verify.longrun import CONVERGES, Behaviour
 from verify.spectrum import exact_normalized_laplacian
@@ -77,6 +78,17 @@ def check_theorem1(inst: CaseInstance) -> Outcome:
                        evidence, DecidedBy.LINEAR_STRUCTURE)
     return Outcome(Status.INCONCLUSIVE, "the disagreement dynamics lie within the margin of the unit circle",
                    0.0, evidence, DecidedBy.LINEAR_STRUCTURE)
+
+
+def theorem1_certificate(inst: CaseInstance, outcome: Outcome) -> Witness:
+    """The ``consensus`` witness of an instance :func:`check_theorem1` decided
+    (:func:`verify.certificates.consensus_witness`), for every claim decided by it.
+
+    ``A_c`` commutes with ``Pi = 1 r^T kron I``, whose range ``1 kron R^n`` is invariant, so
+    ``A_c (I - Pi)`` is Schur iff ``A_c`` on ``R^(Nn) / (1 kron R^n)``, the disagreement dynamics
+    ``I kron A - c Ltilde kron BK``, is: Theorem 1's conclusion holds iff that is Schur.
+    """
+    return consensus_witness(inst.case)
 
 
 # --- eps and Gamma under each reading of "compromised" ---------------------------------------

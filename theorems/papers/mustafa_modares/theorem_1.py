@@ -2,30 +2,16 @@
 
 Decided exactly (:func:`.checks.check_theorem1`): the error ``A_c^k (I - 1 r^T kron I) x(0)``
 tends to 0 for every ``x(0)`` iff ``A_c (I - 1 r^T kron I)`` is Schur. A proved or refuted instance
-carries a ``consensus`` certificate (:func:`theorem1_certificate`).
+carries a ``consensus`` certificate (:func:`.checks.theorem1_certificate`).
 """
 
 from __future__ import annotations
 
-from theorems.claim import Claim, Outcome
-from theorems.instances import CaseInstance
-from verify.certificates import Witness, consensus_witness
+from theorems.claim import Claim
 
-from .checks import check_theorem1
+from .checks import check_theorem1, theorem1_certificate
 from .fixtures import design_specs, paper_designs
 from .hypotheses import ASSUMPTION_1, PROTOCOL
-
-
-
-def theorem1_certificate(inst: CaseInstance, outcome: Outcome) -> Witness:
-    """The ``consensus`` witness of an instance (:func:`verify.certificates.consensus_witness`).
-
-    ``A_c`` commutes with ``Pi = 1 r^T kron I``, whose range ``1 kron R^n`` is invariant, so
-    ``A_c (I - Pi)`` is Schur iff ``A_c`` on ``R^(Nn) / (1 kron R^n)``, the disagreement dynamics
-    ``I kron A - c Ltilde kron BK``, is: Theorem 1's conclusion holds iff that is Schur.
-    """
-    return consensus_witness(inst.case)
-
 
 THEOREM_1 = Claim(
     id="theorem-1",

@@ -34,7 +34,7 @@ from verify.systems import Loop
 from verify.verdict import DecidedBy
 
 from .claim_figures import attack_free_beside_attacked, binomial_gap, sum_against_bound
-from .checks import NON_DEGENERATE, check_theorem1, outcome_by_reading, symbolic_outcome
+from .checks import NON_DEGENERATE, check_theorem1, outcome_by_reading, symbolic_outcome, theorem1_certificate
 from .fixtures import attacked_designs, design_specs, example_1_case, oscillator_case, oscillator_kernel_case, paper_designs
 from .hypotheses import (
     ASSUMPTION_1,
@@ -65,6 +65,7 @@ THEOREM_21 = Claim(
     id="theorem-2.1", where="Theorem 2, part 1",
     statement="All agents reach consensus if f_i(k) = 0 for all i",
     hypotheses=(ASSUMPTION_1, PROTOCOL), check=check_theorem1, paper_instances=paper_designs, strategy=design_specs,
+    certificate=theorem1_certificate,
     method="As Theorem 1 (exact). The hypothesis 'A_c in (5) is Schur' is read as A - c lambda_i BK Schur for "
            "i >= 2: A_c itself has A's eigenvalues (lambda_1 = 0), so it is never Schur for the marginally stable A "
            "the paper assumes, and the literal reading would make the theorem vacuous there.",

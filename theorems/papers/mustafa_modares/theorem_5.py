@@ -70,7 +70,7 @@ from verify.theta import (
 from verify.verdict import DecidedBy
 
 from .claim_figures import estimation_error, lyapunov_along_the_loop, q2_spectrum, riccati_residuals
-from .checks import check_theorem1, graph_claim
+from .checks import check_theorem1, graph_claim, theorem1_certificate
 from .fixtures import compensated_oscillator_case, design_specs, paper_designs
 from .hypotheses import ASSUMPTION_1, COMPROMISED, PROTOCOL
 from .theorem5_conditions import Theorem5Reading, lyapunov_d16, theorem5_readings, theta_in_range
@@ -81,6 +81,7 @@ LEMMA_3 = Claim(
     id="lemma-3", where="Lemma 3, eqs. (d3)-(eq_d61)",
     statement="the expected state predictor state xhat(k) converges to the desired consensus value",
     hypotheses=(ASSUMPTION_1, PROTOCOL), check=check_theorem1, paper_instances=paper_designs, strategy=design_specs,
+    certificate=theorem1_certificate,
     method="The predictor (d11a) is xhat(k+1) = A_c xhat(k) (eq. d6), the attack-free protocol itself, so the "
            "decision is Theorem 1's (exact) applied to xhat(0).",
 )

@@ -105,3 +105,10 @@ def test_a_decaying_attack_is_the_weaker_kind_and_b_zero_is_outside_the_setting(
     nothing = {"agents": {"A": [[0.5]], "B": [[0.0]]}, "graph": {"edges": [[1, 2]]}, "gain": {"K": [[0.0]], "c": 4.0},
                "attack": [{"agent": 1, "channel": "sensor", "signal": "const"}]}
     assert len(THEOREM_22.outside_setting(CaseInstance.parse(nothing))) == 2  # B K = 0, A = 1/2 not marginal
+
+
+def test_theorem_2_1_paper_designs_carry_the_consensus_certificates_of_theorem_1() -> None:
+    v = run_claim(get_claim("theorem-2.1"), examples=0)
+    statuses = {p["instance"]: p["status"] for p in v.evidence["paper_instances"]}
+    assert {d["statement"]["instance"]: d["verdict"] for d in v.certificates} == statuses  # all proved here
+    assert all(d["statement"]["kind"] == "consensus" and d["steps"] and not d["rests_on_engine"] for d in v.certificates)

@@ -402,3 +402,10 @@ def test_no_certificate_for_a_follower_cycle() -> None:
     assert diagonal_certificate(cycle) is None
     cx = pinned_counterexample(cycle)
     assert cx is not None and np.abs(np.linalg.eigvals(case_lhat(cx["graph"])).imag).max() > 1e-3
+
+
+def test_lemma_3_paper_designs_carry_the_consensus_certificates_of_theorem_1() -> None:
+    v = run_claim(get_claim("lemma-3"), examples=0)
+    statuses = {p["instance"]: p["status"] for p in v.evidence["paper_instances"]}
+    assert {d["statement"]["instance"]: d["verdict"] for d in v.certificates} == statuses  # all proved here
+    assert all(d["statement"]["kind"] == "consensus" and d["steps"] and not d["rests_on_engine"] for d in v.certificates)
