@@ -1,7 +1,8 @@
 """Conclusions that several of the paper's claims share, so that no claim module imports another.
 
 - :func:`check_theorem1`: Theorem 1's consensus, which Theorem 2 part 1, Corollary 2 part 1
-  and Lemma 3 (the predictor is the attack-free protocol) conclude too;
+  and Lemma 3 (the predictor is the attack-free protocol) conclude too, and
+  :func:`theorem1_certificate`, the ``consensus`` certificate of the instances it decides;
 - :func:`eps_and_gamma`, :func:`state_decisions`, :func:`outcome_by_reading`, :func:`exact_outcome`,
   :func:`distinct_decisions`, :func:`eps_rows`: the long-run decisions of the local errors
   ``eps_i`` (eq. 2) and of the edge differences behind ``Gamma`` (eq. d71), and the outcome
@@ -36,6 +37,7 @@ from theorems.plots import Figure
 from verify.response import Decision, agent_output, decide, edge_differences, resilient_response
 from theorems.families import SymbolicResult
 from verify import Status, schur_certificate
+from verify.certificates import Witness, consensus_witness
 from verify.exact import eye, submatrix
 from verify.longrun import CONVERGES, Behaviour
 from verify.spectrum import exact_normalized_laplacian
@@ -76,6 +78,17 @@ def check_theorem1(inst: CaseInstance) -> Outcome:
                        evidence, DecidedBy.LINEAR_STRUCTURE)
     return Outcome(Status.INCONCLUSIVE, "the disagreement dynamics lie within the margin of the unit circle",
                    0.0, evidence, DecidedBy.LINEAR_STRUCTURE)
+
+
+def theorem1_certificate(inst: CaseInstance, outcome: Outcome) -> Witness:
+    """The ``consensus`` witness of an instance :func:`check_theorem1` decided
+    (:func:`verify.certificates.consensus_witness`), for every claim decided by it.
+
+    ``A_c`` commutes with ``Pi = 1 r^T kron I``, whose range ``1 kron R^n`` is invariant, so
+    ``A_c (I - Pi)`` is Schur iff ``A_c`` on ``R^(Nn) / (1 kron R^n)``, the disagreement dynamics
+    ``I kron A - c Ltilde kron BK``, is: Theorem 1's conclusion holds iff that is Schur.
+    """
+    return consensus_witness(inst.case)
 
 
 # --- eps and Gamma under each reading of "compromised" ---------------------------------------
@@ -203,7 +216,8 @@ def symbolic_outcome(result: SymbolicResult) -> Outcome:
 
 def graph_claim(id: str, where: str, statement: str, check: Callable[[Digraph], Outcome], max_agents: int,
                 method: str, family: Callable[[], SymbolicResult],
-                figure: Callable[[Digraph], Figure | None] | None = None) -> Claim[Digraph]:
+                figure: Callable[[Digraph], Figure | None] | None = None,
+                certificate: Callable[[Digraph, Outcome], Witness | None] | None = None) -> Claim[Digraph]:
     """A claim about the digraph alone: Assumption 1, the paper's graphs, drawn digraphs, a symbolic family.
 
     Its typed instance is the digraph (:func:`theorems.instances.graph_of` of a case dict), and a
@@ -221,9 +235,11 @@ def graph_claim(id: str, where: str, statement: str, check: Callable[[Digraph], 
         The decision over every small digraph (:mod:`verify.symbolic`), reported as a family.
     figure : callable, optional
         A counterexample's figure of the digraph (:attr:`theorems.claim.Claim.figure`).
+    certificate : callable, optional
+        The witness of a proved or refuted digraph (:attr:`theorems.claim.Claim.certificate`).
     """
     return Claim(id=id, where=where, statement=statement, hypotheses=(SPANNING_TREE,), check=check,
                  paper_instances=lambda: [Instance(label, digraph_case(g)) for label, g in paper_graphs()],
                  strategy=lambda: strategies.digraphs(min_agents=2, max_agents=max_agents).map(digraph_case),
                  method=method, extra=lambda: [symbolic_outcome(family())], prepare=graph_of, to_case=digraph_case,
-                 figure=figure)
+                 figure=figure, certificate=certificate)
