@@ -29,7 +29,7 @@ REPORT_FOLDER = "certificates"
 RECHECK_VERIFIED, RECHECK_REJECTED, RECHECK_UNREADABLE = 0, 1, 2
 
 
-def check_certificates(case: Case, checks: Sequence[Verdict], instance: str) -> list[dict[str, Any]]:
+def check_certificates(case: Case, written: Mapping[str, Any], checks: Sequence[Verdict], instance: str) -> list[dict[str, Any]]:
     """The certificates of ``certify``'s checks: the ``consensus`` check when proved or refuted.
 
     The other checks get none in format version 1.
@@ -38,12 +38,14 @@ def check_certificates(case: Case, checks: Sequence[Verdict], instance: str) -> 
     ----------
     case : Case
         The design as loaded.
+    written : mapping
+        The case as written (:func:`sim.read_spec`: decimals exact), what a certificate carries.
     checks : sequence of Verdict
         :func:`verify.certify.certify`'s verdicts on it.
     instance : str
         The design file as given on the command line.
     """
-    return [document(consensus_witness(case), v.id, v.status, case.spec, instance)
+    return [document(consensus_witness(case), v.id, v.status, written, instance)
             for v in checks if v.id == "consensus" and v.status in (Status.PROVED, Status.REFUTED)]
 
 

@@ -36,6 +36,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # small dense matrices: thre
 import numpy as np  # noqa: E402
 
 from sim import CaseError, load_case, read_spec, simulate  # noqa: E402
+from sim.case import validate_spec  # noqa: E402
 
 PROG = "dmas-verify"
 
@@ -199,7 +200,8 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         if windows is not None:
             _output_path(str(parameter_figure_path(out)), "--out (its region figure)")
     certificates = _certificate_dir(args.certificates)
-    case = load_case(args.design)
+    written = read_spec(args.design)  # as written (decimals exact): what a certificate carries
+    case = validate_spec(written, args.design)
     if windows is not None and "theta" in windows and case.design.compensator is None:
         raise UsageError(f"--region: expected theta=LO:HI only for a design with a [compensator]; found none in "
                          f"{args.design!r}")
@@ -220,7 +222,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     if certificates is not None:
         from .certificate_files import check_certificates, named
 
-        _write_certificate_files(certificates, named(check_certificates(case, checks, args.design)))
+        _write_certificate_files(certificates, named(check_certificates(case, written, checks, args.design)))
     if args.json:
         doc = {"design": case.spec, "checks": [v.to_json() for v in checks]}
         if region is not None:

@@ -45,6 +45,10 @@ VERSION = 1
 #: Most states ``(N - 1) n`` of the disagreement dynamics a ``consensus`` certificate carries whole
 #: (its characteristic polynomial and reflections); beyond it the decision rests on the engine.
 MAX_WHOLE_STATES = 60
+#: Most characters of exact numbers a ``consensus`` certificate's charpoly and reflections may carry: a DARE gain's
+#: binary values make the Schur-Cohn numbers grow with every step (60 states: megabytes, seconds to recheck);
+#: beyond it the certificate carries no steps and says the decision rests on the engine.
+MAX_WITNESS_DIGITS = 200_000
 
 
 class Kind(enum.StrEnum):
@@ -243,6 +247,12 @@ def consensus_witness(case: Case) -> Witness:
     disagreement = kron(eye(N - 1), values.A) - kron(ltilde, values.BK) * to_fmpq(values.c)
     coeffs = disagreement.charpoly().coeffs()
     schur, reflections = schur_cohn(coeffs)
+    digits = sum(len(exact(x)) for x in (*coeffs, *reflections))
+    if digits > MAX_WITNESS_DIGITS:
+        return Witness(Kind.CONSENSUS, data, CONSENSUS_METHOD, (), None,
+                       (f"per-mode ball enclosures of Lhat's spectrum and Schur certificates of A - c lambda BK (the "
+                        f"whole matrix's Schur-Cohn numbers have {digits} digits, beyond {MAX_WITNESS_DIGITS})",),
+                       derived)
     steps = (laplacian, {"step": "deflation", "Ltilde": matrix(ltilde)},
              {"step": "charpoly", "of": "I (x) A - c Ltilde (x) BK", "coefficients": [exact(x) for x in coeffs]},
              {"step": "schur-cohn", "schur": schur, "reflection": [exact(k) for k in reflections]})

@@ -16,7 +16,7 @@ import pytest
 import reports.certificate_files as cf
 from case_files import EXAMPLES
 from reports.cli import main
-from sim import load_case
+from sim import load_case, read_spec
 from verify import Status, Verdict
 from verify.certificates import consensus_witness, document, to_bytes
 from verify.certify import certify
@@ -36,12 +36,28 @@ def test_names_are_unique_in_order() -> None:
 
 
 def test_certify_certificates_are_the_consensus_checks_only() -> None:
+    written = read_spec(EXAMPLES / "example-1.toml")
     case = load_case(EXAMPLES / "example-1.toml")
     checks = certify(case)
-    docs = cf.check_certificates(case, checks, "examples/example-1.toml")
+    docs = cf.check_certificates(case, written, checks, "examples/example-1.toml")
     assert [d["statement"]["id"] for d in docs] == ["consensus"]
     undecided = [Verdict(Status.INCONCLUSIVE, "consensus", "check", "not decided")]
-    assert cf.check_certificates(case, undecided, "x") == []
+    assert cf.check_certificates(case, written, undecided, "x") == []
+
+
+def test_a_certificate_carries_the_case_as_written_and_the_checker_rederives_it(tmp_path: Path) -> None:
+    """A weight no float carries (0.1000000000000000000001) stays exact in the certificate's case, so the
+    checker's own reading of the case agrees with the engine's values."""
+    import checker
+
+    path = tmp_path / "exact.toml"
+    path.write_text('agents = { A = [[0.5]], B = [[1]] }\ngraph = { edges = [[1, 2, 0.1000000000000000000001], [2, 1]] }\n'
+                    'gain = { K = [[1]], c = 0.5 }\n')
+    written, case = read_spec(path), load_case(path)
+    (doc,) = cf.check_certificates(case, written, certify(case), str(path))
+    assert doc["case"]["graph"]["edges"][0][2] == "0.1000000000000000000001"
+    result = checker.check(doc)
+    assert result.ok and result.values_rederived, result.reason
 
 
 def test_files_are_written_atomically_sorted_and_byte_for_byte(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -164,6 +164,16 @@ def test_beyond_the_whole_matrix_limit_and_with_a_leader_the_decision_rests_on_t
     assert not is_complete(doc) and doc["rests_on_engine"] == list(w.rests_on_engine)
 
 
+def test_a_witness_past_the_digit_cap_carries_no_steps(monkeypatch: pytest.MonkeyPatch) -> None:
+    import verify.certificates as certificates
+
+    case = load_case(EXAMPLES / "example-1.toml")
+    assert consensus_witness(case).complete
+    monkeypatch.setattr(certificates, "MAX_WITNESS_DIGITS", 10)
+    w = consensus_witness(case)
+    assert w.steps == () and w.shows is None and "digits, beyond 10" in w.rests_on_engine[0]
+
+
 def test_document_refuses_another_verdict_than_the_steps_show_and_undecided_verdicts() -> None:
     case = load_case(EXAMPLES / "example-1.toml")
     w = consensus_witness(case)
