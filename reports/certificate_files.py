@@ -106,13 +106,16 @@ def decided_instances(verdicts: Sequence[Verdict]) -> int:
 
 
 def count_line(verdicts: Sequence[Verdict]) -> str:
-    """The report's sentence on its certificates: complete ones against all proved and refuted instances."""
+    """The report's sentence on its certificates: complete ones against all proved and refuted instances, and how
+    many of those take a value the engine derived (a named model or graph, a DARE gain: ``derived_by``)."""
     docs = [doc for v in verdicts for doc in v.certificates]
-    complete = sum(is_complete(doc) for doc in docs)
-    return (f"**Certificates:** {complete} of {decided_instances(verdicts)} proved and refuted instances (paper "
+    complete = [doc for doc in docs if is_complete(doc)]
+    derived = sum(bool(doc.get("derived_by")) for doc in complete)
+    return (f"**Certificates:** {len(complete)} of {decided_instances(verdicts)} proved and refuted instances (paper "
             f"instances and corpus entries) have a complete certificate in `{REPORT_FOLDER}/`, which "
-            f"`dmas-verify recheck` re-verifies without the engine; {len(docs) - complete} more have one that rests "
-            "partly on the engine (docs/certificates.md).")
+            f"`dmas-verify recheck` re-verifies without the engine; {derived} of them take values the engine derived "
+            "from the case (a named model or graph, a DARE gain: `derived_by`), which the checker takes as given; "
+            f"{len(docs) - len(complete)} more have one that rests partly on the engine (docs/certificates.md).")
 
 
 def result_line(path: str, result: Any) -> str:

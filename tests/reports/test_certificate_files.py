@@ -100,11 +100,14 @@ def test_the_count_line_counts_complete_certificates_against_every_decided_insta
                 {"paper_instances": [{"instance": "a", "status": "refuted"}, {"instance": "b", "status": "proved"},
                                      {"instance": "c", "status": "inconclusive"}],
                  "corpus": [{"instance": "d", "status": "refuted"}]},
-                certificates=(_doc(instance="a"), _doc(instance="b", complete=False)))
+                certificates=(_doc(instance="a"), _doc(instance="b", complete=False),
+                              {**_doc(instance="d"), "derived_by": {"A": "the named model 'oscillator'"}}))
     other = Verdict(Status.HOLDS, "remark-1", "claim", "holds", {"paper_instances": [{"instance": "e", "status": "proved"}]})
     line = cf.count_line([v, other])
-    assert line.startswith("**Certificates:** 1 of 4 proved and refuted instances") and "1 more have one" in line
-    assert cf.certificate_links([v, other]) == {("lemma-2", "a"): "lemma-2--a.json", ("lemma-2", "b"): "lemma-2--b.json"}
+    assert line.startswith("**Certificates:** 2 of 4 proved and refuted instances") and "1 more have one" in line
+    assert "1 of them take values the engine derived" in line
+    assert cf.certificate_links([v, other]) == {("lemma-2", "a"): "lemma-2--a.json", ("lemma-2", "b"): "lemma-2--b.json",
+                                                ("lemma-2", "d"): "lemma-2--d.json"}
     assert Verdict.from_json(v.to_json()) == v  # certificates are not part of the JSON nor of equality
 
 
