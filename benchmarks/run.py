@@ -42,6 +42,7 @@ import time
 import tracemalloc
 from collections import Counter
 from collections.abc import Callable, Sequence
+from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -58,6 +59,7 @@ from reports.files import write_text_atomic  # noqa: E402
 from sim import Case, simulate  # noqa: E402
 from sim.engine import runs_compiled  # noqa: E402
 from sim.graph import MAX_NAMED_EDGES  # noqa: E402
+import checker  # noqa: E402
 import verify.certify as certify_module  # noqa: E402
 from verify.certificates import consensus_witness, document, to_bytes  # noqa: E402
 from verify.certify import certify  # noqa: E402
@@ -253,7 +255,7 @@ def report_wall(workers: Sequence[int], repeats: int = 2) -> list[dict[str, Any]
 # 2. certification
 
 
-def _consensus_case(graph: str, model: str, c: float, **extra: Any) -> Case:
+def _consensus_case(graph: str, model: str, c: float | Decimal, **extra: Any) -> Case:
     return Case.from_dict({"agents": {"model": model}, "graph": {"name": graph},
                            "gain": {"Q": "identity", "R": "identity", "c": c}, **extra})
 
@@ -389,12 +391,15 @@ def certification_vs_monolithic(sizes: Sequence[int]) -> list[dict[str, Any]]:
 
 def certificate_writing(sizes: Sequence[int], repeats: int = 3) -> list[dict[str, Any]]:
     """The ``consensus`` check's decision against writing its certificate (format 1, whole up to
-    :data:`verify.certificates.MAX_WHOLE_STATES` states): oscillators on ``random:N:2``, c = 0.8,
-    the two interleaved (:func:`interleaved`). The certificate is built from the engine's exact
-    values (the exact characteristic polynomial and Schur-Cohn reflections), not from the decision."""
+    :data:`verify.certificates.MAX_WHOLE_STATES` states) and against re-checking it with the separate
+    checker (:func:`checker.check`, the issue's target: re-checking costs at most the decision):
+    oscillators on ``random:N:2``, c = 0.8, the three interleaved (:func:`interleaved`). The
+    certificate is built from the engine's exact values (the exact characteristic polynomial and
+    Schur-Cohn reflections), not from the decision."""
     rows = []
     for n_agents in sizes:
-        case = _consensus_case(f"random:{n_agents}:2", "oscillator", 0.8)
+        # c as a file writes it (a decimal): the certificate's case then says what the engine read
+        case = _consensus_case(f"random:{n_agents}:2", "oscillator", Decimal("0.8"))
 
         def write() -> dict[str, Any]:
             doc = document(consensus_witness(case), "consensus", verdict.status, case.spec, f"random:{n_agents}:2")
@@ -402,12 +407,16 @@ def certificate_writing(sizes: Sequence[int], repeats: int = 3) -> list[dict[str
             return doc
 
         verdict = consensus_verdict(case.design)
-        best, out = interleaved(repeats, {"decision": lambda: consensus_verdict(case.design), "certificate": write})
+        written = write()
+        best, out = interleaved(repeats, {"decision": lambda: consensus_verdict(case.design), "certificate": write,
+                                          "recheck": lambda: checker.check(written)})
         doc = out["certificate"]
+        assert out["recheck"].ok, out["recheck"].reason
         rows.append({"agents": n_agents, "states": (n_agents - 1) * case.model.n, "status": verdict.status.value,
                      "complete": bool(doc["steps"]) and not doc["rests_on_engine"], "decision_s": best["decision"],
-                     "certificate_s": best["certificate"],
-                     "ratio_certificate_over_decision": _ratio(best["certificate"], best["decision"])})
+                     "certificate_s": best["certificate"], "recheck_s": best["recheck"],
+                     "ratio_certificate_over_decision": _ratio(best["certificate"], best["decision"]),
+                     "ratio_recheck_over_decision": _ratio(best["recheck"], best["decision"])})
     return rows
 
 
@@ -1013,11 +1022,14 @@ def _render_certification(r: dict[str, Any]) -> list[str]:
     if "certificates" in r:
         lines += ["", "Certificate writing (docs/certificates.md) against the decision: the same `consensus` check, "
                   "oscillators on `random:N:2`, c = 0.8; the certificate's exact characteristic polynomial of the whole "
-                  "disagreement dynamics and its Schur-Cohn reflections, written to bytes.", ""]
+                  "disagreement dynamics and its Schur-Cohn reflections, written to bytes; then re-checked by the "
+                  "separate checker (`checker.check`; target: re-checking costs at most the decision).", ""]
         lines += table([("agents", ">"), ("states", ">"), ("verdict", "<"), ("complete", "<"), ("decision (s)", ">"),
-                        ("certificate (s)", ">"), ("certificate / decision", ">")],
+                        ("certificate (s)", ">"), ("recheck (s)", ">"), ("certificate / decision", ">"),
+                        ("recheck / decision", ">")],
                        [(x["agents"], x["states"], x["status"], _fmt(x["complete"]), f"{x['decision_s']:.3f}",
-                         f"{x['certificate_s']:.3f}", _fmt(x["ratio_certificate_over_decision"], ".3g"))
+                         f"{x['certificate_s']:.3f}", f"{x['recheck_s']:.3f}",
+                         _fmt(x["ratio_certificate_over_decision"], ".3g"), _fmt(x["ratio_recheck_over_decision"], ".3g"))
                         for x in r["certificates"]])
     if "scale" in r:
         ids = [c["id"] for c in r["scale"][0]["checks"]] if r["scale"] else []

@@ -65,7 +65,7 @@ def test_every_section_is_there(quick: tuple[dict[str, Any], str, Path]) -> None
     assert {"meta", "targets", "report", "certification", "simulation", "campaign"} <= set(results)
     assert len(results["targets"]) == 9 and all(t["met"] in (True, False, None) for t in results["targets"])
     assert results["meta"]["quick"] is True
-    assert set(results["certification"]) == {"families", "certify_all", "vs_monolithic", "scale", "regions"}
+    assert set(results["certification"]) == {"families", "certify_all", "vs_monolithic", "certificates", "scale", "regions"}
     assert set(results["simulation"]) == {"vs_plain", "scale", "vs_dlsim"}
     assert set(results["campaign"]) == {"campaign", "sweep"}
 
@@ -220,11 +220,13 @@ def test_the_certificate_row_times_decision_and_writing_of_one_verdict(bench: An
     assert row["agents"] == 4 and row["states"] == 3 * 2 and row["status"] in ("proved", "refuted")
     assert row["complete"] is True and row["decision_s"] > 0 and row["certificate_s"] > 0
     assert row["ratio_certificate_over_decision"] == row["certificate_s"] / row["decision_s"]
+    assert row["recheck_s"] > 0 and row["ratio_recheck_over_decision"] == row["recheck_s"] / row["decision_s"]
     lines = bench._render_certification({"families": [], "vs_monolithic": [], "certificates": [row],
                                          "certify_all": {"graph": "g", "seconds": 1.0, "target_s": 1.0, "float_s": 1.0,
                                                          "float_margin": 1.0, "ratio_certify_over_float": 1.0,
                                                          "checks": []}})
-    assert "| agents | states | verdict | complete | decision (s) | certificate (s) | certificate / decision |" in lines
+    assert ("| agents | states | verdict | complete | decision (s) | certificate (s) | recheck (s) | "
+            "certificate / decision | recheck / decision |") in lines
 
 
 def test_the_report_wall_time_is_the_best_of_interleaved_runs(bench: Any, monkeypatch: pytest.MonkeyPatch) -> None:
