@@ -64,6 +64,10 @@ What is here
   :class:`Figure` (titled panels), :class:`Panel` (titled :class:`Series`, a
   :class:`Scale` for ``y``, an optional horizontal :class:`Reference`), :func:`series` (a
   :class:`Series` from an iterable of floats);
+* certificates (``Claim.certificate`` returns a :class:`Witness` for a proved or refuted
+  instance, which the separate checker re-verifies; docs/certificates.md):
+  :class:`Witness`, :func:`consensus_witness`, :func:`left_null_vector_witness`,
+  :func:`quadratic_form_witness`;
 * search strategies: :mod:`strategies` (:func:`digraphs`, with ``spanning_tree`` and
   ``strongly_connected``; :func:`cases`).
 """
@@ -79,6 +83,7 @@ from flint import fmpq, fmpq_mat
 from sim import Case, Digraph, consensus_run, simulate
 from sim.case import validate_spec
 from verify import Status
+from verify.certificates import Witness, consensus_witness, left_null_vector_witness, quadratic_form_witness
 from verify.consensus import consensus_verdict
 from verify.exact import eye, kron, submatrix, to_float, zeros
 from verify.kernel import KernelError, is_lyapunov_certificate, schur_certificate, to_fmpq, to_fmpq_mat
@@ -108,6 +113,10 @@ __all__ = [
     "Decision",
     "Digraph",
     "Figure",
+    "Witness",
+    "consensus_witness",
+    "left_null_vector_witness",
+    "quadratic_form_witness",
     "Hypothesis",
     "Instance",
     "LongRun",
