@@ -3,8 +3,10 @@
 
 What the case writes explicitly is re-derived: ``agents.A``, ``B K`` from ``agents.B`` and
 ``gain.K``, ``gain.c``, the graph from ``graph.edges`` (weight 1 when left out; ``graph.agents``
-or the largest agent named) or ``graph.adjacency``. A named model, a named graph, a DARE gain
-(``gain.Q`` / ``gain.R``) and a leader's augmented graph are taken from ``values`` as given.
+or the largest agent named) or ``graph.adjacency``; so are the case schema's named models
+(:data:`NAMED_MODELS`, the paper's matrices as printed) and its named graphs ``example-1``,
+``path:N``, ``cycle:N``, ``star:N`` and ``complete:N`` (unit weights). A random named graph, a DARE
+gain (``gain.Q`` / ``gain.R``) and a leader's augmented graph are taken from ``values`` as given.
 """
 
 from __future__ import annotations
@@ -19,6 +21,16 @@ from .rationals import Mismatch, describe, exact, integer, matrix, rows, show, w
 
 #: The keys of ``values``.
 VALUE_KEYS = ("A", "BK", "c", "edges", "agents")
+#: The case schema's named models, ``(A, B)`` as the paper prints them: the AUV's diving subsystem (Sec. V-A),
+#: the oscillator of eq. (d1), the single integrator of eq. (ex1).
+NAMED_MODELS: dict[str, tuple[list[list[str]], list[list[str]]]] = {
+    "auv-diving": ([["0.65", "0.54", "0.0", "-0.0019"], ["0.21", "1.48", "0.0", "-0.01"], ["0.83", "0.84", "1.0", "0.99"],
+                    ["0.11", "1.21", "0.0", "0.99"]], [["0.08", "0.13"], ["-0.13", "0.20"], ["0.02", "0.09"], ["-0.07", "0.09"]]),
+    "oscillator": ([["0", "-1"], ["1", "0"]], [["0"], ["1"]]),
+    "single-integrator": ([["1"]], [["1"]]),
+}
+#: Most agents of a named graph the checker builds (the case schema's own cap is larger; past it: taken).
+MAX_NAMED_AGENTS = 2000
 
 
 @dataclass(frozen=True)
@@ -81,7 +93,7 @@ def _case_graph(graph: Any) -> tuple[int, dict[tuple[int, int], fmpq]] | str:
     if len(given) != 1:
         raise Mismatch(f"case.graph: expected exactly one of edges, adjacency, name; found {given or 'none'}")
     if given == ["name"]:
-        return f"named graph {describe(graph['name'])}"
+        return _named_graph(graph["name"])
     edges: dict[tuple[int, int], fmpq] = {}
     if given == ["adjacency"]:
         adjacency = matrix(graph["adjacency"], "case.graph.adjacency", written)
@@ -106,6 +118,22 @@ def _case_graph(graph: Any) -> tuple[int, dict[tuple[int, int], fmpq]] | str:
     return agents, edges
 
 
+def _named_graph(name: Any) -> tuple[int, dict[tuple[int, int], fmpq]] | str:
+    """A named graph's agents and unit-weight edges (``(sender, receiver)``, 0-based), or why it is taken."""
+    one = fmpq(1)
+    if name == "example-1":  # 1 <-> 2, 2 -> 3, 1 -> 4: Example 1's equations (ex2a)-(ex2d)
+        return 4, {(1, 0): one, (0, 1): one, (1, 2): one, (0, 3): one}
+    kind, _, size = name.partition(":") if isinstance(name, str) else ("", "", "")
+    if kind not in ("path", "cycle", "star", "complete") or not (size.isascii() and size.isdigit()) \
+            or not 2 <= int(size) <= MAX_NAMED_AGENTS:
+        return f"named graph {describe(name)}"
+    n = int(size)
+    pairs = {"path": [(j, j + 1) for j in range(n - 1)], "cycle": [(j, (j + 1) % n) for j in range(n)],
+             "star": [(0, i) for i in range(1, n)],
+             "complete": [(j, i) for j in range(n) for i in range(n) if i != j]}[kind]
+    return n, {p: one for p in pairs}
+
+
 def _table(case: dict[str, Any], key: str) -> dict[str, Any]:
     table = case.get(key, {})
     if not isinstance(table, dict):
@@ -122,14 +150,18 @@ def case_values(case: Any) -> tuple[dict[str, Any], dict[str, str]]:
     found: dict[str, Any] = {}
     taken: dict[str, str] = {}
     agents, gain = _table(case, "agents"), _table(case, "gain")
+    model = NAMED_MODELS.get(agents["model"]) if isinstance(agents.get("model"), str) else None
     if "A" in agents:
         found["A"] = matrix(agents["A"], "case.agents.A", written)
+    elif model is not None:
+        found["A"] = matrix(model[0], "the named model's A", written)
     else:
         taken["A"] = f"named model {describe(agents['model'])}" if "model" in agents else "not in the case"
+    B_written = agents["B"] if "B" in agents else model[1] if model is not None else None
     if "Q" in gain or "R" in gain:
         taken["BK"] = "DARE gain"
-    elif "B" in agents and "K" in gain:
-        B, K = matrix(agents["B"], "case.agents.B", written), matrix(gain["K"], "case.gain.K", written)
+    elif B_written is not None and "K" in gain:
+        B, K = matrix(B_written, "case.agents.B", written), matrix(gain["K"], "case.gain.K", written)
         if B.ncols() != K.nrows():
             raise Mismatch(f"case.gain.K: expected {B.ncols()} rows (the columns of B); found {K.nrows()}")
         found["BK"] = B * K

@@ -105,17 +105,27 @@ def decided_instances(verdicts: Sequence[Verdict]) -> int:
                for key in ("paper_instances", "corpus") for entry in v.evidence.get(key, []))
 
 
+def _taken_by_the_checker(doc: Mapping[str, Any]) -> bool:
+    """Whether the checker takes some value of ``doc`` as given: a DARE gain (scipy's, its binary value), a random
+    named graph or a graph the case does not name (the checker re-derives written values, the named models and the
+    other named graphs)."""
+    derived = doc.get("derived_by") or {}
+    edges = str(derived.get("edges", ""))
+    return "DARE" in str(derived.get("BK", "")) or "random:" in edges or (bool(edges) and "named graph" not in edges)
+
+
 def count_line(verdicts: Sequence[Verdict]) -> str:
     """The report's sentence on its certificates: complete ones against all proved and refuted instances, and how
-    many of those take a value the engine derived (a named model or graph, a DARE gain: ``derived_by``)."""
+    many of those carry a value the checker takes as given (:func:`_taken_by_the_checker`)."""
     docs = [doc for v in verdicts for doc in v.certificates]
     complete = [doc for doc in docs if is_complete(doc)]
-    derived = sum(bool(doc.get("derived_by")) for doc in complete)
+    taken = sum(_taken_by_the_checker(doc) for doc in complete)
     return (f"**Certificates:** {len(complete)} of {decided_instances(verdicts)} proved and refuted instances (paper "
             f"instances and corpus entries) have a complete certificate in `{REPORT_FOLDER}/`, which "
-            f"`dmas-verify recheck` re-verifies without the engine; {derived} of them take values the engine derived "
-            "from the case (a named model or graph, a DARE gain: `derived_by`), which the checker takes as given; "
-            f"{len(docs) - len(complete)} more have one that rests partly on the engine (docs/certificates.md).")
+            f"`dmas-verify recheck` re-verifies without the engine; {taken} of them carry a value the checker takes "
+            "as given (a DARE gain, scipy's, as its binary value; a random named graph), the rest it re-derives from "
+            f"the case; {len(docs) - len(complete)} more have one that rests partly on the engine "
+            "(docs/certificates.md).")
 
 
 def result_line(path: str, result: Any) -> str:

@@ -119,7 +119,8 @@ def graph_values(n: int, edges: list[tuple[int, int, str]]) -> dict[str, Any]:
 
 def consensus(model: tuple[tuple[str, ...], tuple[str, ...]], K: tuple[str, ...], c: str, n: int,
               edges: list[tuple[int, int, str]], named: bool = False) -> dict[str, Any]:
-    """A consensus certificate; ``named``: the case names its model and graph and asks for a DARE gain."""
+    """A consensus certificate; ``named``: the case names a random graph and asks for a DARE gain (values the
+    checker takes as given)."""
     A, B = parse(model[0]), parse(model[1])
     BK = mul(B, parse(K))
     L = lhat(n, edges)
@@ -127,7 +128,8 @@ def consensus(model: tuple[tuple[str, ...], tuple[str, ...]], K: tuple[str, ...]
     p = charpoly(disagreement(A, BK, q(c), Lt))
     schur, ks = schur_cohn(p)
     if named:
-        case: dict[str, Any] = {"agents": {"model": "oscillator"}, "graph": {"name": f"path:{n}"},
+        case: dict[str, Any] = {"agents": {"A": _case_matrix(model[0]), "B": _case_matrix(model[1])},
+                                "graph": {"name": f"random:{n}:1"},
                                 "gain": {"Q": "identity", "R": "identity", "c": Decimal(c)}}
     else:
         case = {"agents": {"A": _case_matrix(model[0]), "B": _case_matrix(model[1])},

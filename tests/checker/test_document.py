@@ -88,7 +88,7 @@ def test_the_result_of_a_complete_certificate_and_of_one_with_values_taken() -> 
     named = check(ind.consensus(ind.OSCILLATOR, ("0.2 0.5",), "0.65", 3, ind.PATH3, named=True))
     assert named.ok and not named.values_rederived and named.complete
     assert named.line("n.json") == ("n.json: verified (consensus, proved); values: taken from the engine "
-                                    "(A: named model 'oscillator'; BK: DARE gain; edges: named graph 'path:3')")
+                                    "(BK: DARE gain; edges: named graph 'random:3:1')")
 
 
 def test_check_file_reads_the_cases_decimals_exactly(tmp_path: Path) -> None:

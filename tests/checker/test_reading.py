@@ -34,14 +34,33 @@ def test_explicit_values_are_rederived_exactly() -> None:
 
 
 @pytest.mark.parametrize(("case", "taken"), [
-    ({**CASE, "agents": {"model": "oscillator"}}, ("A: named model 'oscillator'", "BK: named model 'oscillator'")),
+    ({**CASE, "agents": {"model": "rocket"}}, ("A: named model 'rocket'", "BK: named model 'rocket'")),
     ({**CASE, "gain": {"Q": "identity", "c": Decimal("0.65")}}, ("BK: DARE gain",)),
-    ({**CASE, "graph": {"name": "path:3"}}, ("edges: named graph 'path:3'",)),
+    ({**CASE, "graph": {"name": "random:3:1"}}, ("edges: named graph 'random:3:1'",)),
     ({**CASE, "leader": {"listeners": [1]}}, ("edges: a leader's augmented graph",)),
     (None, ("A: no case", "BK: no case", "c: no case", "edges: no case")),
 ])
 def test_named_models_graphs_and_dare_gains_are_taken_and_said(case: Any, taken: tuple[str, ...]) -> None:
     assert _taken(case) == taken
+
+
+def test_the_schemas_named_models_and_named_graphs_are_rederived() -> None:
+    """The paper's models as printed and the unit-weight named graphs: nothing taken, and a value that differs from
+    them is a mismatch."""
+    oscillator = {"agents": {"model": "oscillator"}, "graph": {"name": "example-1"}, "gain": {"K": [[1, 2]], "c": 1}}
+    values = {"A": [["0", "-1"], ["1", "0"]], "BK": [["0", "0"], ["1", "2"]], "c": "1",
+              "edges": [[1, 2, "1"], [1, 4, "1"], [2, 1, "1"], [2, 3, "1"]], "agents": 4}
+    assert _taken(oscillator, values) == ()
+    for name, edges in (("path:3", [[1, 2, "1"], [2, 3, "1"]]), ("cycle:3", [[1, 2, "1"], [2, 3, "1"], [3, 1, "1"]]),
+                        ("star:3", [[1, 2, "1"], [1, 3, "1"]]),
+                        ("complete:3", [[j, i, "1"] for j in (1, 2, 3) for i in (1, 2, 3) if i != j])):
+        assert _taken({**oscillator, "graph": {"name": name}}, {**values, "edges": edges, "agents": 3}) == ()
+    with pytest.raises(Mismatch, match="values.edges: differ"):
+        _taken({**oscillator, "graph": {"name": "path:4"}}, values)
+    auv = {"agents": {"model": "auv-diving"}, "graph": {"name": "path:2"}, "gain": {"K": [[1, 0, 0, 0], [0, 1, 0, 0]]}}
+    found, taken = case_values(auv)
+    assert found["A"][0, 0] == fmpq(13, 20) and found["A"][0, 3] == fmpq(-19, 10000) and found["BK"][1, 0] == fmpq(-13, 100)
+    assert "A" not in taken and "BK" not in taken
 
 
 @pytest.mark.parametrize(("case", "message"), [

@@ -101,13 +101,15 @@ def test_the_count_line_counts_complete_certificates_against_every_decided_insta
                                      {"instance": "c", "status": "inconclusive"}],
                  "corpus": [{"instance": "d", "status": "refuted"}]},
                 certificates=(_doc(instance="a"), _doc(instance="b", complete=False),
-                              {**_doc(instance="d"), "derived_by": {"A": "the named model 'oscillator'"}}))
+                              {**_doc(instance="d"), "derived_by": {"A": "the named model 'oscillator'", "BK": "scipy's "
+                                                                     "DARE gain of gain.Q, gain.R"}},
+                              {**_doc(instance="f"), "derived_by": {"edges": "the named graph 'path:4' of the schema"}}))
     other = Verdict(Status.HOLDS, "remark-1", "claim", "holds", {"paper_instances": [{"instance": "e", "status": "proved"}]})
     line = cf.count_line([v, other])
-    assert line.startswith("**Certificates:** 2 of 4 proved and refuted instances") and "1 more have one" in line
-    assert "1 of them take values the engine derived" in line
+    assert line.startswith("**Certificates:** 3 of 4 proved and refuted instances") and "1 more have one" in line
+    assert "1 of them carry a value the checker takes as given" in line
     assert cf.certificate_links([v, other]) == {("lemma-2", "a"): "lemma-2--a.json", ("lemma-2", "b"): "lemma-2--b.json",
-                                                ("lemma-2", "d"): "lemma-2--d.json"}
+                                                ("lemma-2", "d"): "lemma-2--d.json", ("lemma-2", "f"): "lemma-2--f.json"}
     assert Verdict.from_json(v.to_json()) == v  # certificates are not part of the JSON nor of equality
 
 
