@@ -106,12 +106,15 @@ def decided_instances(verdicts: Sequence[Verdict]) -> int:
 
 
 def _taken_by_the_checker(doc: Mapping[str, Any]) -> bool:
-    """Whether the checker takes some value of ``doc`` as given: a DARE gain (scipy's, its binary value), a random
-    named graph or a graph the case does not name (the checker re-derives written values, the named models and the
-    other named graphs)."""
-    derived = doc.get("derived_by") or {}
-    edges = str(derived.get("edges", ""))
-    return "DARE" in str(derived.get("BK", "")) or "random:" in edges or (bool(edges) and "named graph" not in edges)
+    """Whether the checker takes some value of ``doc`` as given: of the values the engine derived (``derived_by``),
+    a DARE gain (scipy's, its binary value), a random named graph or a leader's augmented graph (the checker
+    re-derives written values, the named models and the other named graphs)."""
+    derived, case = doc.get("derived_by") or {}, doc.get("case") or {}
+    gain, graph = case.get("gain") or {}, case.get("graph") or {}
+    dare = "BK" in derived and "K" not in gain
+    name = graph.get("name")
+    built = "edges" in derived and ("leader" in case or not (isinstance(name, str) and not name.startswith("random")))
+    return dare or built
 
 
 def count_line(verdicts: Sequence[Verdict]) -> str:

@@ -187,7 +187,7 @@ def schur_cohn(coefficients: Sequence[fmpq]) -> tuple[bool, list[fmpq]]:
     """
     if not coefficients or coefficients[-1] == 0:
         raise ValueError("coefficients: expected a polynomial with a nonzero leading coefficient (lowest degree first)")
-    p = fmpq_poly([to_fmpq(c) if not isinstance(c, fmpq) else c for c in coefficients]).numer()  # the same roots, integer coefficients; each step is divided by its content
+    p = fmpq_poly([to_fmpq(c) for c in coefficients]).numer()  # the same roots, integer coefficients
     reflections: list[fmpq] = []
     while p.degree() > 0:
         m = p.degree()

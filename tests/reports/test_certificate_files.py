@@ -101,9 +101,10 @@ def test_the_count_line_counts_complete_certificates_against_every_decided_insta
                                      {"instance": "c", "status": "inconclusive"}],
                  "corpus": [{"instance": "d", "status": "refuted"}]},
                 certificates=(_doc(instance="a"), _doc(instance="b", complete=False),
-                              {**_doc(instance="d"), "derived_by": {"A": "the named model 'oscillator'", "BK": "scipy's "
-                                                                     "DARE gain of gain.Q, gain.R"}},
-                              {**_doc(instance="f"), "derived_by": {"edges": "the named graph 'path:4' of the schema"}}))
+                              {**_doc(instance="d"), "case": {"agents": {"model": "oscillator"}, "gain": {"Q": "identity"}},
+                               "derived_by": {"A": "the named model 'oscillator'", "BK": "scipy's DARE gain of gain.Q, gain.R"}},
+                              {**_doc(instance="f"), "case": {"graph": {"name": "path:4"}},
+                               "derived_by": {"edges": "the named graph 'path:4' of the schema"}}))
     other = Verdict(Status.HOLDS, "remark-1", "claim", "holds", {"paper_instances": [{"instance": "e", "status": "proved"}]})
     line = cf.count_line([v, other])
     assert line.startswith("**Certificates:** 3 of 4 proved and refuted instances") and "1 more have one" in line

@@ -18,7 +18,7 @@ from flint import fmpq
 
 from verify.attacks import model_marginally_stable
 from verify import Status
-from verify.kernel import schur_certificate
+from verify.kernel import schur_certificate, to_fmpq
 from verify.loop import SteadySizes, steady_sizes
 from verify.response import exact_signal
 from verify.systems import consensus_projection
@@ -64,7 +64,7 @@ def _steady(inst: CaseInstance) -> SteadySizes:
     atk = case.attacks[0]
     signal = exact_signal(atk.signal)
     E = loop.injection(atk.channel, atk.agents, signal.vector)
-    omega = fmpq(0) if atk.signal.kind == "const" else fmpq(signal.frequency.numerator, signal.frequency.denominator)
+    omega = fmpq(0) if atk.signal.kind == "const" else to_fmpq(signal.frequency)
     return steady_sizes(M, E, case.model.n, omega)
 
 
